@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.24)
+project(gpurt VERSION 0.1.0 DESCRIPTION "A small CUDA Whitted ray tracer" LANGUAGES CXX)
+
+# ---- options ---------------------------------------------------------------------------
+option(GPURT_ENABLE_CUDA "Build the CUDA renderer and GPU tests when nvcc is found" ON)
+option(GPURT_BUILD_TESTS "Build the tests (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
+option(GPURT_BUILD_CLI "Build the gpurt command-line program (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
+option(GPURT_BUILD_EMBREE_ORACLE "Build the Embree cross-check tests when Embree is found" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+set(GPURT_HAS_CUDA OFF)
+if(GPURT_ENABLE_CUDA)
+  include(CheckLanguage)
+  check_language(CUDA)
+  if(CMAKE_CUDA_COMPILER)
+    # `native` fails where there is no GPU (CI); default to Hopper, the card we measure on.
+    if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
+      set(CMAKE_CUDA_ARCHITECTURES 90)
+    endif()
+    enable_language(CUDA)
+    set(CMAKE_CUDA_STANDARD 17)
+    set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+    set(GPURT_HAS_CUDA ON)
+  endif()
+endif()
+message(STATUS "gpurt: CUDA renderer ${GPURT_HAS_CUDA}")
+
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_path(GPURT_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+
+# ---- the header-only library -----------------------------------------------------------
+add_library(gpurt INTERFACE)
+add_library(gpurt::gpurt ALIAS gpurt)
+target_include_directories(gpurt INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(gpurt SYSTEM INTERFACE
+  $<BUILD_INTERFACE:${GPURT_STB_INCLUDE_DIR}>)
+target_link_libraries(gpurt INTERFACE glm::glm Threads::Threads)
+target_compile_features(gpurt INTERFACE cxx_std_17)
+# GLM 0.9.9.8 under nvcc 13: #20012 warns on its defaulted __host__ __device__ functions.
+target_compile_options(gpurt INTERFACE
+  $<$<COMPILE_LANGUAGE:CUDA>:-diag-suppress=20012 --expt-relaxed-constexpr>)
+
+# Warnings for our own targets (not exported to users).
+add_library(gpurt_warnings INTERFACE)
+target_compile_options(gpurt_warnings INTERFACE
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wshadow>
+  $<$<COMPILE_LANGUAGE:CUDA>:-Xcompiler=-Wall,-Wextra>)
+
+# ---- install and package ---------------------------------------------------------------
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS gpurt EXPORT gpurtTargets)
+install(DIRECTORY include/gpurt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT gpurtTargets NAMESPACE gpurt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gpurt)
+configure_package_config_file(cmake/gpurtConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/gpurtConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gpurt)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gpurtConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gpurtConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gpurtConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gpurt)
+
+# ---- programs and tests ----------------------------------------------------------------
+if(GPURT_BUILD_CLI)
+  add_subdirectory(cli)
+endif()
+if(GPURT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,17 @@
+// The GPU backend of a build without CUDA: there is no device to offer.
+#include "backend.hpp"
+
+#include "gpurt/error.hpp"
+
+namespace gpurt::cli {
+
+bool gpu_available(std::string& why) {
+    why = "this gpurt was built without CUDA";
+    return false;
+}
+
+GpuRenderResult render_gpu(const Scene&, const Camera&, Image&) {
+    GPURT_THROW(CudaError, "the GPU renderer is not available: this gpurt was built without CUDA");
+}
+
+}  // namespace gpurt::cli
