@@ -1,16 +1,46 @@
 #pragma once
 /// \file intersect.hpp
-/// Nearest-hit and any-hit queries of a ray against the whole scene, by testing every
-/// primitive (the thesis's brute force, §4.3), and the surface data of a hit.
+/// Nearest-hit and any-hit queries of a ray against the whole scene, through the BVH or by
+/// testing every primitive, and the surface data of a hit.
 #include "gpurt/scene_view.hpp"
 
 namespace gpurt {
 
+/// Test of ray against scene primitive `prim` (spheres first, then triangles); on a hit
+/// with t_min < t < t_max writes t and returns true.
+GPURT_HD GPURT_INLINE bool intersect_primitive(const SceneView& scene, const Ray& ray, const WatertightRay& w,
+                                               std::uint32_t prim, float& t) {
+    if (prim < scene.sphere_count) {
+        const Sphere& s = scene.spheres[prim];
+        return intersect_sphere(ray, s.center, s.radius, t);
+    }
+    const Triangle& tri = scene.triangles[prim - scene.sphere_count];
+    return intersect_triangle(ray, w, tri.a, tri.b, tri.c, t);
+}
+
 /// Nearest primitive hit with ray.t_min < t < ray.t_max (SPEC §2), or a Hit with
-/// prim == k_no_hit and t == ray.t_max. Ties in t go to the lower primitive index.
+/// prim == k_no_hit and t == ray.t_max. Through the BVH when the scene has one (thesis
+/// §7.2), else by testing every primitive (the thesis's brute force, §4.3); both find the
+/// same hit up to ties in t.
 GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
     Ray r = ray;
     Hit best = no_hit(ray.t_max);
+    const WatertightRay w = make_watertight_ray(r.dir);
+    if (scene.bvh.node_count > 0) {
+        traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
+            r.t_max = t_max;
+            for (std::uint32_t i = first; i < first + count; ++i) {
+                const std::uint32_t prim = scene.bvh.prim_order[i];
+                float t;
+                if (intersect_primitive(scene, r, w, prim, t)) {
+                    best = Hit{t, prim};
+                    r.t_max = t;
+                }
+            }
+            return r.t_max;
+        });
+        return best;
+    }
     for (std::uint32_t i = 0; i < scene.sphere_count; ++i) {
         float t;
         if (intersect_sphere(r, scene.spheres[i].center, scene.spheres[i].radius, t)) {
@@ -18,7 +48,6 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
             r.t_max = t;
         }
     }
-    const WatertightRay w = make_watertight_ray(r.dir);
     for (std::uint32_t i = 0; i < scene.triangle_count; ++i) {
         const Triangle& tri = scene.triangles[i];
         float t;
@@ -33,11 +62,25 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
 /// True when any primitive lies on the ray with t_min < t < t_max; stops at the first
 /// such primitive (shadow rays, §2.3.3).
 GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
+    const WatertightRay w = make_watertight_ray(ray.dir);
+    if (scene.bvh.node_count > 0) {
+        bool hit = false;
+        traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
+            for (std::uint32_t i = first; i < first + count; ++i) {
+                float t;
+                if (intersect_primitive(scene, ray, w, scene.bvh.prim_order[i], t)) {
+                    hit = true;
+                    return -1.0f;
+                }
+            }
+            return t_max;
+        });
+        return hit;
+    }
     for (std::uint32_t i = 0; i < scene.sphere_count; ++i) {
         float t;
         if (intersect_sphere(ray, scene.spheres[i].center, scene.spheres[i].radius, t)) return true;
     }
-    const WatertightRay w = make_watertight_ray(ray.dir);
     for (std::uint32_t i = 0; i < scene.triangle_count; ++i) {
         const Triangle& tri = scene.triangles[i];
         float t;
