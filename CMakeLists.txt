@@ -5,6 +5,7 @@ project(gpurt VERSION 0.1.0 DESCRIPTION "A small CUDA Whitted ray tracer" LANGUA
 option(GPURT_ENABLE_CUDA "Build the CUDA renderer and GPU tests when nvcc is found" ON)
 option(GPURT_BUILD_TESTS "Build the tests (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_CLI "Build the gpurt command-line program (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
+option(GPURT_BUILD_BENCH "Build the benchmark programs (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_EMBREE_ORACLE "Build the Embree cross-check tests when Embree is found" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -34,6 +35,7 @@ message(STATUS "gpurt: CUDA renderer ${GPURT_HAS_CUDA}")
 
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
+find_package(tinyobjloader REQUIRED)  # io/obj.hpp (OBJ meshes)
 find_path(GPURT_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
 # ---- the header-only library -----------------------------------------------------------
@@ -44,7 +46,7 @@ target_include_directories(gpurt INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(gpurt SYSTEM INTERFACE
   $<BUILD_INTERFACE:${GPURT_STB_INCLUDE_DIR}>)
-target_link_libraries(gpurt INTERFACE glm::glm Threads::Threads)
+target_link_libraries(gpurt INTERFACE glm::glm Threads::Threads tinyobjloader::tinyobjloader)
 target_compile_features(gpurt INTERFACE cxx_std_17)
 # GLM 0.9.9.8 under nvcc 13: #20012 warns on its defaulted __host__ __device__ functions.
 target_compile_options(gpurt INTERFACE
@@ -73,6 +75,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gpurtConfig.cmake ${CMAKE_CURRENT_BINA
 # ---- programs and tests ----------------------------------------------------------------
 if(GPURT_BUILD_CLI)
   add_subdirectory(cli)
+endif()
+if(GPURT_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()
 if(GPURT_BUILD_TESTS)
   enable_testing()

@@ -1,1 +1,36 @@
-# filled in by the CLI work; see cli/backend.hpp and cli/bench.hpp for the seams
+# The gpurt program (docs/cli.md). Its GPU half is gpu_backend.cu where the build has CUDA,
+# else gpu_backend_none.cpp; `gpurt bench` joins when bench.cpp exists.
+find_package(CLI11 CONFIG REQUIRED)
+
+set(gpurt_cli_sources main.cpp render_command.cpp interrupt.cpp progress.cpp)
+set(gpurt_cli_has_cuda 0)
+if(GPURT_HAS_CUDA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gpu_backend.cu)
+  list(APPEND gpurt_cli_sources gpu_backend.cu)
+  set(gpurt_cli_has_cuda 1)
+else()
+  list(APPEND gpurt_cli_sources gpu_backend_none.cpp)
+endif()
+
+set(gpurt_cli_has_bench OFF)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+  # bench.cpp and its helpers bench_*.cpp (and bench_*.cu in a CUDA build).
+  file(GLOB gpurt_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench*.cpp)
+  if(gpurt_cli_has_cuda)
+    file(GLOB gpurt_bench_cuda_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench*.cu)
+    list(APPEND gpurt_bench_sources ${gpurt_bench_cuda_sources})
+  endif()
+  list(APPEND gpurt_cli_sources ${gpurt_bench_sources})
+  set(gpurt_cli_has_bench ON)
+endif()
+message(STATUS "gpurt: CLI with CUDA backend ${gpurt_cli_has_cuda}, bench ${gpurt_cli_has_bench}")
+
+add_executable(gpurt_cli ${gpurt_cli_sources})
+set_target_properties(gpurt_cli PROPERTIES OUTPUT_NAME gpurt)
+target_include_directories(gpurt_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gpurt_cli PRIVATE gpurt::gpurt gpurt_warnings CLI11::CLI11)
+target_compile_definitions(gpurt_cli PRIVATE GPURT_CLI_HAS_CUDA=${gpurt_cli_has_cuda})
+if(gpurt_cli_has_bench)
+  target_compile_definitions(gpurt_cli PRIVATE GPURT_CLI_HAS_BENCH=1)
+endif()
+
+install(TARGETS gpurt_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

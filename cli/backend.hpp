@@ -6,7 +6,9 @@
 #include "gpurt/io/scene.hpp"
 #include "gpurt/shading.hpp"
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 namespace gpurt::cli {
 
@@ -23,5 +25,23 @@ struct GpuRenderResult {
 
 /// Renders `scene` with `camera` on the GPU into `out`. Throws gpurt::CudaError.
 GpuRenderResult render_gpu(const Scene& scene, const Camera& camera, Image& out);
+
+/// What `gpurt bench` measures of one scene on the GPU.
+struct GpuBenchResult {
+    std::vector<double> frame_ms;   ///< per timed run: kernel + copy of the frame back (CUDA events)
+    std::vector<double> kernel_ms;  ///< per timed run: the kernel alone (CUDA events)
+    RayCounts counts{};             ///< rays of one frame
+    Image image;                    ///< the last frame
+    std::string device_name;
+    std::size_t device_bytes = 0;   ///< device memory the render took (cudaMemGetInfo before/after)
+    int registers = 0;              ///< per thread, of the kernel used
+    std::size_t local_bytes = 0;    ///< stack frame per thread, of the kernel used
+    int stack_capacity = 0;         ///< pending-ray entries of the kernel used
+};
+
+/// Uploads `scene` once, renders `warmup` untimed and then `runs` timed frames with
+/// `camera`. `full_stack`: use the k_max_depth + 1 stack whatever the depth (for comparing).
+/// Throws gpurt::CudaError.
+GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, bool full_stack = false);
 
 }  // namespace gpurt::cli

@@ -16,7 +16,7 @@ namespace gpurt {
 /// a leaf (count > 0, primitives prim_order[index .. index + count)). Every node has two
 /// real children; a one-primitive scene's root has the same leaf twice.
 /// 64 bytes: four 16-byte loads on the GPU fetch both children's boxes and references.
-struct BvhNode {
+struct alignas(16) BvhNode {
     Vec3 lo0;
     std::int32_t index0;
     Vec3 hi0;

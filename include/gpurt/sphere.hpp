@@ -7,7 +7,7 @@
 namespace gpurt {
 
 /// A sphere; `material` is a 0-based index into the scene's materials.
-struct Sphere {
+struct alignas(16) Sphere {
     Vec3 center;
     float radius;
     Vec3 color;
@@ -37,9 +37,14 @@ GPURT_HD GPURT_INLINE bool intersect_sphere(const Ray& ray, const Vec3& center, 
     return true;
 }
 
-/// Outward unit normal of the sphere at a point p on its surface: (p − S)/r (§2.2.2).
+/// Outward unit normal of the sphere at a point p on its surface: (p − S)/r (§2.2.2),
+/// computed as normalize(p − S). A float hit point lies off the surface by up to ~1e-4 of
+/// its distance (the cancellation in t_h²), so (p − S)/r can be 1e-4 short of unit length;
+/// the mirror and refracted rays built from it are then not unit either, the next sphere
+/// test (which assumes |D| = 1) misses the surface by more than ε and the ray hits its own
+/// sphere again (found by the golden tests' independent tracer in scenes/many.txt).
 GPURT_HD GPURT_INLINE Vec3 sphere_normal(const Sphere& s, const Vec3& p) {
-    return (p - s.center) * (1.0f / s.radius);
+    return glm::normalize(p - s.center);
 }
 
 }  // namespace gpurt

@@ -27,8 +27,16 @@ struct PendingRay {
 /// unclamped. Branches of weight exactly 0 are not traced. Counts every ray traced into
 /// `counts` (primary, shadow, reflection, refraction). `scene.depth` must be in
 /// [0, k_max_depth].
+///
+/// `Capacity` is the size of the pending-ray stack; a depth-first walk of depth d needs
+/// d + 1. The default fits every legal depth; the CUDA renderer instantiates it per depth
+/// so each GPU thread's stack frame is only as large as the render needs. A scene.depth
+/// above Capacity − 1 is walked as Capacity − 1 (never a stack overflow).
+template <int Capacity = k_max_depth + 1>
 GPURT_HD GPURT_INLINE Vec3 trace_tree(const SceneView& scene, const Ray& primary, RayCounts& counts) {
-    PendingRay stack[k_max_depth + 1];
+    static_assert(Capacity >= 1, "the stack holds at least the primary ray");
+    PendingRay stack[Capacity];
+    const int depth = scene.depth < Capacity - 1 ? scene.depth : Capacity - 1;
     int top = 0;
     stack[top++] = PendingRay{primary, 1.0f, 0, RayKind::primary};
     Vec3 color(0.0f);
@@ -52,7 +60,7 @@ GPURT_HD GPURT_INLINE Vec3 trace_tree(const SceneView& scene, const Ray& primary
 
         color += node.weight * local_color(scene, s.position, above, n, r, s.color, m, counts.shadow);
 
-        if (node.level >= scene.depth) continue;
+        if (node.level >= depth) continue;
         const int next = node.level + 1;
         // Push refraction first so the mirror branch is walked first; the order does not
         // change the sum beyond float rounding.

@@ -10,7 +10,7 @@
 namespace gpurt {
 
 /// A triangle A, B, C; `material` is a 0-based index into the scene's materials.
-struct Triangle {
+struct alignas(16) Triangle {
     Vec3 a;
     std::uint32_t material;
     Vec3 b;

@@ -48,18 +48,59 @@ struct ChildRef {
     std::uint32_t count;
 };
 
+/// Per-bin sums of one binning pass: primitive boxes, centroid boxes and counts.
+struct Bins {
+    Aabb box[3][k_bins];
+    Aabb centroid[3][k_bins];
+    std::uint32_t count[3][k_bins];
+
+    void clear() {
+        for (int a = 0; a < 3; ++a) {
+            for (int b = 0; b < k_bins; ++b) {
+                box[a][b] = Aabb::empty();
+                centroid[a][b] = Aabb::empty();
+                count[a][b] = 0;
+            }
+        }
+    }
+    void merge(const Bins& o) {
+        for (int a = 0; a < 3; ++a) {
+            for (int b = 0; b < k_bins; ++b) {
+                box[a][b].extend(o.box[a][b]);
+                centroid[a][b].extend(o.centroid[a][b]);
+                count[a][b] += o.count[a][b];
+            }
+        }
+    }
+};
+
+/// What a range of refs is: its box and the box of its centroids (known from the parent's
+/// bins, so no pass over the refs recomputes them).
+struct Range {
+    std::uint32_t begin, end;
+    Aabb box;
+    Aabb centroid_box;
+    std::uint32_t count() const { return end - begin; }
+};
+
 class BvhBuilder {
 public:
     BvhBuilder(std::vector<BuildRef>& refs, const BvhBuildOptions& opt, Bvh& out)
         : refs_(refs), opt_(opt), out_(out) {
-        const int hw = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
-        spare_threads_.store(std::max(0, hw - 1));
+        threads_ = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
+        threads_ = std::max(1, threads_);
+        spare_threads_.store(threads_ - 1);
     }
 
     void build() {
         const std::uint32_t n = static_cast<std::uint32_t>(refs_.size());
-        out_.nodes.assign(std::max<std::uint32_t>(1, n > 1 ? n - 1 : 1), BvhNode{});
+        out_.nodes.assign(n > 1 ? n - 1 : 1, BvhNode{});
         next_node_.store(1);
+        Range all{0, n, Aabb::empty(), Aabb::empty()};
+        for (const BuildRef& r : refs_) {
+            all.box.extend(r.box);
+            all.centroid_box.extend(r.centroid);
+        }
         if (n == 1) {
             const ChildRef leaf{refs_[0].box, 0, 1};
             set_child(out_.nodes[0], 0, leaf);
@@ -67,9 +108,9 @@ public:
             max_depth_.store(1);
         } else {
             // The root is always an inner node, so traversal starts at nodes[0].
-            std::uint32_t mid = 0;
-            if (!choose_split(0, n, bounds(0, n), mid)) mid = n / 2;
-            split_into(0, 0, mid, n, 1);
+            Range left, right;
+            if (!choose_split(all, left, right)) split_in_half(all, left, right);
+            split_into(0, left, right, 1);
         }
         out_.nodes.resize(next_node_.load());
         out_.prim_order.resize(n);
@@ -78,117 +119,145 @@ public:
     }
 
 private:
-    struct Split {
-        int axis = -1;
-        int bin = 0;  ///< refs with bin index < bin go left
-        float cost = infinity_f();
-        Aabb centroid_box;
-    };
-
-    Aabb bounds(std::uint32_t begin, std::uint32_t end) const {
-        Aabb b = Aabb::empty();
-        for (std::uint32_t i = begin; i < end; ++i) b.extend(refs_[i].box);
-        return b;
-    }
-
-    static int bin_of(const BuildRef& r, int axis, float lo, float scale) {
-        const int b = static_cast<int>((component(r.centroid, axis) - lo) * scale);
+    static int bin_of(const Vec3& centroid, int axis, float lo, float scale) {
+        const int b = static_cast<int>((component(centroid, axis) - lo) * scale);
         return std::min(k_bins - 1, std::max(0, b));
     }
 
-    Split find_split(std::uint32_t begin, std::uint32_t end) const {
-        Split best;
-        Aabb cb = Aabb::empty();
-        for (std::uint32_t i = begin; i < end; ++i) cb.extend(refs_[i].centroid);
-        best.centroid_box = cb;
-        for (int axis = 0; axis < 3; ++axis) {
-            const float lo = component(cb.lo, axis), ext = component(cb.hi, axis) - lo;
-            if (!(ext > 0.0f)) continue;
-            const float scale = static_cast<float>(k_bins) / ext;
-            Aabb boxes[k_bins];
-            std::uint32_t counts[k_bins] = {};
-            for (int b = 0; b < k_bins; ++b) boxes[b] = Aabb::empty();
-            for (std::uint32_t i = begin; i < end; ++i) {
-                const int b = bin_of(refs_[i], axis, lo, scale);
-                boxes[b].extend(refs_[i].box);
-                ++counts[b];
+    void bin_range(std::uint32_t begin, std::uint32_t end, const Aabb& cb, Bins& bins) const {
+        bins.clear();
+        float lo[3], scale[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = component(cb.lo, a);
+            const float ext = component(cb.hi, a) - lo[a];
+            scale[a] = ext > 0.0f ? static_cast<float>(k_bins) / ext : 0.0f;
+        }
+        for (std::uint32_t i = begin; i < end; ++i) {
+            const BuildRef& r = refs_[i];
+            for (int a = 0; a < 3; ++a) {
+                const int b = bin_of(r.centroid, a, lo[a], scale[a]);
+                bins.box[a][b].extend(r.box);
+                bins.centroid[a][b].extend(r.centroid);
+                ++bins.count[a][b];
             }
+        }
+    }
+
+    /// One binning pass over the range, spread over threads when the range is large.
+    void bin(const Range& r, Bins& bins) const {
+        constexpr std::uint32_t k_chunk = 65536;
+        const int parts = static_cast<int>(std::min<std::uint32_t>(static_cast<std::uint32_t>(threads_), r.count() / k_chunk));
+        if (parts <= 1) {
+            bin_range(r.begin, r.end, r.centroid_box, bins);
+            return;
+        }
+        std::vector<Bins> partial(static_cast<std::size_t>(parts));
+        std::vector<std::thread> pool;
+        const std::uint32_t step = (r.count() + parts - 1) / parts;
+        for (int p = 0; p < parts; ++p) {
+            const std::uint32_t b = r.begin + p * step, e = std::min(r.end, b + step);
+            pool.emplace_back([&, b, e, p] { bin_range(b, e, r.centroid_box, partial[p]); });
+        }
+        for (std::thread& t : pool) t.join();
+        bins = partial[0];
+        for (int p = 1; p < parts; ++p) bins.merge(partial[p]);
+    }
+
+    /// Decides by the SAH whether `r` is split; if so partitions its refs and describes the
+    /// two sides. False (refs untouched) when a leaf is cheaper and small enough.
+    bool choose_split(const Range& r, Range& left, Range& right) {
+        const std::uint32_t count = r.count();
+        Bins bins;
+        bin(r, bins);
+        int best_axis = -1, best_bin = 0;
+        float best_cost = infinity_f();
+        for (int a = 0; a < 3; ++a) {
+            if (!(component(r.centroid_box.hi, a) > component(r.centroid_box.lo, a))) continue;
             float right_cost[k_bins];
             Aabb acc = Aabb::empty();
             std::uint32_t cnt = 0;
             for (int b = k_bins - 1; b > 0; --b) {
-                acc.extend(boxes[b]);
-                cnt += counts[b];
+                acc.extend(bins.box[a][b]);
+                cnt += bins.count[a][b];
                 right_cost[b] = acc.half_area() * static_cast<float>(cnt);
             }
             acc = Aabb::empty();
             cnt = 0;
             for (int b = 1; b < k_bins; ++b) {
-                acc.extend(boxes[b - 1]);
-                cnt += counts[b - 1];
-                if (cnt == 0 || cnt == end - begin) continue;
+                acc.extend(bins.box[a][b - 1]);
+                cnt += bins.count[a][b - 1];
+                if (cnt == 0 || cnt == count) continue;
                 const float cost = acc.half_area() * static_cast<float>(cnt) + right_cost[b];
-                if (cost < best.cost) {
-                    best.cost = cost;
-                    best.axis = axis;
-                    best.bin = b;
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best_axis = a;
+                    best_bin = b;
                 }
             }
         }
-        return best;
-    }
-
-    /// Makes the child for refs [begin, end): a leaf, or a new inner node split further.
-    ChildRef make_child(std::uint32_t begin, std::uint32_t end, int depth) {
-        const Aabb box = bounds(begin, end);
-        const std::uint32_t count = end - begin;
-        std::uint32_t mid = 0;
-        if (count == 1 || depth >= k_bvh_max_depth - 1 || !choose_split(begin, end, box, mid)) {
-            note_depth(depth);
-            return ChildRef{box, static_cast<std::int32_t>(begin), count};
-        }
-        const std::int32_t node = static_cast<std::int32_t>(next_node_.fetch_add(1));
-        split_into(node, begin, mid, end, depth + 1);
-        return ChildRef{box, node, 0};
-    }
-
-    /// Decides whether refs [begin, end) are split and partitions them at `mid` if so.
-    /// False (refs untouched) when a leaf is cheaper by the SAH and small enough.
-    bool choose_split(std::uint32_t begin, std::uint32_t end, const Aabb& box, std::uint32_t& mid) {
-        const std::uint32_t count = end - begin;
-        const Split s = find_split(begin, end);
-        if (s.axis >= 0) {
-            const float split_cost = opt_.traversal_cost + s.cost / std::max(box.half_area(), 1e-30f);
-            if (split_cost >= static_cast<float>(count) && count <= static_cast<std::uint32_t>(opt_.max_leaf_size))
-                return false;
-            const float lo = component(s.centroid_box.lo, s.axis);
-            const float scale = static_cast<float>(k_bins) / (component(s.centroid_box.hi, s.axis) - lo);
-            auto it = std::partition(refs_.begin() + begin, refs_.begin() + end, [&](const BuildRef& r) {
-                return bin_of(r, s.axis, lo, scale) < s.bin;
-            });
-            mid = static_cast<std::uint32_t>(it - refs_.begin());
+        if (best_axis < 0) {
+            // All centroids coincide: no plane separates them.
+            if (count <= static_cast<std::uint32_t>(opt_.max_leaf_size)) return false;
+            split_in_half(r, left, right);
             return true;
         }
-        // All centroids coincide: no plane separates them. Split the range in half when it
-        // is too big for a leaf (ordered by id, so the result stays deterministic).
-        if (count <= static_cast<std::uint32_t>(opt_.max_leaf_size)) return false;
-        std::sort(refs_.begin() + begin, refs_.begin() + end,
-                  [](const BuildRef& a, const BuildRef& b) { return a.id < b.id; });
-        mid = begin + count / 2;
+        const float split_cost = opt_.traversal_cost + best_cost / std::max(r.box.half_area(), 1e-30f);
+        if (split_cost >= static_cast<float>(count) && count <= static_cast<std::uint32_t>(opt_.max_leaf_size))
+            return false;
+        const float lo = component(r.centroid_box.lo, best_axis);
+        const float scale = static_cast<float>(k_bins) / (component(r.centroid_box.hi, best_axis) - lo);
+        auto it = std::partition(refs_.begin() + r.begin, refs_.begin() + r.end, [&](const BuildRef& ref) {
+            return bin_of(ref.centroid, best_axis, lo, scale) < best_bin;
+        });
+        const std::uint32_t mid = static_cast<std::uint32_t>(it - refs_.begin());
+        left = Range{r.begin, mid, Aabb::empty(), Aabb::empty()};
+        right = Range{mid, r.end, Aabb::empty(), Aabb::empty()};
+        for (int b = 0; b < k_bins; ++b) {
+            Range& side = b < best_bin ? left : right;
+            side.box.extend(bins.box[best_axis][b]);
+            side.centroid_box.extend(bins.centroid[best_axis][b]);
+        }
         return true;
     }
 
-    /// Fills `node` with the children for refs [begin, mid) and [mid, end).
-    void split_into(std::int32_t node, std::uint32_t begin, std::uint32_t mid, std::uint32_t end, int depth) {
+    /// Splits the range in two halves by primitive id (deterministic), recomputing boxes.
+    void split_in_half(const Range& r, Range& left, Range& right) {
+        std::sort(refs_.begin() + r.begin, refs_.begin() + r.end,
+                  [](const BuildRef& a, const BuildRef& b) { return a.id < b.id; });
+        const std::uint32_t mid = r.begin + r.count() / 2;
+        left = Range{r.begin, mid, Aabb::empty(), Aabb::empty()};
+        right = Range{mid, r.end, Aabb::empty(), Aabb::empty()};
+        for (Range* side : {&left, &right}) {
+            for (std::uint32_t i = side->begin; i < side->end; ++i) {
+                side->box.extend(refs_[i].box);
+                side->centroid_box.extend(refs_[i].centroid);
+            }
+        }
+    }
+
+    /// Makes the child for range `r`: a leaf, or a new inner node split further.
+    ChildRef make_child(const Range& r, int depth) {
+        Range left, right;
+        if (r.count() == 1 || depth >= k_bvh_max_depth - 1 || !choose_split(r, left, right)) {
+            note_depth(depth);
+            return ChildRef{r.box, static_cast<std::int32_t>(r.begin), r.count()};
+        }
+        const std::int32_t node = static_cast<std::int32_t>(next_node_.fetch_add(1));
+        split_into(node, left, right, depth + 1);
+        return ChildRef{r.box, node, 0};
+    }
+
+    /// Fills `node` with the children made from `l` and `r`.
+    void split_into(std::int32_t node, const Range& l, const Range& r, int depth) {
         ChildRef left, right;
-        if (end - begin >= k_parallel_min_prims && take_thread()) {
-            std::thread t([&] { left = make_child(begin, mid, depth); });
-            right = make_child(mid, end, depth);
+        if (l.count() + r.count() >= k_parallel_min_prims && take_thread()) {
+            std::thread t([&] { left = make_child(l, depth); });
+            right = make_child(r, depth);
             t.join();
             spare_threads_.fetch_add(1);
         } else {
-            left = make_child(begin, mid, depth);
-            right = make_child(mid, end, depth);
+            left = make_child(l, depth);
+            right = make_child(r, depth);
         }
         set_child(out_.nodes[node], 0, left);
         set_child(out_.nodes[node], 1, right);
@@ -225,6 +294,7 @@ private:
     std::vector<BuildRef>& refs_;
     const BvhBuildOptions& opt_;
     Bvh& out_;
+    int threads_ = 1;
     std::atomic<std::uint32_t> next_node_{0};
     std::atomic<int> spare_threads_{0};
     std::atomic<int> max_depth_{0};

@@ -2,6 +2,7 @@
 /// \file io/scene.hpp
 /// A whole scene on the host: owning arrays built by the readers, and the SceneView that
 /// the CPU renderer traces (the CUDA renderer uploads the arrays and builds its own view).
+#include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/scene_view.hpp"
 
 #include <vector>
@@ -23,6 +24,7 @@ struct Scene {
     std::vector<Material> materials;
     std::vector<PointLight> lights;
     float epsilon = 0.0f;  ///< 1e-4 × bounding-box diagonal of all primitives (SPEC §2)
+    Bvh bvh;               ///< empty unless build_scene_bvh() ran: then traced through it
 
     std::uint32_t object_count() const { return static_cast<std::uint32_t>(spheres.size() + triangles.size()); }
 };
@@ -56,7 +58,15 @@ inline SceneView make_view(const Scene& scene) {
     v.light_count = static_cast<std::uint32_t>(scene.lights.size());
     v.epsilon = scene.epsilon;
     v.depth = scene.depth;
+    v.bvh = scene.bvh.view();
     return v;
+}
+
+/// Builds (or rebuilds) the scene's BVH over all its spheres and triangles (thesis §7.2).
+/// Call again after changing the primitives.
+inline void build_scene_bvh(Scene& scene, const BvhBuildOptions& opt = {}) {
+    scene.bvh = Bvh{};
+    scene.bvh = build_bvh(primitive_boxes(make_view(scene)), opt);
 }
 
 }  // namespace gpurt

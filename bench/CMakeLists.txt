@@ -1,0 +1,12 @@
+# Benchmark programs (not tests): see docs/performance.md for how they are run.
+find_package(tinyobjloader REQUIRED)
+if(GPURT_HAS_CUDA)
+  add_executable(gpurt_mesh_rays mesh_rays.cu)
+  target_link_libraries(gpurt_mesh_rays PRIVATE gpurt::gpurt gpurt_warnings tinyobjloader::tinyobjloader)
+  target_compile_options(gpurt_mesh_rays PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-Xptxas=-v>)
+endif()
+find_package(embree 3 QUIET)
+if(embree_FOUND)
+  add_executable(gpurt_embree_peer embree_peer.cpp)
+  target_link_libraries(gpurt_embree_peer PRIVATE gpurt::gpurt gpurt_warnings tinyobjloader::tinyobjloader embree)
+endif()

@@ -1,0 +1,269 @@
+// `gpurt render` (see render_command.hpp and docs/cli.md).
+#include "render_command.hpp"
+
+#include "backend.hpp"
+#include "exit_codes.hpp"
+#include "interrupt.hpp"
+#include "progress.hpp"
+
+#include "gpurt/cpu/render.hpp"
+#include "gpurt/error.hpp"
+#include "gpurt/io/png.hpp"
+#include "gpurt/io/scene_file.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <thread>
+#include <vector>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace gpurt::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr int k_tile = 16;
+constexpr int k_max_threads = 4096;
+
+/// Folder part of `path` ("." for a bare file name, "/" for a file in the root).
+std::string parent_folder(const std::string& path) {
+    const std::size_t slash = path.find_last_of('/');
+    if (slash == std::string::npos) return ".";
+    if (slash == 0) return "/";
+    return path.substr(0, slash);
+}
+
+/// Fails fast, before any rendering, when OUT cannot be created: its folder is missing,
+/// not a folder, or not writable, or OUT itself is a folder. Throws IoError.
+void check_output_path(const std::string& out) {
+    if (out.empty()) GPURT_THROW(UsageError, "-o/--output: the output file name is empty");
+    if (out.back() == '/') GPURT_THROW(IoError, "cannot write " + out + ": the name ends in '/'");
+    struct stat st {};
+    if (::stat(out.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+        GPURT_THROW(IoError, "cannot write " + out + ": it is a folder");
+    }
+    const std::string folder = parent_folder(out);
+    if (::stat(folder.c_str(), &st) != 0) {
+        const int e = errno;
+        if (e == ENOENT) GPURT_THROW(IoError, "cannot write " + out + ": folder " + folder + " does not exist");
+        GPURT_THROW(IoError, "cannot write " + out + ": folder " + folder + ": " + std::strerror(e));
+    }
+    if (!S_ISDIR(st.st_mode)) GPURT_THROW(IoError, "cannot write " + out + ": " + folder + " is not a folder");
+    if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+        const int e = errno;
+        GPURT_THROW(IoError, "cannot write " + out + ": folder " + folder + ": " + std::strerror(e));
+    }
+}
+
+/// A missing scene file or a folder in its place is a bad argument (exit 2), like a bad
+/// scene; a file that exists but cannot be read is an I/O failure, left to the reader
+/// (IoError, exit 1).
+void check_scene_path(const std::string& path) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) {
+        if (errno == ENOENT || errno == ENOTDIR) GPURT_THROW(UsageError, path + ": no such scene file");
+        return;
+    }
+    if (S_ISDIR(st.st_mode)) GPURT_THROW(UsageError, path + ": is a folder, not a scene file");
+}
+
+enum class Device { cpu, gpu };
+
+/// --device as decided: `gpu` must have a usable GPU; `auto` takes it when there is one.
+Device choose_device(const std::string& requested) {
+    if (requested == "cpu") return Device::cpu;
+    std::string why;
+    const bool usable = gpu_available(why);
+    if (requested == "gpu") {
+        if (!usable) GPURT_THROW(CudaError, "--device gpu: no usable GPU: " + why);
+        return Device::gpu;
+    }
+    if (usable) return Device::gpu;
+#if GPURT_CLI_HAS_CUDA
+    // Only a build that could have used a GPU says why it did not; in a CPU-only build
+    // `auto` simply means the CPU (docs/cli.md).
+    std::fprintf(stderr, "gpurt: no usable GPU (%s); falling back to the CPU\n", why.c_str());
+#endif
+    return Device::cpu;
+}
+
+int threads_used(int requested, const Camera& cam) {
+    const int tiles = ((cam.width + k_tile - 1) / k_tile) * ((cam.height + k_tile - 1) / k_tile);
+    const int threads = requested > 0 ? requested : static_cast<int>(std::thread::hardware_concurrency());
+    return std::max(1, std::min(threads, tiles));
+}
+
+int report_interrupt(int sig, const char* what) {
+    std::fprintf(stderr, "gpurt: interrupted by %s; %s\n", signal_name(sig), what);
+    return exit_for_signal(sig);
+}
+
+void print_stats(const RenderOptions& opt, const Scene& scene, const std::string& device_text, double read_ms,
+                 double render_ms, double write_ms, const RayCounts& counts) {
+    std::printf("scene       %s: %u spheres, %u triangles, %u lights; %dx%d, depth %d\n", opt.scene_path.c_str(),
+                static_cast<unsigned>(scene.spheres.size()), static_cast<unsigned>(scene.triangles.size()),
+                static_cast<unsigned>(scene.lights.size()), scene.camera.width, scene.camera.height, scene.depth);
+    std::printf("device      %s\n", device_text.c_str());
+    std::printf("read        %10.3f ms\n", read_ms);
+    std::printf("render      %10.3f ms\n", render_ms);
+    std::printf("write       %10.3f ms\n", write_ms);
+    std::printf("rays        primary     %14llu\n", static_cast<unsigned long long>(counts.primary));
+    std::printf("            shadow      %14llu\n", static_cast<unsigned long long>(counts.shadow));
+    std::printf("            reflection  %14llu\n", static_cast<unsigned long long>(counts.reflection));
+    std::printf("            refraction  %14llu\n", static_cast<unsigned long long>(counts.refraction));
+    std::printf("            total       %14llu\n", static_cast<unsigned long long>(counts.total()));
+    const double seconds = render_ms / 1000.0;
+    if (seconds > 0.0) {
+        std::printf("rays/s      %.4g\n", static_cast<double>(counts.total()) / seconds);
+    } else {
+        std::printf("rays/s      n/a\n");
+    }
+    std::fflush(stdout);
+}
+
+}  // namespace
+
+ImageSize parse_size(const std::string& text) {
+    const auto bad = [&](const std::string& why) {
+        GPURT_THROW(UsageError, "--size: expected WIDTHxHEIGHT, each 1.." + std::to_string(k_max_image_side) +
+                                    ", got '" + text + "' (" + why + ")");
+    };
+    const std::size_t x = text.find_first_of("xX");
+    if (x == std::string::npos) bad("no 'x'");
+    const auto side = [&](const std::string& digits) {
+        if (digits.empty() || digits.size() > 6 || digits.find_first_not_of("0123456789") != std::string::npos) {
+            bad("'" + digits + "' is not a whole number");
+        }
+        const int v = std::stoi(digits);
+        if (v < 1 || v > k_max_image_side) bad(digits + " is out of range");
+        return v;
+    };
+    return ImageSize{side(text.substr(0, x)), side(text.substr(x + 1))};
+}
+
+CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
+    CLI::App* cmd = app.add_subcommand("render", "Render a scene file (format v1.0) to a PNG image");
+    cmd->add_option("SCENE", opt.scene_path, "Scene file to render (docs/scene-format.md)")
+        ->required()
+        ->type_name("FILE");
+    cmd->add_option("-o,--output", opt.output_path,
+                    "Output PNG file (required). Written to a temporary file beside it and renamed when "
+                    "complete, so a failed run leaves an existing file untouched")
+        ->required()
+        ->type_name("OUT.png");
+    cmd->add_option("--device", opt.device,
+                    "Where to render: cpu, gpu, or auto = the GPU when this build has CUDA and a usable "
+                    "device, else the CPU (default: auto)")
+        ->check(CLI::IsMember({"cpu", "gpu", "auto"}))
+        ->type_name("DEVICE");
+    cmd->add_option("--threads", opt.threads,
+                    "CPU rendering threads, 0 = one per core (default: 0); the image is the same for "
+                    "any count; ignored on the GPU")
+        ->check(CLI::Range(0, k_max_threads))
+        ->type_name("N");
+    cmd->add_option("--size", opt.size,
+                    "Image size, overriding the scene's <Screen> width and height (each 1.." +
+                        std::to_string(k_max_image_side) +
+                        "); zoom is scaled by new width / old width so the horizontal field of view "
+                        "stays (default: the scene's)")
+        ->type_name("WxH");
+    cmd->add_option("--depth", opt.depth,
+                    "Maximum reflection/refraction depth 0.." + std::to_string(k_max_depth) +
+                        ", overriding the scene's (default: the scene's)")
+        ->check(CLI::Range(0, k_max_depth))
+        ->type_name("N");
+    cmd->add_flag("--stats", opt.stats,
+                  "Print to stdout the time of each stage (read, render, write) and the rays traced "
+                  "by kind (primary, shadow, reflection, refraction, total) and rays/s");
+    cmd->add_flag("-q,--quiet", opt.quiet,
+                  "No progress line (it is shown on stderr only when stderr is a terminal and the "
+                  "render runs longer than about 1 s); warnings and errors are still printed");
+    cmd->footer(
+        "Exit status: 0 image written; 1 I/O failure (output folder missing or not writable, disk\n"
+        "full, unreadable scene), CUDA error, or --device gpu without a usable GPU; 2 bad scene file\n"
+        "(stderr names FILE:LINE), missing scene file or bad arguments; 130 / 143 interrupted by\n"
+        "SIGINT / SIGTERM. On any failure nothing is written and an existing OUT.png is left as it\n"
+        "was. With --device auto in a CUDA build that finds no usable GPU, one line on stderr says so\n"
+        "and the CPU renders. See docs/cli.md.");
+    return cmd;
+}
+
+int run_render(const RenderOptions& opt) {
+    install_interrupt_handlers();
+
+    // Everything that can be checked without the scene is checked first (fail fast).
+    ImageSize size{0, 0};
+    if (!opt.size.empty()) size = parse_size(opt.size);
+    check_output_path(opt.output_path);
+    check_scene_path(opt.scene_path);
+    const Device device = choose_device(opt.device);
+
+    const Clock::time_point t_read = Clock::now();
+    std::vector<std::string> warnings;
+    Scene scene = read_scene_file(opt.scene_path, &warnings);
+    const double read_ms = ms_since(t_read);
+    // The reader words its warnings "FILE:LINE: warning: ...", like a compiler.
+    for (const std::string& w : warnings) {
+        const bool tagged = w.find("warning:") != std::string::npos;
+        std::fprintf(stderr, "gpurt: %s%s\n", tagged ? "" : "warning: ", w.c_str());
+    }
+    if (const int sig = interrupt_signal()) return report_interrupt(sig, "no image written");
+
+    if (!opt.size.empty()) {
+        // Keep the horizontal field of view: zoom is in pixels of image width.
+        scene.camera.zoom *= static_cast<float>(size.width) / static_cast<float>(scene.camera.width);
+        scene.camera.width = size.width;
+        scene.camera.height = size.height;
+    }
+    if (opt.depth >= 0) scene.depth = opt.depth;
+
+    Image image;
+    RayCounts counts{};
+    std::string device_text;
+    const Clock::time_point t_render = Clock::now();
+    if (device == Device::gpu) {
+        const GpuRenderResult r = render_gpu(scene, scene.camera, image);
+        counts = r.counts;
+        char text[256];
+        std::snprintf(text, sizeof text, "gpu %s (kernels %.3f ms, with upload and copy back %.3f ms)",
+                      r.device_name.c_str(), r.kernel_ms, r.total_ms);
+        device_text = text;
+    } else {
+        ProgressLine progress(ProgressLine::wanted(opt.quiet));
+        CpuRenderOptions ro;
+        ro.threads = opt.threads;
+        ro.tile = k_tile;
+        ro.progress = [&progress](int done, int total) {
+            progress.update(done, total);
+            return interrupt_signal() == 0;
+        };
+        const CpuRenderResult r = render_cpu(make_view(scene), scene.camera, image, ro);
+        progress.finish();
+        counts = r.counts;
+        const int threads = threads_used(opt.threads, scene.camera);
+        device_text = "cpu, " + std::to_string(threads) + (threads == 1 ? " thread" : " threads");
+    }
+    const double render_ms = ms_since(t_render);
+    if (const int sig = interrupt_signal()) return report_interrupt(sig, "no image written");
+
+    const Clock::time_point t_write = Clock::now();
+    write_png(image, opt.output_path);
+    const double write_ms = ms_since(t_write);
+
+    if (opt.stats) print_stats(opt, scene, device_text, read_ms, render_ms, write_ms, counts);
+    // A signal that came during the (atomic) write let it finish: the image is complete.
+    if (const int sig = interrupt_signal()) return report_interrupt(sig, ("the image was written to " + opt.output_path).c_str());
+    return k_exit_ok;
+}
+
+}  // namespace gpurt::cli

@@ -1,0 +1,512 @@
+#!/usr/bin/env bash
+# Black-box tests of the gpurt program: `cli_test.sh CASE` runs test_CASE below.
+# Environment (set by tests/cli/CMakeLists.txt):
+#   GPURT     the gpurt binary            PNG_INFO  the gpurt_png_info helper
+#   DATA      tests/cli/data              WORK      a fresh folder for this case
+#   HAS_CUDA  1 when the binary has the CUDA backend, else 0
+#   CONFIG_HPP  include/gpurt/config.hpp (the version is read from it, not from the binary)
+# Exit 0 pass, 1 fail, 77 skipped.
+set -euo pipefail
+
+case_name=${1:?usage: cli_test.sh CASE}
+rm -rf "$WORK"
+mkdir -p "$WORK"
+cd "$WORK"
+
+fail() {
+    echo "FAIL [$case_name]: $*" >&2
+    if [[ -f stderr.txt ]]; then
+        echo "--- stderr of the last run:" >&2
+        cat stderr.txt >&2
+    fi
+    exit 1
+}
+
+# run ARGS...: runs gpurt, capturing stdout.txt, stderr.txt and $rc.
+run() {
+    set +e
+    "$GPURT" "$@" >stdout.txt 2>stderr.txt </dev/null
+    rc=$?
+    set -e
+}
+
+expect_rc() {
+    [[ $rc == "$1" ]] || fail "expected exit status $1, got $rc (gpurt ${*:2})"
+}
+
+# The error contract: exactly one line on stderr, starting "gpurt: ".
+expect_one_error_line() {
+    local n
+    n=$(wc -l <stderr.txt)
+    [[ $n == 1 ]] || fail "expected exactly one line on stderr, got $n"
+    grep -q '^gpurt: ' stderr.txt || fail "stderr line does not start with 'gpurt: '"
+}
+
+expect_stderr_matches() {
+    grep -Eq -- "$1" stderr.txt || fail "stderr does not match /$1/"
+}
+
+expect_stdout_has() {
+    local s
+    for s in "$@"; do
+        grep -Fq -- "$s" stdout.txt || fail "stdout does not mention '$s'"
+    done
+}
+
+expect_no_file() {
+    [[ ! -e $1 ]] || fail "$1 was created"
+}
+
+# No temporary file of the atomic PNG writer may be left in folder $1.
+expect_no_temp_files() {
+    local left
+    left=$(find "$1" -maxdepth 1 -name '*.tmp-*' | head -n 5)
+    [[ -z $left ]] || fail "temporary files left behind: $left"
+}
+
+# png_size FILE: prints "W H" or fails when FILE is not a valid PNG.
+png_size() {
+    "$PNG_INFO" "$1" | head -n 1 || fail "$1 is not a valid PNG"
+}
+
+# A scene that takes minutes to render at 1600x1200 (a screen filled with 192 reflective,
+# transparent spheres at depth 6; the renderer is brute force), so a signal is sure to
+# arrive while it renders, and each 16x16 tile is short, so cancelling is quick.
+write_slow_scene() {
+    local n=0 body="" x y
+    for ((y = 0; y < 12; y++)); do
+        for ((x = 0; x < 16; x++)); do
+            body+="<Sphere>
+position: $((x * 4 - 30)), $((y * 4 - 22)), -60
+radius: 2.2
+color: 0.6, 0.5, 0.4
+material: 1
+<end>
+"
+            n=$((n + 1))
+        done
+    done
+    cat >"$1" <<EOF
+scene file version 1.0
+Number of lights: 2
+Number of objects: $((n + 1))
+Number of materials: 1
+<Camera>
+position: 0, 0, 0
+direction: 0, 0, -1
+up direction: 0, 1, 0
+right direction: 1, 0, 0
+zoom: 48
+<end>
+<Screen>
+width: 64
+height: 48
+depth: 6
+<end>
+<Light>
+position: 10, 40, 10
+color: 1, 1, 1
+<end>
+<Light>
+position: -30, 10, 0
+color: 0.5, 0.5, 0.5
+<end>
+<Material>
+shininess: 30
+specular: 0.5
+reflection: 0.5
+refraction: 1.4
+transparency: 0.4
+<end>
+<Triangle>
+vertices: -200, -30, 100; 200, -30, 100; 0, -30, -400
+color: 0.3, 0.3, 0.3
+material: 1
+<end>
+$body
+EOF
+}
+
+# ---- help and version ------------------------------------------------------------------
+
+test_help() {
+    run --help
+    expect_rc 0
+    expect_stdout_has render --version --help "Exit status" 130 143
+    run render --help
+    expect_rc 0
+    expect_stdout_has SCENE -o --output OUT.png --device cpu gpu auto --threads --size WxH --depth \
+        --stats --quiet "default: auto" "default: 0" "default: the scene's" "Exit status" \
+        primary shadow reflection refraction rays/s 130 143 FILE:LINE
+    [[ ! -s stderr.txt ]] || fail "help wrote to stderr"
+}
+
+test_version() {
+    local want
+    want=$(sed -n 's/^#define GPURT_VERSION_STRING "\(.*\)"$/\1/p' "$CONFIG_HPP")
+    [[ -n $want ]] || fail "cannot read GPURT_VERSION_STRING from $CONFIG_HPP"
+    run --version
+    expect_rc 0
+    expect_stdout_has "gpurt $want"
+    if [[ $HAS_CUDA == 1 ]]; then
+        expect_stdout_has "CUDA renderer: built in"
+    else
+        expect_stdout_has "CUDA renderer: not built in"
+    fi
+}
+
+# ---- bad command lines: one line, exit 2, nothing written -------------------------------
+
+test_bad_arguments() {
+    local scene=$DATA/small.txt
+    local -a cases=(
+        ""                                   # no subcommand
+        "frobnicate"                         # unknown subcommand
+        "render"                             # no scene
+        "render $scene"                      # no -o
+        "render $scene -o out.png --device tpu"
+        "render $scene -o out.png --threads -3"
+        "render $scene -o out.png --threads many"
+        "render $scene -o out.png --depth 17"
+        "render $scene -o out.png --depth -1"
+        "render $scene -o out.png --depth 2.5"
+        "render $scene -o out.png --size 64"
+        "render $scene -o out.png --size 0x48"
+        "render $scene -o out.png --size 64x0"
+        "render $scene -o out.png --size 16385x16"
+        "render $scene -o out.png --size 64x48x2"
+        "render $scene -o out.png --size -64x48"
+        "render $scene -o out.png --frobnicate"
+        "render $scene $scene -o out.png"
+    )
+    local c
+    for c in "${cases[@]}"; do
+        # shellcheck disable=SC2086  # word splitting of the case is intended
+        run $c
+        expect_rc 2 "$c"
+        expect_one_error_line
+        expect_no_file out.png
+    done
+}
+
+# ---- a good render ---------------------------------------------------------------------
+
+test_render_png() {
+    run render "$DATA/small.txt" -o small.png
+    expect_rc 0
+    [[ ! -s stdout.txt ]] || fail "a plain render printed on stdout"
+    [[ ! -s stderr.txt ]] || fail "a plain render (stderr not a terminal) printed on stderr"
+    [[ $(png_size small.png) == "64 48" ]] || fail "small.png is $(png_size small.png), not the scene's 64 48"
+    # The centre ray hits the red sphere's lit front (n·L ≈ 0.75 with the light above and
+    # behind the camera), so the centre is not black; the top-left corner sees nothing.
+    local centre corner
+    centre=$("$PNG_INFO" small.png 32 24 | sed -n 2p)
+    corner=$("$PNG_INFO" small.png 0 0 | sed -n 2p)
+    [[ $centre != "0 0 0" ]] || fail "centre pixel is black"
+    read -r r g b <<<"$centre"
+    ((r > g && r > b)) || fail "centre pixel $centre is not red-dominant like the sphere"
+    [[ $corner == "0 0 0" ]] || fail "top-left pixel $corner is not the black background"
+    expect_no_temp_files .
+    # A second render over an existing file replaces it.
+    run render "$DATA/small.txt" -o small.png --size 20x10
+    expect_rc 0
+    [[ $(png_size small.png) == "20 10" ]] || fail "the existing file was not replaced"
+}
+
+test_size() {
+    run render "$DATA/small.txt" -o wide.png --size 97x31
+    expect_rc 0
+    [[ $(png_size wide.png) == "97 31" ]] || fail "--size 97x31 gave $(png_size wide.png)"
+    run render "$DATA/small.txt" -o tall.png --size 5X300
+    expect_rc 0
+    [[ $(png_size tall.png) == "5 300" ]] || fail "--size 5X300 gave $(png_size tall.png)"
+    # zoom scales with the width, so the field of view stays: doubling the size gives the
+    # same picture at twice the resolution; the centre pixel stays on the sphere.
+    run render "$DATA/small.txt" -o double.png --size 128x96
+    expect_rc 0
+    local c1 c2
+    c1=$("$PNG_INFO" "$WORK/double.png" 64 48 | sed -n 2p)
+    run render "$DATA/small.txt" -o same.png
+    c2=$("$PNG_INFO" "$WORK/same.png" 32 24 | sed -n 2p)
+    [[ $c1 != "0 0 0" && $c2 != "0 0 0" ]] || fail "centre pixels $c1 / $c2 should be on the sphere"
+    # The sphere (radius 3 at distance 10) subtends tan = 0.3145 from the axis: 20 px either
+    # side of the centre at zoom 64 (64 px wide) and 40 px at zoom 128 (128 px wide, zoom
+    # scaled by 128/64). Pixel 95 of row 48 (31.5 px off centre, tan 0.246) is on the sphere
+    # only if the zoom was scaled (at zoom 64 it would be tan 0.49, background); its twin at
+    # 64 px wide is pixel 47 (tan 0.242). Pixels 56 / 112 (tan 0.38) are background in both.
+    local bg_small bg_big on_small on_big
+    bg_small=$("$PNG_INFO" same.png 56 24 | sed -n 2p)
+    bg_big=$("$PNG_INFO" double.png 112 48 | sed -n 2p)
+    on_small=$("$PNG_INFO" same.png 47 24 | sed -n 2p)
+    on_big=$("$PNG_INFO" double.png 95 48 | sed -n 2p)
+    [[ $bg_small == "0 0 0" && $bg_big == "0 0 0" ]] || fail "expected background at x=56/112: $bg_small / $bg_big"
+    [[ $on_small != "0 0 0" && $on_big != "0 0 0" ]] || fail "expected the sphere at x=47/95: $on_small / $on_big (zoom not scaled?)"
+}
+
+test_depth_and_stats() {
+    run render "$DATA/small.txt" -o d0.png --size 40x30 --depth 0 --stats
+    expect_rc 0
+    expect_stdout_has read render write primary shadow reflection refraction total rays/s " ms"
+    # One primary ray per pixel; depth 0 traces no secondary rays (SPEC §5).
+    local primary reflection refraction shadow total
+    primary=$(awk '/primary/ {print $NF}' stdout.txt)
+    reflection=$(awk '/reflection/ {print $NF}' stdout.txt)
+    refraction=$(awk '/refraction/ {print $NF}' stdout.txt)
+    [[ $primary == $((40 * 30)) ]] || fail "primary rays $primary, expected 1200"
+    [[ $reflection == 0 && $refraction == 0 ]] || fail "depth 0 traced secondary rays ($reflection, $refraction)"
+    run render "$DATA/small.txt" -o d2.png --size 40x30 --stats
+    expect_rc 0
+    primary=$(awk '/primary/ {print $NF}' stdout.txt)
+    shadow=$(awk '/shadow/ {print $NF}' stdout.txt)
+    reflection=$(awk '/reflection/ {print $NF}' stdout.txt)
+    refraction=$(awk '/refraction/ {print $NF}' stdout.txt)
+    total=$(awk '/total/ {print $NF}' stdout.txt)
+    ((reflection > 0 && refraction > 0)) || fail "depth 2 traced no secondary rays"
+    ((total == primary + shadow + reflection + refraction)) || fail "total $total is not the sum of the kinds"
+    # Every primary ray that hits spawns a reflection ray (the material reflects), so
+    # there are at most as many first-level reflections as primary rays, and at depth 2
+    # at most 2 + 4 secondary rays per pixel in all.
+    ((reflection + refraction <= 6 * primary)) || fail "more secondary rays than a depth-2 tree allows"
+    cmp -s d0.png d2.png && fail "depth 0 and depth 2 gave the same image"
+    true
+}
+
+test_threads_identical() {
+    run render "$DATA/small.txt" -o t1.png --threads 1 --size 97x61
+    expect_rc 0
+    run render "$DATA/small.txt" -o t2.png --threads 2 --size 97x61
+    expect_rc 0
+    run render "$DATA/small.txt" -o t7.png --threads 7 --size 97x61
+    expect_rc 0
+    run render "$DATA/small.txt" -o t0.png --threads 0 --size 97x61 --device cpu
+    expect_rc 0
+    cmp t1.png t2.png || fail "--threads 1 and --threads 2 differ"
+    cmp t1.png t7.png || fail "--threads 1 and --threads 7 differ"
+    cmp t1.png t0.png || fail "--threads 1 and --threads 0 differ"
+}
+
+test_scene_warning() {
+    run render "$DATA/mirrored.txt" -o m.png
+    expect_rc 0
+    expect_one_error_line
+    expect_stderr_matches "^gpurt: .*mirrored.txt:10: warning: "
+    [[ $(png_size m.png) == "64 48" ]] || fail "the mirrored scene was not rendered"
+}
+
+# ---- bad scenes: one FILE:LINE line, exit 2, nothing written ------------------------------
+
+# expect_bad_scene FILE LINE: LINE is the line of the offending key or tag in FILE (see
+# tests/cli/data); "any" accepts any line number, "none" expects "FILE: message".
+expect_bad_scene() {
+    local file=$1 line=$2 pattern
+    run render "$DATA/$file" -o out.png
+    expect_rc 2
+    expect_one_error_line
+    case $line in
+        any) pattern="^gpurt: .*$file:[0-9]+: " ;;
+        none) pattern="^gpurt: .*$file: " ;;
+        *) pattern="^gpurt: .*$file:$line: " ;;
+    esac
+    expect_stderr_matches "$pattern"
+    expect_no_file out.png
+    expect_no_temp_files .
+}
+
+test_bad_scenes() {
+    expect_bad_scene bad_radius.txt 35     # radius: -3
+    grep -q -- '-3' stderr.txt || fail "the radius message does not show the value found"
+    expect_bad_scene bad_syntax.txt 7      # position: 0, 0 0
+    expect_bad_scene bad_key.txt 17        # deep: 2
+    expect_bad_scene bad_tag.txt 33        # <Ball>
+    expect_bad_scene bad_material.txt 37   # material: 7 of 1
+    expect_bad_scene truncated.txt any     # <Material> never closed
+    expect_bad_scene bad_count.txt none    # header says 3 objects, file defines 2
+}
+
+test_missing_scene() {
+    run render "$WORK/no-such-scene.txt" -o out.png
+    expect_rc 2
+    expect_one_error_line
+    expect_stderr_matches "no-such-scene.txt"
+    expect_no_file out.png
+}
+
+test_scene_is_folder() {
+    mkdir scene-folder
+    run render scene-folder -o out.png
+    expect_rc 2
+    expect_one_error_line
+    expect_stderr_matches "scene-folder"
+    expect_no_file out.png
+}
+
+test_existing_output_kept() {
+    printf 'precious bytes, not a PNG\n' >out.png
+    cp out.png expected.bin
+    local -a cases=(
+        "render $DATA/bad_radius.txt -o out.png"
+        "render $DATA/truncated.txt -o out.png"
+        "render $WORK/missing.txt -o out.png"
+        "render $DATA/small.txt -o out.png --size 0x0"
+        "render $DATA/small.txt -o out.png --depth 99"
+    )
+    local c
+    for c in "${cases[@]}"; do
+        # shellcheck disable=SC2086
+        run $c
+        expect_rc 2 "$c"
+        cmp -s out.png expected.bin || fail "out.png changed after a failed run: $c"
+    done
+    expect_no_temp_files .
+}
+
+# ---- I/O failures: one line, exit 1 ------------------------------------------------------
+
+test_output_folder_missing() {
+    run render "$DATA/small.txt" -o "$WORK/no/such/folder/out.png"
+    expect_rc 1
+    expect_one_error_line
+    expect_stderr_matches "does not exist"
+    expect_no_file "$WORK/no"
+    # A file where the folder should be. (A read-only folder is not tested: CI runs as root,
+    # who may write there anyway.)
+    printf 'x' >plain-file
+    run render "$DATA/small.txt" -o plain-file/out.png
+    expect_rc 1
+    expect_one_error_line
+    # The output is an existing folder.
+    mkdir out-folder
+    run render "$DATA/small.txt" -o out-folder
+    expect_rc 1
+    expect_one_error_line
+    # The output is checked before the scene is read: with both wrong, the output is named.
+    run render "$DATA/bad_radius.txt" -o "$WORK/no/out.png"
+    expect_rc 1
+    expect_stderr_matches "no/out.png"
+}
+
+# ---- devices -----------------------------------------------------------------------------
+
+# CUDA_VISIBLE_DEVICES="" hides every GPU, so these hold with or without CUDA and a card.
+test_device_gpu_without_gpu() {
+    CUDA_VISIBLE_DEVICES="" run render "$DATA/small.txt" -o gpu.png --device gpu
+    expect_rc 1
+    expect_one_error_line
+    expect_stderr_matches "GPU"
+    expect_no_file gpu.png
+}
+
+test_device_auto_fallback() {
+    CUDA_VISIBLE_DEVICES="" run render "$DATA/small.txt" -o auto.png
+    expect_rc 0
+    [[ $(png_size auto.png) == "64 48" ]] || fail "auto did not render"
+    if [[ $HAS_CUDA == 1 ]]; then
+        expect_one_error_line
+        expect_stderr_matches "CPU"
+    else
+        [[ ! -s stderr.txt ]] || fail "a CPU-only build printed something for --device auto"
+    fi
+    run render "$DATA/small.txt" -o cpu.png --device cpu
+    expect_rc 0
+    cmp auto.png cpu.png || fail "auto (fallen back to the CPU) differs from --device cpu"
+}
+
+# ---- signals -----------------------------------------------------------------------------
+
+# interrupt SIGNAL STATUS: a long render stopped by SIGNAL ends with STATUS within 60 s,
+# writes nothing and leaves no temporary file; an existing output file stays as it was.
+interrupt() {
+    local sig=$1 want=$2 pid i
+    write_slow_scene slow.txt
+    printf 'old image\n' >kept.png
+    cp kept.png kept.orig
+    "$GPURT" render slow.txt -o fresh.png --size 1600x1200 --threads 2 >stdout.txt 2>stderr.txt </dev/null &
+    pid=$!
+    sleep 1
+    kill -0 "$pid" 2>/dev/null || fail "the slow render ended before the signal"
+    kill -s "$sig" "$pid"
+    for ((i = 0; i < 600; i++)); do
+        kill -0 "$pid" 2>/dev/null || break
+        sleep 0.1
+    done
+    if kill -0 "$pid" 2>/dev/null; then
+        kill -s KILL "$pid"
+        fail "gpurt still running 60 s after $sig"
+    fi
+    set +e
+    wait "$pid"
+    rc=$?
+    set -e
+    expect_rc "$want"
+    expect_one_error_line
+    expect_stderr_matches "interrupted by $sig"
+    expect_no_file fresh.png
+    expect_no_temp_files .
+
+    "$GPURT" render slow.txt -o kept.png --size 1600x1200 --threads 2 >stdout.txt 2>stderr.txt </dev/null &
+    pid=$!
+    sleep 1
+    kill -s "$sig" "$pid"
+    set +e
+    wait "$pid"
+    rc=$?
+    set -e
+    expect_rc "$want"
+    cmp -s kept.png kept.orig || fail "an interrupted render changed the existing output"
+    expect_no_temp_files .
+}
+
+test_sigint() { interrupt SIGINT 130; }
+test_sigterm() { interrupt SIGTERM 143; }
+
+# ---- the progress line -------------------------------------------------------------------
+
+# progress_run QUIET_FLAG: runs the slow render on a pseudo-terminal (util-linux script)
+# for 2.5 s, then interrupts it; the terminal's output lands in tty.txt.
+progress_run() {
+    local pid i
+    rm -f gpurt.pid
+    script -qefc "echo \$\$ > gpurt.pid; exec '$GPURT' render slow.txt -o p.png --size 1600x1200 --threads 2 $1" \
+        /dev/null >tty.txt 2>&1 </dev/null &
+    local script_pid=$!
+    for ((i = 0; i < 100; i++)); do
+        [[ -s gpurt.pid ]] && break
+        sleep 0.05
+    done
+    [[ -s gpurt.pid ]] || fail "script did not start gpurt"
+    pid=$(cat gpurt.pid)
+    sleep 2.5
+    kill -s INT "$pid" 2>/dev/null || true
+    set +e
+    wait "$script_pid"
+    set -e
+    expect_no_file p.png
+}
+
+test_progress_line() {
+    command -v script >/dev/null || {
+        echo "no 'script' (util-linux) to make a terminal: skipped" >&2
+        exit 77
+    }
+    write_slow_scene slow.txt
+    progress_run ""
+    grep -Eq 'gpurt: rendering +[0-9]+% \([0-9]+/[0-9]+ tiles\)' tty.txt || {
+        cat tty.txt >&2
+        fail "no progress line on a terminal"
+    }
+    grep -q 'interrupted by SIGINT' tty.txt || fail "no interruption message on the terminal"
+    progress_run --quiet
+    grep -q 'gpurt: rendering' tty.txt && {
+        cat tty.txt >&2
+        fail "--quiet still showed the progress line"
+    }
+    true
+}
+
+fn="test_$case_name"
+declare -F "$fn" >/dev/null || {
+    echo "no such test case: $case_name" >&2
+    exit 1
+}
+"$fn"
+echo "ok [$case_name]"

@@ -1,0 +1,40 @@
+#pragma once
+/// \file golden_cases.hpp
+/// The golden image cases: which scenes of scenes/ are compared with which committed PNG,
+/// at which (reduced) size. Shared by the test binary and the make_golden tool so that
+/// regenerated references always match what the test renders.
+#include "gpurt/io/scene.hpp"
+
+#include <string>
+
+namespace golden {
+
+struct Case {
+    const char* name;   ///< scenes/<name>.txt and tests/golden/ref/<name>.png
+    int width, height;  ///< render size: half of the scene's own, to keep the test fast
+};
+
+inline constexpr Case k_cases[] = {
+    {"thesis", 400, 300},
+    {"whitted", 400, 300},
+    {"many", 350, 350},
+    {"refraction", 400, 250},
+};
+
+/// The scene's view at another image size, as the CLI's --size does it: the zoom (in
+/// pixels) scales by new width / old width, so the field of view stays.
+inline void set_image_size(gpurt::Scene& scene, int width, int height) {
+    scene.camera.zoom *= static_cast<float>(width) / static_cast<float>(scene.camera.width);
+    scene.camera.width = width;
+    scene.camera.height = height;
+}
+
+inline std::string scene_path(const std::string& source_dir, const Case& c) {
+    return source_dir + "/scenes/" + c.name + ".txt";
+}
+
+inline std::string ref_path(const std::string& source_dir, const Case& c) {
+    return source_dir + "/tests/golden/ref/" + c.name + ".png";
+}
+
+}  // namespace golden

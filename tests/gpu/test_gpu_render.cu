@@ -1,0 +1,244 @@
+// Whole images: every scene in scenes/, the golden set and generated benchmark scenes,
+// rendered on the GPU (include/gpurt/cuda/render.cuh), against the CPU renderer
+// (include/gpurt/cpu/render.hpp) and the committed golden PNGs. Acceptance (issue 3): at
+// least 99.9 % of pixels within 1/255 in every channel. Also the error paths: out of device
+// memory and a kernel fault become gpurt::CudaError.
+#include "gpurt/cpu/render.hpp"
+#include "gpurt/cuda/device_scene.hpp"
+#include "gpurt/cuda/render.cuh"
+#include "gpurt/io/scene_file.hpp"
+#include "gpurt/io/scene_generator.hpp"
+
+#include "gpu_harness.cuh"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#endif
+#include <stb_image.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+using namespace gpurt;
+
+namespace {
+
+struct ImageDiff {
+    std::size_t pixels = 0, exact = 0, within1 = 0;
+    int max_diff = 0;
+    double fraction_within1() const { return pixels ? double(within1) / double(pixels) : 0.0; }
+};
+
+ImageDiff compare(const Image& a, const Image& b) {
+    ImageDiff d;
+    if (a.width != b.width || a.height != b.height) return d;
+    d.pixels = static_cast<std::size_t>(a.width) * a.height;
+    for (std::size_t i = 0; i < d.pixels; ++i) {
+        int m = 0;
+        for (int c = 0; c < 3; ++c) m = std::max(m, std::abs(int(a.rgb[i * 3 + c]) - int(b.rgb[i * 3 + c])));
+        d.exact += m == 0;
+        d.within1 += m <= 1;
+        d.max_diff = std::max(d.max_diff, m);
+    }
+    return d;
+}
+
+/// One summary line per comparison, grep-able by tools/gpu-suite.sh ("IMAGE name ...").
+void report(const std::string& name, const ImageDiff& d, const RayCounts& cpu, const RayCounts& gpu, float gpu_ms) {
+    std::printf("IMAGE %-26s pixels %8zu exact %8zu within1/255 %8zu (%.4f %%) max %3d  rays cpu %llu gpu %llu  gpu %.3f ms\n",
+                name.c_str(), d.pixels, d.exact, d.within1, 100.0 * d.fraction_within1(), d.max_diff,
+                static_cast<unsigned long long>(cpu.total()), static_cast<unsigned long long>(gpu.total()), gpu_ms);
+    std::fflush(stdout);
+}
+
+void set_image_size(Scene& scene, int width, int height) {
+    scene.camera.zoom *= static_cast<float>(width) / static_cast<float>(scene.camera.width);
+    scene.camera.width = width;
+    scene.camera.height = height;
+}
+
+/// Renders `scene` on both sides and checks the 99.9 % criterion.
+ImageDiff gpu_against_cpu(const std::string& name, const Scene& scene, Image* gpu_out = nullptr) {
+    Image cpu, gpu;
+    const CpuRenderResult rc = render_cpu(make_view(scene), scene.camera, cpu);
+    cuda::DeviceScene d_scene(scene);
+    cuda::FrameRenderer renderer;
+    RayCounts gc{};
+    const cuda::FrameTiming t = renderer.render(d_scene.view(), scene.camera, gpu, gc);
+    const ImageDiff d = compare(cpu, gpu);
+    report(name, d, rc.counts, gc, t.total_ms);
+    EXPECT_EQ(d.pixels, static_cast<std::size_t>(scene.camera.width) * scene.camera.height);
+    EXPECT_GE(d.fraction_within1(), 0.999) << name << ": " << d.pixels - d.within1 << " pixels differ by more than 1/255";
+    EXPECT_EQ(rc.counts.primary, gc.primary) << name;
+    // A grazing hit decided the other way changes a subtree; the totals stay within 0.1 %.
+    EXPECT_NEAR(double(gc.total()), double(rc.counts.total()), 1e-3 * double(rc.counts.total()) + 8) << name;
+    if (gpu_out) *gpu_out = gpu;
+    return d;
+}
+
+std::vector<std::string> scene_files() {
+    std::vector<std::string> files;
+    const std::filesystem::path dir = std::filesystem::path(gputest::source_dir()) / "scenes";
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+        if (e.path().extension() == ".txt") files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+}  // namespace
+
+TEST(GpuRender, EverySceneMatchesTheCpu) {
+    GPURT_REQUIRE_GPU();
+    const std::vector<std::string> files = scene_files();
+    ASSERT_FALSE(files.empty()) << "no scenes in " << gputest::source_dir() << "/scenes";
+    for (const std::string& f : files) {
+        const Scene s = read_scene_file(f);
+        gpu_against_cpu(std::filesystem::path(f).stem().string(), s);
+    }
+}
+
+TEST(GpuRender, EverySceneThroughItsBvhMatchesTheBruteForceCpu) {
+    GPURT_REQUIRE_GPU();
+    for (const std::string& f : scene_files()) {
+        const Scene brute = read_scene_file(f);
+        Scene with_bvh = brute;
+        build_scene_bvh(with_bvh);
+        Image cpu, gpu;
+        render_cpu(make_view(brute), brute.camera, cpu);
+        cuda::DeviceScene d_scene(with_bvh);
+        cuda::FrameRenderer renderer;
+        RayCounts gc{};
+        const cuda::FrameTiming t = renderer.render(d_scene.view(), with_bvh.camera, gpu, gc);
+        const ImageDiff d = compare(cpu, gpu);
+        report(std::filesystem::path(f).stem().string() + "+bvh", d, RayCounts{}, gc, t.total_ms);
+        EXPECT_GE(d.fraction_within1(), 0.999) << f;
+    }
+}
+
+TEST(GpuRender, GoldenSetMatchesCpuAndCommittedPngs) {
+    GPURT_REQUIRE_GPU();
+    struct Case {
+        const char* name;
+        int width, height;
+    };
+    // tests/golden/golden_cases.hpp's cases (kept in step by hand: that header belongs to the
+    // golden tests; a missing reference skips its case).
+    const Case cases[] = {{"thesis", 400, 300}, {"whitted", 400, 300}, {"many", 350, 350}, {"refraction", 400, 250}};
+    int compared = 0;
+    for (const Case& c : cases) {
+        const std::string scene_path = gputest::source_dir() + "/scenes/" + c.name + ".txt";
+        const std::string ref_path = gputest::source_dir() + "/tests/golden/ref/" + c.name + ".png";
+        if (!std::filesystem::exists(scene_path) || !std::filesystem::exists(ref_path)) continue;
+        Scene s = read_scene_file(scene_path);
+        set_image_size(s, c.width, c.height);
+        Image gpu;
+        gpu_against_cpu(std::string("golden/") + c.name, s, &gpu);
+        int w = 0, h = 0, n = 0;
+        unsigned char* px = stbi_load(ref_path.c_str(), &w, &h, &n, 3);
+        ASSERT_NE(px, nullptr) << ref_path;
+        Image ref(w, h);
+        std::copy(px, px + static_cast<std::size_t>(w) * h * 3, ref.rgb.begin());
+        stbi_image_free(px);
+        const ImageDiff d = compare(gpu, ref);
+        report(std::string("golden-png/") + c.name, d, RayCounts{}, RayCounts{}, 0.0f);
+        EXPECT_GE(d.fraction_within1(), 0.999) << c.name << " against " << ref_path;
+        ++compared;
+    }
+    RecordProperty("golden_compared", compared);
+}
+
+TEST(GpuRender, GeneratedBenchScenesMatchTheCpu) {
+    GPURT_REQUIRE_GPU();
+    struct Row {
+        int objects, lights, depth;
+        bool spheres_only;
+    };
+    const Row rows[] = {{111, 5, 4, false}, {222, 1, 4, false}, {20, 1, 0, false}, {50, 3, 4, true}, {20, 3, 2, true},
+                        {111, 8, 7, false}, {40, 2, 12, false}};
+    for (const Row& r : rows) {
+        GeneratorOptions o;
+        o.objects = r.objects;
+        o.lights = r.lights;
+        o.depth = r.depth;
+        o.spheres_only = r.spheres_only;
+        o.width = o.height = 350;
+        const Scene s = generate_scene(o);
+        char name[64];
+        std::snprintf(name, sizeof name, "gen-%d%s-l%d-d%d", r.objects, r.spheres_only ? "s" : "", r.lights, r.depth);
+        gpu_against_cpu(name, s);
+    }
+}
+
+TEST(GpuRender, FullStackAndDepthSizedStackGiveTheSameImage) {
+    GPURT_REQUIRE_GPU();
+    GeneratorOptions o;
+    o.width = o.height = 200;
+    for (int depth = 0; depth <= 9; ++depth) {
+        o.depth = depth;
+        const Scene s = generate_scene(o);
+        cuda::DeviceScene d(s);
+        cuda::FrameRenderer renderer;
+        Image a, b;
+        RayCounts ca{}, cb{};
+        renderer.render(d.view(), s.camera, a, ca, cuda::StackMode::by_depth);
+        renderer.render(d.view(), s.camera, b, cb, cuda::StackMode::full);
+        EXPECT_EQ(a.rgb, b.rgb) << "depth " << depth;
+        EXPECT_EQ(ca.total(), cb.total()) << "depth " << depth;
+    }
+}
+
+TEST(GpuErrors, OutOfDeviceMemoryIsACudaError) {
+    GPURT_REQUIRE_GPU();
+    try {
+        cuda::DeviceBuffer<char> huge(std::size_t(1) << 50);  // 1 PiB
+        FAIL() << "a 1 PiB allocation succeeded";
+    } catch (const CudaError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("cudaMalloc"), std::string::npos) << what;
+        EXPECT_NE(what.find("cudaErrorMemoryAllocation"), std::string::npos) << what;
+        EXPECT_NE(e.where().find("device_buffer.hpp"), std::string::npos) << e.where();
+    }
+    // The context is still usable afterwards.
+    cuda::DeviceBuffer<int> small(16);
+    small.fill_bytes(0);
+    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
+}
+
+TEST(GpuErrorsDeathTest, KernelFaultIsACudaError) {
+    GPURT_REQUIRE_GPU();
+    // A fault poisons the CUDA context, so it runs in a child process (re-executed binary).
+    ::testing::FLAGS_gtest_death_test_style = "threadsafe";
+    EXPECT_EXIT(
+        {
+            GeneratorOptions o;
+            o.width = o.height = 64;
+            const Scene s = generate_scene(o);
+            cuda::DeviceScene d(s);
+            SceneView bad = d.view();
+            bad.spheres = reinterpret_cast<const Sphere*>(std::uintptr_t(0x10));  // not device memory
+            cuda::FrameRenderer renderer;
+            Image img;
+            RayCounts c{};
+            try {
+                renderer.render(bad, s.camera, img, c);
+            } catch (const CudaError& e) {
+                std::fprintf(stderr, "CudaError: %s\n", e.what());
+                std::exit(1);
+            }
+            std::exit(0);
+        },
+        ::testing::ExitedWithCode(1), "CudaError: .*(cudaErrorIllegalAddress|illegal memory access)");
+}
