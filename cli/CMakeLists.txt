@@ -11,15 +11,16 @@ else()
   list(APPEND gpurt_cli_sources gpu_backend_none.cpp)
 endif()
 
+# `gpurt bench`: bench.cpp and its helpers bench_*.cpp (and bench*.cu in a CUDA build). The
+# glob runs always, so that a bench.cpp added later re-runs CMake by itself.
+file(GLOB gpurt_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench*.cpp)
+file(GLOB gpurt_bench_cuda_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench*.cu)
 set(gpurt_cli_has_bench OFF)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
-  # bench.cpp and its helpers bench_*.cpp (and bench_*.cu in a CUDA build).
-  file(GLOB gpurt_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench*.cpp)
-  if(gpurt_cli_has_cuda)
-    file(GLOB gpurt_bench_cuda_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench*.cu)
-    list(APPEND gpurt_bench_sources ${gpurt_bench_cuda_sources})
-  endif()
   list(APPEND gpurt_cli_sources ${gpurt_bench_sources})
+  if(gpurt_cli_has_cuda)
+    list(APPEND gpurt_cli_sources ${gpurt_bench_cuda_sources})
+  endif()
   set(gpurt_cli_has_bench ON)
 endif()
 message(STATUS "gpurt: CLI with CUDA backend ${gpurt_cli_has_cuda}, bench ${gpurt_cli_has_bench}")

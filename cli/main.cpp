@@ -42,7 +42,7 @@ std::string version_text() {
 int main(int argc, char** argv) {
     using namespace gpurt::cli;
 
-    CLI::App app{"gpurt " GPURT_VERSION_STRING ": a Whitted ray tracer for the CPU and, where built with CUDA, the GPU",
+    CLI::App app{"gpurt " GPURT_VERSION_STRING ": a Whitted ray tracer for the CPU and, built with CUDA, the GPU",
                  "gpurt"};
     app.set_version_flag("--version", version_text(), "Print the version and whether CUDA is built in, then exit");
     app.require_subcommand(1);

@@ -9,9 +9,11 @@
 #include "gpurt/cpu/render.hpp"
 #include "gpurt/error.hpp"
 #include "gpurt/io/png.hpp"
+#include "gpurt/io/quick_look.hpp"
 #include "gpurt/io/scene_file.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -79,22 +81,28 @@ void check_scene_path(const std::string& path) {
 
 enum class Device { cpu, gpu };
 
+struct DeviceChoice {
+    Device device;
+    std::string note;  ///< the fall-back line of `auto`, printed once the scene has been read
+};
+
 /// --device as decided: `gpu` must have a usable GPU; `auto` takes it when there is one.
-Device choose_device(const std::string& requested) {
-    if (requested == "cpu") return Device::cpu;
+DeviceChoice choose_device(const std::string& requested) {
+    if (requested == "cpu") return {Device::cpu, {}};
     std::string why;
     const bool usable = gpu_available(why);
     if (requested == "gpu") {
         if (!usable) GPURT_THROW(CudaError, "--device gpu: no usable GPU: " + why);
-        return Device::gpu;
+        return {Device::gpu, {}};
     }
-    if (usable) return Device::gpu;
+    if (usable) return {Device::gpu, {}};
 #if GPURT_CLI_HAS_CUDA
     // Only a build that could have used a GPU says why it did not; in a CPU-only build
     // `auto` simply means the CPU (docs/cli.md).
-    std::fprintf(stderr, "gpurt: no usable GPU (%s); falling back to the CPU\n", why.c_str());
+    return {Device::cpu, "gpurt: no usable GPU (" + why + "); falling back to the CPU"};
+#else
+    return {Device::cpu, {}};
 #endif
-    return Device::cpu;
 }
 
 int threads_used(int requested, const Camera& cam) {
@@ -108,13 +116,23 @@ int report_interrupt(int sig, const char* what) {
     return exit_for_signal(sig);
 }
 
+/// True for a path ending in ".obj" (any case): `gpurt render model.obj` renders a quick look.
+bool is_obj_path(const std::string& path) {
+    if (path.size() < 4) return false;
+    std::string ext = path.substr(path.size() - 4);
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return ext == ".obj";
+}
+
 void print_stats(const RenderOptions& opt, const Scene& scene, const std::string& device_text, double read_ms,
-                 double render_ms, double write_ms, const RayCounts& counts) {
+                 double accel_ms, double render_ms, double write_ms, const RayCounts& counts) {
     std::printf("scene       %s: %u spheres, %u triangles, %u lights; %dx%d, depth %d\n", opt.scene_path.c_str(),
                 static_cast<unsigned>(scene.spheres.size()), static_cast<unsigned>(scene.triangles.size()),
                 static_cast<unsigned>(scene.lights.size()), scene.camera.width, scene.camera.height, scene.depth);
     std::printf("device      %s\n", device_text.c_str());
     std::printf("read        %10.3f ms\n", read_ms);
+    std::printf("accel       %10.3f ms (%s%s)\n", accel_ms, opt.accel.c_str(),
+                scene.bvh.nodes.empty() ? "" : (", " + std::to_string(scene.bvh.nodes.size()) + " nodes").c_str());
     std::printf("render      %10.3f ms\n", render_ms);
     std::printf("write       %10.3f ms\n", write_ms);
     std::printf("rays        primary     %14llu\n", static_cast<unsigned long long>(counts.primary));
@@ -152,8 +170,8 @@ ImageSize parse_size(const std::string& text) {
 }
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
-    CLI::App* cmd = app.add_subcommand("render", "Render a scene file (format v1.0) to a PNG image");
-    cmd->add_option("SCENE", opt.scene_path, "Scene file to render (docs/scene-format.md)")
+    CLI::App* cmd = app.add_subcommand("render", "Render a scene file (format v1.0 or v1.1) or an OBJ model to a PNG image");
+    cmd->add_option("SCENE", opt.scene_path, "Scene file to render (docs/scene-format.md), or an .obj model: a quick look with a default camera, light and floor")
         ->required()
         ->type_name("FILE");
     cmd->add_option("-o,--output", opt.output_path,
@@ -182,6 +200,12 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
                         ", overriding the scene's (default: the scene's)")
         ->check(CLI::Range(0, k_max_depth))
         ->type_name("N");
+    cmd->add_option("--accel", opt.accel,
+                    "Acceleration structure: bvh = a bounding volume hierarchy built on all cores, "
+                    "none = test every object for every ray, as the thesis did (default: bvh); the "
+                    "image is the same")
+        ->check(CLI::IsMember({"bvh", "none"}))
+        ->type_name("ACCEL");
     cmd->add_flag("--stats", opt.stats,
                   "Print to stdout the time of each stage (read, render, write) and the rays traced "
                   "by kind (primary, shadow, reflection, refraction, total) and rays/s");
@@ -206,11 +230,12 @@ int run_render(const RenderOptions& opt) {
     if (!opt.size.empty()) size = parse_size(opt.size);
     check_output_path(opt.output_path);
     check_scene_path(opt.scene_path);
-    const Device device = choose_device(opt.device);
+    const DeviceChoice choice = choose_device(opt.device);
+    const Device device = choice.device;
 
     const Clock::time_point t_read = Clock::now();
     std::vector<std::string> warnings;
-    Scene scene = read_scene_file(opt.scene_path, &warnings);
+    Scene scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path) : read_scene_file(opt.scene_path, &warnings);
     const double read_ms = ms_since(t_read);
     // The reader words its warnings "FILE:LINE: warning: ...", like a compiler.
     for (const std::string& w : warnings) {
@@ -218,6 +243,8 @@ int run_render(const RenderOptions& opt) {
         std::fprintf(stderr, "gpurt: %s%s\n", tagged ? "" : "warning: ", w.c_str());
     }
     if (const int sig = interrupt_signal()) return report_interrupt(sig, "no image written");
+    // After the read, so that a bad scene still gets exactly one line on stderr.
+    if (!choice.note.empty()) std::fprintf(stderr, "%s\n", choice.note.c_str());
 
     if (!opt.size.empty()) {
         // Keep the horizontal field of view: zoom is in pixels of image width.
@@ -226,6 +253,10 @@ int run_render(const RenderOptions& opt) {
         scene.camera.height = size.height;
     }
     if (opt.depth >= 0) scene.depth = opt.depth;
+
+    const Clock::time_point t_accel = Clock::now();
+    if (opt.accel == "bvh") build_scene_bvh(scene, BvhBuildOptions{opt.threads, 8, 1.0f});
+    const double accel_ms = ms_since(t_accel);
 
     Image image;
     RayCounts counts{};
@@ -260,9 +291,11 @@ int run_render(const RenderOptions& opt) {
     write_png(image, opt.output_path);
     const double write_ms = ms_since(t_write);
 
-    if (opt.stats) print_stats(opt, scene, device_text, read_ms, render_ms, write_ms, counts);
+    if (opt.stats) print_stats(opt, scene, device_text, read_ms, accel_ms, render_ms, write_ms, counts);
     // A signal that came during the (atomic) write let it finish: the image is complete.
-    if (const int sig = interrupt_signal()) return report_interrupt(sig, ("the image was written to " + opt.output_path).c_str());
+    if (const int sig = interrupt_signal()) {
+        return report_interrupt(sig, ("the image was written to " + opt.output_path).c_str());
+    }
     return k_exit_ok;
 }
 

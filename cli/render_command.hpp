@@ -1,7 +1,7 @@
 #pragma once
 /// \file cli/render_command.hpp
-/// `gpurt render SCENE -o OUT.png ...`: read a v1.0 scene, render it on the CPU or the GPU,
-/// write a PNG atomically (docs/cli.md).
+/// `gpurt render SCENE -o OUT.png ...`: read a scene (v1.0 or v1.1, or an OBJ model for a
+/// quick look), render it on the CPU or the GPU, write a PNG atomically (docs/cli.md).
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -15,6 +15,7 @@ struct RenderOptions {
     int threads = 0;              ///< CPU threads; 0: all cores
     std::string size;             ///< "WxH" to override the scene's resolution; empty: keep
     int depth = -1;               ///< ray-tree depth override; -1: keep the scene's
+    std::string accel = "bvh";    ///< "bvh" or "none" (brute force, the thesis's way)
     bool stats = false;
     bool quiet = false;
 };

@@ -147,7 +147,7 @@ def many():
     sc.light([0.0, 16.0, -12.0], [0.3, 0.3, 0.3])
     sc.light([-12.0, 5.0, -4.0], [0.25, 0.2, 0.15])
     sc.light([6.0, 20.0, 14.0], [0.3, 0.3, 0.3])
-    checker_floor(sc, -12.0, 12.0, -16.0, 8.0, 4, 4, 0.0, [[0.7, 0.7, 0.72], [0.25, 0.25, 0.3]], floor)
+    checker_floor(sc, -14.0, 14.0, -16.0, 12.0, 4, 4, 0.0, [[0.7, 0.7, 0.72], [0.25, 0.25, 0.3]], floor)
     # 8 × 9 grid of spheres, jittered, radius 0.4..0.8 (none overlap), plus 7 big ones behind: 72 + 7 = 79 spheres.
     for gi in range(8):
         for gk in range(9):
@@ -209,7 +209,13 @@ def refraction():
         xa, xb = x0 + i * (x1 - x0) / n, x0 + (i + 1) * (x1 - x0) / n
         color = [[0.9, 0.9, 0.85], [0.1, 0.25, 0.75]][i % 2]
         sc.quad([xa, 0.0, -6.0], [xb, 0.0, -6.0], [xb, 9.0, -6.0], [xa, 9.0, -6.0], color, wall)
-    checker_floor(sc, -12.0, 12.0, -6.0, 6.0, 8, 4, 0.0, [[0.85, 0.8, 0.7], [0.8, 0.3, 0.1]], wall)
+    checker_floor(sc, -12.0, 12.0, -6.0, 12.0, 8, 6, 0.0, [[0.85, 0.8, 0.7], [0.8, 0.3, 0.1]], wall)
+    # Side walls, so that what the block reflects totally sideways is a colour, not black.
+    sc.quad([-12.0, 0.0, 16.0], [-12.0, 0.0, -6.0], [-12.0, 9.0, -6.0], [-12.0, 9.0, 16.0], [0.3, 0.75, 0.35], wall)
+    sc.quad([12.0, 0.0, -6.0], [12.0, 0.0, 16.0], [12.0, 9.0, 16.0], [12.0, 9.0, -6.0], [0.95, 0.8, 0.3], wall)
+    # A pale ceiling above the lights, so that rays leaving upwards (above all those totally
+    # reflected inside the block) show something other than the black background.
+    sc.quad([-30.0, 20.0, -6.0], [30.0, 20.0, -6.0], [30.0, 20.0, 16.0], [-30.0, 20.0, 16.0], [0.55, 0.65, 0.9], wall)
     # Horizontal stripes on a wall behind the camera (z = 16, facing it): what the mirror
     # and total-internal-reflection paths see when they turn back towards the viewer.
     for i in range(6):

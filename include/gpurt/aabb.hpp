@@ -30,13 +30,13 @@ struct Aabb {
     }
 };
 
-/// Ray constants of the slab test: 1/dir and −origin/dir, so that each plane costs one FMA.
+/// Ray constants of the slab test: the origin and 1/dir.
 struct RayInv {
+    Vec3 origin;
     Vec3 inv_dir;
-    Vec3 neg_org_inv;  ///< −origin ⊙ inv_dir
 };
 
-/// Reciprocals of `ray.dir`; a zero component becomes ±huge (sign kept), not inf, so that
+/// Reciprocals of `ray.dir`; a zero component becomes ±1e30 (sign kept), not inf, so that
 /// 0 · inv never makes a NaN in the slab test.
 GPURT_HD GPURT_INLINE RayInv make_ray_inv(const Ray& ray) {
     constexpr float k_tiny = 1e-30f;
@@ -44,21 +44,22 @@ GPURT_HD GPURT_INLINE RayInv make_ray_inv(const Ray& ray) {
         const float ad = d < 0.0f ? -d : d;
         return 1.0f / (ad > k_tiny ? d : (d < 0.0f ? -k_tiny : k_tiny));
     };
-    RayInv r;
-    r.inv_dir = Vec3(safe_inv(ray.dir.x), safe_inv(ray.dir.y), safe_inv(ray.dir.z));
-    r.neg_org_inv = -ray.origin * r.inv_dir;
-    return r;
+    return RayInv{ray.origin, Vec3(safe_inv(ray.dir.x), safe_inv(ray.dir.y), safe_inv(ray.dir.z))};
 }
 
 /// Slab test (Kay and Kajiya 1986): true when the ray meets box [lo, hi] within
-/// [t_min, t_max]; writes the entry distance (clamped to t_min) to t_enter. The exit distance is scaled up by 1 + 4·2⁻²³ so
-/// that rounding never loses a primitive lying on the box's faces (Ize, "Robust BVH Ray
-/// Traversal", JCGT 2013): the BVH stays as watertight as the triangle test.
+/// [t_min, t_max]; writes the entry distance (clamped to t_min) to t_enter.
+/// Each plane distance is (plane − origin) · (1/dir): the subtraction keeps the error
+/// relative to the distance itself (the cheaper plane·inv − origin·inv cancels badly when
+/// the ray passes close to a box face far from the origin, and leaked rays through shared
+/// edges). The exit distance is then scaled up by 1 + 4·2⁻²³, which covers the rounding of
+/// both steps, so no primitive lying on a box face is lost (Ize, "Robust BVH Ray
+/// Traversal", JCGT 2013): the BVH is as watertight as the triangle test.
 GPURT_HD GPURT_INLINE bool intersect_aabb(const RayInv& r, const Vec3& lo, const Vec3& hi, float t_min,
                                           float t_max, float& t_enter) {
-    const float tx0 = lo.x * r.inv_dir.x + r.neg_org_inv.x, tx1 = hi.x * r.inv_dir.x + r.neg_org_inv.x;
-    const float ty0 = lo.y * r.inv_dir.y + r.neg_org_inv.y, ty1 = hi.y * r.inv_dir.y + r.neg_org_inv.y;
-    const float tz0 = lo.z * r.inv_dir.z + r.neg_org_inv.z, tz1 = hi.z * r.inv_dir.z + r.neg_org_inv.z;
+    const float tx0 = (lo.x - r.origin.x) * r.inv_dir.x, tx1 = (hi.x - r.origin.x) * r.inv_dir.x;
+    const float ty0 = (lo.y - r.origin.y) * r.inv_dir.y, ty1 = (hi.y - r.origin.y) * r.inv_dir.y;
+    const float tz0 = (lo.z - r.origin.z) * r.inv_dir.z, tz1 = (hi.z - r.origin.z) * r.inv_dir.z;
     const float t0 = max_f(max_f(min_f(tx0, tx1), min_f(ty0, ty1)), max_f(min_f(tz0, tz1), t_min));
     const float t1 = min_f(min_f(max_f(tx0, tx1), max_f(ty0, ty1)), min_f(max_f(tz0, tz1), t_max));
     t_enter = t0;

@@ -64,6 +64,12 @@ expect_no_temp_files() {
     [[ -z $left ]] || fail "temporary files left behind: $left"
 }
 
+# Drops the one line a CUDA build without a usable GPU prints for --device auto.
+drop_fallback_note() {
+    grep -v 'falling back to the CPU$' stderr.txt >stderr.tmp || true
+    mv stderr.tmp stderr.txt
+}
+
 # png_size FILE: prints "W H" or fails when FILE is not a valid PNG.
 png_size() {
     "$PNG_INFO" "$1" | head -n 1 || fail "$1 is not a valid PNG"
@@ -194,6 +200,7 @@ test_bad_arguments() {
 test_render_png() {
     run render "$DATA/small.txt" -o small.png
     expect_rc 0
+    drop_fallback_note
     [[ ! -s stdout.txt ]] || fail "a plain render printed on stdout"
     [[ ! -s stderr.txt ]] || fail "a plain render (stderr not a terminal) printed on stderr"
     [[ $(png_size small.png) == "64 48" ]] || fail "small.png is $(png_size small.png), not the scene's 64 48"
@@ -272,11 +279,11 @@ test_depth_and_stats() {
 }
 
 test_threads_identical() {
-    run render "$DATA/small.txt" -o t1.png --threads 1 --size 97x61
+    run render "$DATA/small.txt" -o t1.png --threads 1 --size 97x61 --device cpu
     expect_rc 0
-    run render "$DATA/small.txt" -o t2.png --threads 2 --size 97x61
+    run render "$DATA/small.txt" -o t2.png --threads 2 --size 97x61 --device cpu
     expect_rc 0
-    run render "$DATA/small.txt" -o t7.png --threads 7 --size 97x61
+    run render "$DATA/small.txt" -o t7.png --threads 7 --size 97x61 --device cpu
     expect_rc 0
     run render "$DATA/small.txt" -o t0.png --threads 0 --size 97x61 --device cpu
     expect_rc 0
@@ -286,7 +293,7 @@ test_threads_identical() {
 }
 
 test_scene_warning() {
-    run render "$DATA/mirrored.txt" -o m.png
+    run render "$DATA/mirrored.txt" -o m.png --device cpu
     expect_rc 0
     expect_one_error_line
     expect_stderr_matches "^gpurt: .*mirrored.txt:10: warning: "
@@ -420,7 +427,7 @@ interrupt() {
     write_slow_scene slow.txt
     printf 'old image\n' >kept.png
     cp kept.png kept.orig
-    "$GPURT" render slow.txt -o fresh.png --size 1600x1200 --threads 2 >stdout.txt 2>stderr.txt </dev/null &
+    "$GPURT" render slow.txt -o fresh.png --size 1600x1200 --threads 2 --device cpu >stdout.txt 2>stderr.txt </dev/null &
     pid=$!
     sleep 1
     kill -0 "$pid" 2>/dev/null || fail "the slow render ended before the signal"
@@ -443,7 +450,7 @@ interrupt() {
     expect_no_file fresh.png
     expect_no_temp_files .
 
-    "$GPURT" render slow.txt -o kept.png --size 1600x1200 --threads 2 >stdout.txt 2>stderr.txt </dev/null &
+    "$GPURT" render slow.txt -o kept.png --size 1600x1200 --threads 2 --device cpu >stdout.txt 2>stderr.txt </dev/null &
     pid=$!
     sleep 1
     kill -s "$sig" "$pid"
@@ -466,7 +473,7 @@ test_sigterm() { interrupt SIGTERM 143; }
 progress_run() {
     local pid i
     rm -f gpurt.pid
-    script -qefc "echo \$\$ > gpurt.pid; exec '$GPURT' render slow.txt -o p.png --size 1600x1200 --threads 2 $1" \
+    script -qefc "echo \$\$ > gpurt.pid; exec '$GPURT' render slow.txt -o p.png --size 1600x1200 --threads 2 --device cpu $1" \
         /dev/null >tty.txt 2>&1 </dev/null &
     local script_pid=$!
     for ((i = 0; i < 100; i++)); do

@@ -16,11 +16,14 @@
 #include <cstdlib>
 #include <exception>
 #include <string>
+#include <vector>
 
 namespace {
 
 void render_to(const std::string& scene_file, const std::string& out, int width, int height) {
-    gpurt::Scene scene = gpurt::read_scene_file(scene_file);
+    std::vector<std::string> warnings;
+    gpurt::Scene scene = gpurt::read_scene_file(scene_file, &warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "%s\n", w.c_str());
     if (width > 0) golden::set_image_size(scene, width, height);
     gpurt::Image image;
     gpurt::render_cpu(gpurt::make_view(scene), scene.camera, image);

@@ -2,7 +2,8 @@
 //
 // 1. cpu_render_matches_reference: the CPU renderer's image of each scene in golden_cases.hpp
 //    equals the committed PNG in tests/golden/ref/ (at least 99.9 % of pixels within 1/255 per
-//    channel). This only proves that nothing changed since the references were captured...
+//    channel); cpu_render_with_bvh_matches_reference: the same through the BVH. This only
+//    proves that nothing changed since the references were captured...
 // 2. ...so the references themselves are checked against an independent tracer
 //    (tests/support/independent_whitted.hpp: double precision, own reading of the file, own
 //    intersection tests, recursion), which shares no code with include/gpurt:
@@ -121,14 +122,15 @@ Probe probe(const independent::Tracer& t, int i, int j) {
     return p;
 }
 
-TEST_P(Golden, cpu_render_matches_reference) {
-    const golden::Case& c = GetParam();
+/// Renders the case with the CPU renderer (through a BVH when `bvh`) and compares it with
+/// the reference: at least 99.9 % of the pixels within 1/255 per channel.
+void expect_matches_reference(const golden::Case& c, const Png& ref, bool bvh) {
     gpurt::Scene scene = gpurt::read_scene_file(golden::scene_path(k_source_dir, c));
     golden::set_image_size(scene, c.width, c.height);
+    if (bvh) gpurt::build_scene_bvh(scene);
     gpurt::Image image;
     gpurt::render_cpu(gpurt::make_view(scene), scene.camera, image);
 
-    const Png ref = reference();
     ASSERT_EQ(ref.width, image.width) << k_regen_hint;
     ASSERT_EQ(ref.height, image.height) << k_regen_hint;
     long long differing = 0, over_one = 0;
@@ -144,12 +146,16 @@ TEST_P(Golden, cpu_render_matches_reference) {
         }
     }
     const long long total = static_cast<long long>(image.width) * image.height;
-    std::printf("[golden] %s: %dx%d, %lld of %lld pixels differ from the reference, %lld by more than 1/255 "
+    std::printf("[golden] %s%s: %dx%d, %lld of %lld pixels differ from the reference, %lld by more than 1/255 "
                 "(largest %d/255)\n",
-                c.name, image.width, image.height, differing, total, over_one, worst);
-    // At least 99.9 % of the pixels within 1/255 per channel.
+                c.name, bvh ? " (BVH)" : "", image.width, image.height, differing, total, over_one, worst);
     EXPECT_LE(over_one * 1000, total) << over_one << " pixels differ by more than 1/255" << k_regen_hint;
 }
+
+TEST_P(Golden, cpu_render_matches_reference) { expect_matches_reference(GetParam(), reference(), false); }
+
+// The references are brute-force renders; the BVH (thesis §7.2) must find the same hits.
+TEST_P(Golden, cpu_render_with_bvh_matches_reference) { expect_matches_reference(GetParam(), reference(), true); }
 
 TEST_P(Golden, chosen_pixels_match_independent_tracer) {
     const golden::Case& c = GetParam();

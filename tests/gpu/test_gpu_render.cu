@@ -88,6 +88,21 @@ ImageDiff gpu_against_cpu(const std::string& name, const Scene& scene, Image* gp
     return d;
 }
 
+/// Reads `path` into `s`. Mesh scenes (format 1.1) name OBJ files in ../shared/meshes,
+/// which the device machine does not have: those return false (printed as skipped); any
+/// other reading error is a failure and throws.
+bool read_unless_mesh_missing(const std::string& path, Scene& s) {
+    try {
+        s = read_scene_file(path);
+        return true;
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        if (what.find(".obj") == std::string::npos) throw;
+        std::printf("IMAGE %-26s skipped: %s\n", std::filesystem::path(path).stem().string().c_str(), what.c_str());
+        return false;
+    }
+}
+
 std::vector<std::string> scene_files() {
     std::vector<std::string> files;
     const std::filesystem::path dir = std::filesystem::path(gputest::source_dir()) / "scenes";
@@ -104,16 +119,26 @@ TEST(GpuRender, EverySceneMatchesTheCpu) {
     GPURT_REQUIRE_GPU();
     const std::vector<std::string> files = scene_files();
     ASSERT_FALSE(files.empty()) << "no scenes in " << gputest::source_dir() << "/scenes";
+    int rendered = 0;
     for (const std::string& f : files) {
-        const Scene s = read_scene_file(f);
-        gpu_against_cpu(std::filesystem::path(f).stem().string(), s);
+        const std::string name = std::filesystem::path(f).stem().string();
+        Scene s;
+        if (!read_unless_mesh_missing(f, s)) continue;
+        if (s.object_count() > 20000) {  // a mesh: brute force would take minutes on the CPU
+            build_scene_bvh(s);
+        }
+        gpu_against_cpu(name, s);
+        ++rendered;
     }
+    EXPECT_GE(rendered, 4) << "the four v1.0 scenes of issue 2 at least";
 }
 
 TEST(GpuRender, EverySceneThroughItsBvhMatchesTheBruteForceCpu) {
     GPURT_REQUIRE_GPU();
     for (const std::string& f : scene_files()) {
-        const Scene brute = read_scene_file(f);
+        Scene brute;
+        if (!read_unless_mesh_missing(f, brute)) continue;
+        if (brute.object_count() > 20000) continue;  // meshes: EverySceneMatchesTheCpu covers them
         Scene with_bvh = brute;
         build_scene_bvh(with_bvh);
         Image cpu, gpu;

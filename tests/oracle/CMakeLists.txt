@@ -1,1 +1,22 @@
-# filled in by the oracle tests
+# Embree cross-check of gpurt's nearest hits (issue 2, item 6, "oracle"). Test-only: Embree
+# is never linked into the library. Without Embree (or with GPURT_BUILD_EMBREE_ORACLE=OFF)
+# nothing is added.
+if(NOT GPURT_BUILD_EMBREE_ORACLE)
+  message(STATUS "gpurt: Embree oracle tests disabled (GPURT_BUILD_EMBREE_ORACLE=OFF)")
+  return()
+endif()
+find_package(embree 3 QUIET)
+find_package(tinyobjloader QUIET)
+if(NOT embree_FOUND OR NOT tinyobjloader_FOUND)
+  message(STATUS "gpurt: Embree 3 or tinyobjloader not found, Embree oracle tests not built "
+                 "(Debian: apt-get install libembree-dev libtinyobjloader-dev)")
+  return()
+endif()
+message(STATUS "gpurt: Embree oracle tests with Embree ${embree_VERSION}")
+
+add_executable(gpurt_oracle_tests test_embree_oracle.cpp)
+target_link_libraries(gpurt_oracle_tests PRIVATE
+  gpurt::gpurt gpurt_warnings embree tinyobjloader::tinyobjloader GTest::gtest_main)
+target_include_directories(gpurt_oracle_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(gpurt_oracle_tests PRIVATE GPURT_MESH_DIR="${GPURT_MESH_DIR}")
+gtest_discover_tests(gpurt_oracle_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS oracle)

@@ -179,9 +179,9 @@ inline World resized(World w, int width, int height) {
     return w;
 }
 
-/// What a traced pixel went through: a hash of every node's hit object and every shadow
-/// test's outcome, and whether the primary ray's hit was a TIR-relevant glass, etc. Two
-/// sub-pixel positions with the same path hash lie in one smooth region of the image.
+/// What a traced pixel went through: a hash of every node's hit object, every shadow test's
+/// outcome and every total internal reflection. Two sub-pixel positions with the same path
+/// hash lie in one smooth region of the image.
 struct Path {
     std::uint64_t hash = 1469598103934665603ull;
     void add(std::uint64_t v) {

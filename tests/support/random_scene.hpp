@@ -13,13 +13,9 @@ namespace gpurt::test {
 /// splitmix64 (Steele, Lea, Flood 2014): tiny, fast, and good enough for test scenes.
 class Rng {
 public:
-    explicit Rng(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull) {}
-    std::uint64_t next_u64() {
-        std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
+    /// The seed is mixed first: seeds n and n + 1 must not give shifted copies of one stream.
+    explicit Rng(std::uint64_t seed) : state_(mix(seed ^ 0x632BE59BD9B4E019ull)) {}
+    std::uint64_t next_u64() { return mix(state_ += 0x9E3779B97F4A7C15ull); }
     /// Uniform double in [0, 1).
     double unit() { return static_cast<double>(next_u64() >> 11) * (1.0 / 9007199254740992.0); }
     float uniform(float lo, float hi) { return static_cast<float>(lo + (hi - lo) * unit()); }
@@ -40,6 +36,11 @@ public:
     }
 
 private:
+    static std::uint64_t mix(std::uint64_t z) {
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
     std::uint64_t state_;
 };
 
@@ -74,17 +75,17 @@ inline Triangle random_triangle(Rng& rng, const Vec3& center, float size, std::u
 }
 
 struct RandomSceneOptions {
-    int max_spheres = 8;
-    int max_triangles = 8;
+    int max_spheres = 12;
+    int max_triangles = 12;
     int width = 48;
     int height = 36;
     int min_depth = 0;
     int max_depth = 6;
 };
 
-/// A random scene: spheres and triangles in [-4, 4]³, 1-4 materials with many mirrors and
+/// A random scene: spheres and triangles around [-3, 3]³, 1-4 materials with many mirrors and
 /// glasses (indices of refraction 0.7-2.5, so both sides of total internal reflection
-/// occur), 1-3 lights, a random depth and a camera outside the box (now and then inside it)
+/// occur), 1-3 lights 5-12 from the middle, a random depth and a camera outside the box (now and then inside it)
 /// looking at the middle.
 inline Scene random_scene(std::uint64_t seed, const RandomSceneOptions& opt = {}) {
     Rng rng(seed);
@@ -104,7 +105,7 @@ inline Scene random_scene(std::uint64_t seed, const RandomSceneOptions& opt = {}
     if (spheres + triangles == 0) triangles = 1;
     for (int i = 0; i < spheres; ++i) {
         Sphere sp{};
-        sp.center = rng.in_box(-4.0f, 4.0f);
+        sp.center = rng.in_box(-3.0f, 3.0f);
         sp.radius = rng.uniform(0.2f, 2.0f);
         sp.color = rng.in_box(0.0f, 1.0f);
         sp.material = static_cast<std::uint32_t>(rng.int_in(0, materials - 1));
@@ -112,21 +113,21 @@ inline Scene random_scene(std::uint64_t seed, const RandomSceneOptions& opt = {}
     }
     for (int i = 0; i < triangles; ++i) {
         const std::uint32_t m = static_cast<std::uint32_t>(rng.int_in(0, materials - 1));
-        s.triangles.push_back(random_triangle(rng, rng.in_box(-4.0f, 4.0f), rng.uniform(0.5f, 4.0f), m));
+        s.triangles.push_back(random_triangle(rng, rng.in_box(-3.0f, 3.0f), rng.uniform(0.5f, 4.0f), m));
     }
     const int lights = rng.int_in(1, 3);
     for (int i = 0; i < lights; ++i) {
         PointLight l{};
-        l.position = rng.in_box(-10.0f, 10.0f);
+        l.position = rng.unit_vector() * rng.uniform(5.0f, 12.0f);
         l.color = rng.in_box(0.2f, 1.5f);
         s.lights.push_back(l);
     }
     s.depth = rng.int_in(opt.min_depth, opt.max_depth);
-    const Vec3 eye = rng.chance(0.1) ? rng.in_box(-3.0f, 3.0f) : rng.unit_vector() * rng.uniform(9.0f, 16.0f);
+    const Vec3 eye = rng.chance(0.1) ? rng.in_box(-3.0f, 3.0f) : rng.unit_vector() * rng.uniform(6.0f, 10.0f);
     const Vec3 target = rng.in_box(-1.0f, 1.0f);
     Vec3 up = rng.unit_vector();
     while (std::fabs(glm::dot(up, glm::normalize(target - eye))) > 0.9f) up = rng.unit_vector();
-    s.camera = look_at_camera(eye, target, up, opt.width, opt.height, rng.uniform(0.5f, 1.5f) * opt.width);
+    s.camera = look_at_camera(eye, target, up, opt.width, opt.height, rng.uniform(0.8f, 1.6f) * opt.width);
     s.epsilon = scene_epsilon(s.spheres, s.triangles);
     return s;
 }

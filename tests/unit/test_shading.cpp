@@ -115,7 +115,7 @@ TEST(Shading, ObjectBeyondTheLightCastsNoShadow) {
 
 TEST(Shading, TwoLightsAddAndOneIsShadowed) {
     Scene s = one_sphere(Vec3(0, 10, 0), Vec3(1.0f), 0.0f, 5.0f);
-    s.lights.push_back(PointLight{Vec3(10, 10, 0), Vec3(0.5f)});  // n·L = 1/√2
+    s.lights.push_back(PointLight{Vec3(10, 10, 0), Vec3(0.5f)});  // L = (10,9,0)/√181
     s.lights.push_back(PointLight{Vec3(-10, 10, 0), Vec3(1.0f)});
     // A triangle between P and the third light only.
     Triangle tri{};
@@ -127,7 +127,7 @@ TEST(Shading, TwoLightsAddAndOneIsShadowed) {
     s.epsilon = scene_epsilon(s.spheres, s.triangles);
     std::uint64_t shadow = 0;
     const Vec3 c = shade_top(s, Vec3(0, -1, 0), shadow);
-    const double k = 1.0 + 0.5 / std::sqrt(2.0);
+    const double k = 1.0 + 0.5 * 9.0 / std::sqrt(181.0);
     expect_vec(c, 0.8 * k, 0.5 * k, 0.2 * k);
     EXPECT_EQ(shadow, 3u);
 }

@@ -118,7 +118,10 @@ TEST(Sphere, RandomRaysMatchDoublePrecisionQuadratic) {
         const Vec3 c = rng.in_box(-5.0f, 5.0f);
         const float r = rng.uniform(0.1f, 3.0f);
         const Vec3 o = rng.in_box(-8.0f, 8.0f);
-        const Vec3 d = rng.unit_vector();
+        // Half the rays aim near the sphere so that there are many hits.
+        const Vec3 aim = (i % 2) ? c + r * 1.2f * rng.unit_vector() : o + rng.unit_vector();
+        if (glm::length(aim - o) < 1e-3f) continue;
+        const Vec3 d = glm::normalize(aim - o);
         const Ray ry{o, 0.0f, d, infinity_f()};
         double oc[3], dd[3];
         for (int k = 0; k < 3; ++k) {
@@ -144,5 +147,5 @@ TEST(Sphere, RandomRaysMatchDoublePrecisionQuadratic) {
             EXPECT_NEAR(t, expect, 1e-4 * std::max(1.0, expect)) << "ray " << i;
         }
     }
-    EXPECT_GT(hits, 1000);
+    EXPECT_GT(hits, 3000);
 }

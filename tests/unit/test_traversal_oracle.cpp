@@ -30,7 +30,8 @@ bool close(float a, float b) {
 
 struct Totals {
     RayCounts counts{};
-    double max_channel = 0.0;
+    std::uint64_t lit_pixels = 0;  ///< pixels whose colour is not black
+    std::uint64_t pixels = 0;
 };
 
 void add(RayCounts& into, const RayCounts& c) {
@@ -40,17 +41,24 @@ void add(RayCounts& into, const RayCounts& c) {
     into.refraction += c.refraction;
 }
 
-/// Compares every pixel of one scene; returns the number of mismatching pixels.
-int compare_scene(std::uint64_t seed, Totals& totals) {
-    const Scene scene = test::random_scene(seed);
+/// Compares every pixel of one scene; returns the number of mismatching pixels. With
+/// `stack_uses_bvh` the explicit-stack walk finds its hits through the scene's BVH while the
+/// reference keeps testing every primitive.
+int compare_scene(std::uint64_t seed, Totals& totals, bool stack_uses_bvh = false) {
+    Scene scene = test::random_scene(seed);
+    const SceneView brute = make_view(scene);
+    if (stack_uses_bvh) build_scene_bvh(scene);
     const SceneView view = make_view(scene);
+    if (stack_uses_bvh && scene.object_count() > 1) {
+        EXPECT_GT(view.bvh.node_count, 0u);
+    }
     int bad = 0;
     for (int j = 0; j < scene.camera.height; ++j) {
         for (int i = 0; i < scene.camera.width; ++i) {
             const Ray primary = camera_ray_pixel(scene.camera, i, j);
             RayCounts stack_counts{}, ref_counts{};
             const Vec3 a = trace_tree(view, primary, stack_counts);
-            const Vec3 b = test::reference_pixel(view, primary, ref_counts);
+            const Vec3 b = test::reference_pixel(brute, primary, ref_counts);
             const bool colour_ok = close(a.x, b.x) && close(a.y, b.y) && close(a.z, b.z);
             const bool counts_ok = stack_counts.primary == ref_counts.primary &&
                                    stack_counts.shadow == ref_counts.shadow &&
@@ -68,7 +76,8 @@ int compare_scene(std::uint64_t seed, Totals& totals) {
                 }
             }
             add(totals.counts, stack_counts);
-            totals.max_channel = std::max({totals.max_channel, double(a.x), double(a.y), double(a.z)});
+            totals.lit_pixels += (a.x > 0.0f || a.y > 0.0f || a.z > 0.0f);
+            ++totals.pixels;
         }
     }
     return bad;
@@ -88,8 +97,19 @@ TEST_P(TraversalOracle, StackWalkEqualsRecursion) {
     EXPECT_GT(totals.counts.reflection, 1000u);
     EXPECT_GT(totals.counts.refraction, 1000u);
     EXPECT_GT(totals.counts.shadow, 1000u);
+    EXPECT_GT(totals.lit_pixels, totals.pixels / 20) << "the cameras must see the scenes";
     RecordProperty("reflection_rays", std::to_string(totals.counts.reflection));
     RecordProperty("refraction_rays", std::to_string(totals.counts.refraction));
+}
+
+TEST_P(TraversalOracle, StackWalkThroughBvhEqualsBruteForceRecursion) {
+    // The same scenes with the BVH of cpu/bvh_builder.hpp under the stack walk only: the
+    // BVH must find the same nearest hits (random scenes have no exact ties in t).
+    Totals totals;
+    for (int k = 0; k < k_scenes_per_shard; ++k) {
+        const std::uint64_t seed = 1000u + static_cast<std::uint64_t>(GetParam() * k_scenes_per_shard + k);
+        EXPECT_EQ(compare_scene(seed, totals, true), 0) << "seed " << seed;
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(RandomScenes, TraversalOracle, testing::Range(0, k_shards));

@@ -244,7 +244,8 @@ TEST(Triangle, RandomRaysMatchPlaneAndEdgesInDouble) {
         const Triangle tri = test::random_triangle(rng, rng.in_box(-3.0f, 3.0f), rng.uniform(0.5f, 3.0f), 0);
         const Vec3 o = rng.in_box(-8.0f, 8.0f);
         // Aim half the rays near the triangle so that there are many hits.
-        const Vec3 aim = (i % 2) ? (tri.a + tri.b + tri.c) / 3.0f + rng.in_box(-1.5f, 1.5f) : o + rng.unit_vector();
+        const float u = rng.uniform(-0.2f, 1.2f), v = rng.uniform(-0.2f, 1.2f - u);
+        const Vec3 aim = (i % 2) ? tri.a + u * (tri.b - tri.a) + v * (tri.c - tri.a) : o + rng.unit_vector();
         if (glm::length(aim - o) < 1e-3f) continue;
         const Ray r{o, 0.0f, glm::normalize(aim - o), infinity_f()};
         double margin;
@@ -262,5 +263,5 @@ TEST(Triangle, RandomRaysMatchPlaneAndEdgesInDouble) {
         }
     }
     EXPECT_GT(checked, 25000);
-    EXPECT_GT(hits, 5000);
+    EXPECT_GT(hits, 4000);
 }

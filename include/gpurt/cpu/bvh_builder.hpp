@@ -50,13 +50,15 @@ struct ChildRef {
 
 /// Per-bin sums of one binning pass: primitive boxes, centroid boxes and counts.
 struct Bins {
+    int n = k_bins;  ///< bins in use: fewer for small ranges, where clearing 32 would dominate
     Aabb box[3][k_bins];
     Aabb centroid[3][k_bins];
     std::uint32_t count[3][k_bins];
 
-    void clear() {
+    void clear(int bins_used) {
+        n = bins_used;
         for (int a = 0; a < 3; ++a) {
-            for (int b = 0; b < k_bins; ++b) {
+            for (int b = 0; b < n; ++b) {
                 box[a][b] = Aabb::empty();
                 centroid[a][b] = Aabb::empty();
                 count[a][b] = 0;
@@ -65,7 +67,7 @@ struct Bins {
     }
     void merge(const Bins& o) {
         for (int a = 0; a < 3; ++a) {
-            for (int b = 0; b < k_bins; ++b) {
+            for (int b = 0; b < n; ++b) {
                 box[a][b].extend(o.box[a][b]);
                 centroid[a][b].extend(o.centroid[a][b]);
                 count[a][b] += o.count[a][b];
@@ -119,23 +121,27 @@ public:
     }
 
 private:
-    static int bin_of(const Vec3& centroid, int axis, float lo, float scale) {
+    static int bin_of(const Vec3& centroid, int axis, float lo, float scale, int n) {
         const int b = static_cast<int>((component(centroid, axis) - lo) * scale);
-        return std::min(k_bins - 1, std::max(0, b));
+        return std::min(n - 1, std::max(0, b));
     }
 
-    void bin_range(std::uint32_t begin, std::uint32_t end, const Aabb& cb, Bins& bins) const {
-        bins.clear();
+    static int bins_for(std::uint32_t count) {
+        return static_cast<int>(std::min<std::uint32_t>(k_bins, std::max<std::uint32_t>(4, count / 2)));
+    }
+
+    void bin_range(std::uint32_t begin, std::uint32_t end, const Aabb& cb, int n, Bins& bins) const {
+        bins.clear(n);
         float lo[3], scale[3];
         for (int a = 0; a < 3; ++a) {
             lo[a] = component(cb.lo, a);
             const float ext = component(cb.hi, a) - lo[a];
-            scale[a] = ext > 0.0f ? static_cast<float>(k_bins) / ext : 0.0f;
+            scale[a] = ext > 0.0f ? static_cast<float>(n) / ext : 0.0f;
         }
         for (std::uint32_t i = begin; i < end; ++i) {
             const BuildRef& r = refs_[i];
             for (int a = 0; a < 3; ++a) {
-                const int b = bin_of(r.centroid, a, lo[a], scale[a]);
+                const int b = bin_of(r.centroid, a, lo[a], scale[a], n);
                 bins.box[a][b].extend(r.box);
                 bins.centroid[a][b].extend(r.centroid);
                 ++bins.count[a][b];
@@ -147,8 +153,9 @@ private:
     void bin(const Range& r, Bins& bins) const {
         constexpr std::uint32_t k_chunk = 65536;
         const int parts = static_cast<int>(std::min<std::uint32_t>(static_cast<std::uint32_t>(threads_), r.count() / k_chunk));
+        const int n = bins_for(r.count());
         if (parts <= 1) {
-            bin_range(r.begin, r.end, r.centroid_box, bins);
+            bin_range(r.begin, r.end, r.centroid_box, n, bins);
             return;
         }
         std::vector<Bins> partial(static_cast<std::size_t>(parts));
@@ -156,7 +163,7 @@ private:
         const std::uint32_t step = (r.count() + parts - 1) / parts;
         for (int p = 0; p < parts; ++p) {
             const std::uint32_t b = r.begin + p * step, e = std::min(r.end, b + step);
-            pool.emplace_back([&, b, e, p] { bin_range(b, e, r.centroid_box, partial[p]); });
+            pool.emplace_back([&, b, e, p, n] { bin_range(b, e, r.centroid_box, n, partial[p]); });
         }
         for (std::thread& t : pool) t.join();
         bins = partial[0];
@@ -169,6 +176,7 @@ private:
         const std::uint32_t count = r.count();
         Bins bins;
         bin(r, bins);
+        const int nb = bins.n;
         int best_axis = -1, best_bin = 0;
         float best_cost = infinity_f();
         for (int a = 0; a < 3; ++a) {
@@ -176,14 +184,14 @@ private:
             float right_cost[k_bins];
             Aabb acc = Aabb::empty();
             std::uint32_t cnt = 0;
-            for (int b = k_bins - 1; b > 0; --b) {
+            for (int b = nb - 1; b > 0; --b) {
                 acc.extend(bins.box[a][b]);
                 cnt += bins.count[a][b];
                 right_cost[b] = acc.half_area() * static_cast<float>(cnt);
             }
             acc = Aabb::empty();
             cnt = 0;
-            for (int b = 1; b < k_bins; ++b) {
+            for (int b = 1; b < nb; ++b) {
                 acc.extend(bins.box[a][b - 1]);
                 cnt += bins.count[a][b - 1];
                 if (cnt == 0 || cnt == count) continue;
@@ -205,14 +213,14 @@ private:
         if (split_cost >= static_cast<float>(count) && count <= static_cast<std::uint32_t>(opt_.max_leaf_size))
             return false;
         const float lo = component(r.centroid_box.lo, best_axis);
-        const float scale = static_cast<float>(k_bins) / (component(r.centroid_box.hi, best_axis) - lo);
+        const float scale = static_cast<float>(nb) / (component(r.centroid_box.hi, best_axis) - lo);
         auto it = std::partition(refs_.begin() + r.begin, refs_.begin() + r.end, [&](const BuildRef& ref) {
-            return bin_of(ref.centroid, best_axis, lo, scale) < best_bin;
+            return bin_of(ref.centroid, best_axis, lo, scale, nb) < best_bin;
         });
         const std::uint32_t mid = static_cast<std::uint32_t>(it - refs_.begin());
         left = Range{r.begin, mid, Aabb::empty(), Aabb::empty()};
         right = Range{mid, r.end, Aabb::empty(), Aabb::empty()};
-        for (int b = 0; b < k_bins; ++b) {
+        for (int b = 0; b < nb; ++b) {
             Range& side = b < best_bin ? left : right;
             side.box.extend(bins.box[best_axis][b]);
             side.centroid_box.extend(bins.centroid[best_axis][b]);
@@ -263,7 +271,21 @@ private:
         set_child(out_.nodes[node], 1, right);
     }
 
-    static void set_child(BvhNode& n, int which, const ChildRef& c) {
+    /// Grows a box by a few ulps outward. A ray whose direction has a zero component and
+    /// whose origin lies exactly on that face of a box would otherwise see the slab as
+    /// empty (0 · 1/tiny = 0), and lose primitives on the box's edge (a leak the watertight
+    /// tests catch). The cost is nil: boxes grow by about 1e-6 of their coordinates.
+    static Aabb padded(const Aabb& b) {
+        constexpr float k_rel = 1.0f / (1 << 20), k_abs = 1e-30f;
+        auto grow = [](float v, float sign) {
+            return v + sign * ((v < 0.0f ? -v : v) * k_rel + k_abs);
+        };
+        return Aabb{Vec3(grow(b.lo.x, -1.0f), grow(b.lo.y, -1.0f), grow(b.lo.z, -1.0f)),
+                    Vec3(grow(b.hi.x, 1.0f), grow(b.hi.y, 1.0f), grow(b.hi.z, 1.0f))};
+    }
+
+    static void set_child(BvhNode& n, int which, const ChildRef& child) {
+        const ChildRef c{padded(child.box), child.index, child.count};
         if (which == 0) {
             n.lo0 = c.box.lo;
             n.hi0 = c.box.hi;

@@ -2,8 +2,11 @@
 /// \file io/scene_file.hpp
 /// Reader of the scene file format version 1.0 (SPEC §1, thesis appendix B), strict:
 /// every error is an InputError "FILE:LINE: message" (docs/scene-format.md lists them).
+/// Version 1.1 is 1.0 plus the <Mesh> block (an OBJ file placed in the scene); a 1.0 file
+/// reads exactly as before, and <Mesh> in it is an unknown tag.
 /// Host-only: it uses std containers and exceptions and never prints.
 #include "gpurt/error.hpp"
+#include "gpurt/io/obj.hpp"
 #include "gpurt/io/scene.hpp"
 
 #include <algorithm>
@@ -200,21 +203,25 @@ inline Vec3 scene_vec3(std::string_view text, const SceneCtx& ctx) {
 }
 
 /// Kind of value a key holds.
-enum class SceneKind { vec3, vertices, number, integer };
+enum class SceneKind { vec3, vertices, number, integer, text, vec3_or_number };
 
 struct SceneKey {
     const char* name;
     SceneKind kind;
+    bool optional = false;  ///< only <Mesh> (version 1.1) has optional keys
 };
 
 /// The block types of SPEC §1 and their keys, all required, in the order the docs list them.
-enum SceneTag { tag_camera, tag_screen, tag_light, tag_material, tag_sphere, tag_triangle, tag_count };
+enum SceneTag { tag_camera, tag_screen, tag_light, tag_material, tag_sphere, tag_triangle, tag_mesh, tag_count };
+
+/// Largest key count of a block.
+constexpr int k_scene_max_keys = 6;
 
 struct SceneTagSpec {
     const char* tag;   ///< "<Camera>"
     const char* noun;  ///< "camera", used in messages
     int key_count;
-    SceneKey keys[5];
+    SceneKey keys[k_scene_max_keys];
 };
 
 inline const SceneTagSpec& scene_tag_spec(int tag) {
@@ -241,6 +248,13 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"material", SceneKind::integer}}},
         {"<Triangle>", "triangle", 3,
          {{"vertices", SceneKind::vertices}, {"color", SceneKind::vec3}, {"material", SceneKind::integer}}},
+        {"<Mesh>", "mesh", 6,
+         {{"file", SceneKind::text},
+          {"material", SceneKind::integer},
+          {"color", SceneKind::vec3, true},
+          {"position", SceneKind::vec3, true},
+          {"scale", SceneKind::vec3_or_number, true},
+          {"rotation", SceneKind::vec3, true}}},
     };
     return specs[tag];
 }
@@ -251,10 +265,19 @@ inline std::string scene_key_list(const SceneTagSpec& spec) {
     return out;
 }
 
-inline std::string scene_tag_list() {
+/// Number of block types a file of this version may use (<Mesh> from 1.1 on).
+inline int scene_tag_count(bool v11) { return v11 ? tag_count : tag_mesh; }
+
+inline std::string scene_tag_list(bool v11) {
     std::string out;
-    for (int t = 0; t < tag_count; ++t) out += (t ? ", " : "") + std::string(scene_tag_spec(t).tag);
+    for (int t = 0; t < scene_tag_count(v11); ++t) out += (t ? ", " : "") + std::string(scene_tag_spec(t).tag);
     return out;
+}
+
+/// Folder of scene file `name` ("" for a bare file name), for mesh paths relative to it.
+inline std::string scene_folder(const std::string& name) {
+    const std::size_t slash = name.find_last_of('/');
+    return slash == std::string::npos ? std::string() : name.substr(0, slash + 1);
 }
 
 /// One parsed key of the object being read.
@@ -302,6 +325,16 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
             } else if (f.number < 0.0f || f.number > 1.0f) {
                 ctx.fail("material " + key + " must be in [0, 1], got " + got);
             }
+            break;
+        case tag_mesh:
+            if (key == "color") nonneg3("mesh color");
+            if (key == "material" && f.integer < 1)
+                ctx.fail("mesh material must be >= 1 (materials are numbered from 1), got " + got);
+            if (key == "scale") {
+                const Vec3& v = f.v[0];
+                if (!(v.x > 0.0f && v.y > 0.0f && v.z > 0.0f)) ctx.fail("mesh scale must be > 0, got " + got);
+            }
+            if (key == "file" && f.text.empty()) ctx.fail("mesh file must name an OBJ file");
             break;
         case tag_sphere:
         case tag_triangle: {
@@ -394,6 +427,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
 
     // ---- header: four lines ----------------------------------------------------------
     std::string_view l;
+    bool v11 = false;
     if (!next_line(l))
         GPURT_THROW(InputError, name, 0, "file is empty: expected the header line 'scene file version 1.0'");
     {
@@ -403,11 +437,11 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
             GPURT_THROW(InputError, name, line_no,
                         "expected the header line 'scene file version 1.0', got " + scene_quote(scene_trim(l)));
         const std::string version = words.substr(prefix.size());
-        if (version != "1.0")
+        if (version != "1.0" && version != "1.1")
             GPURT_THROW(InputError, name, line_no,
                         "unsupported scene file version " + scene_quote(version) +
-                            ": this reader reads version 1.0 only (later versions, such as 1.1 with <Mesh>, "
-                            "are reserved)");
+                            ": this reader reads versions 1.0 and 1.1");
+        v11 = version == "1.1";
     }
     const char* header_nouns[3] = {"lights", "objects", "materials"};
     const unsigned long long header_limits[3] = {k_max_lights, k_max_objects, k_max_materials};
@@ -429,7 +463,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
     int block_line = 0;    // line of its tag
     int object_line = 0;   // line of the tag or <next> that opened the current object
     int object_number = 0; // 1-based within the block
-    SceneField fields[5];
+    SceneField fields[k_scene_max_keys];
 
     auto open_object = [&](int line) {
         object_line = line;
@@ -456,7 +490,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
     auto close_object = [&]() {
         const SceneTagSpec& spec = scene_tag_spec(tag);
         for (int k = 0; k < spec.key_count; ++k) {
-            if (fields[k].set) continue;
+            if (fields[k].set || spec.keys[k].optional) continue;
             std::string where = spec.tag;
             if (object_number > 1)
                 where += " (object " + std::to_string(object_number) + " of the block at line " +
@@ -531,6 +565,31 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                 }
                 break;
             }
+            case tag_mesh: {
+                const std::uint32_t m = check_material(fields[1], "mesh");
+                if (++defined_objects <= header[1]) {
+                    ObjLoadOptions opt;
+                    opt.material = m;
+                    if (fields[2].set) {
+                        opt.color = fields[2].v[0];
+                        opt.override_color = true;
+                    }
+                    if (fields[3].set) opt.transform.position = fields[3].v[0];
+                    if (fields[4].set) opt.transform.scale = fields[4].v[0];
+                    if (fields[5].set) opt.transform.rotation_deg = fields[5].v[0];
+                    const std::string file(fields[0].text);
+                    const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
+                    opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.triangles.size());
+                    std::vector<Triangle> tris;
+                    try {
+                        tris = load_obj(path, opt);
+                    } catch (const InputError& e) {
+                        GPURT_THROW(InputError, name, fields[0].line, "cannot load mesh " + scene_quote(file) + ": " + e.what());
+                    }
+                    scene.triangles.insert(scene.triangles.end(), tris.begin(), tris.end());
+                }
+                break;
+            }
             default: break;
         }
     };
@@ -551,11 +610,12 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                 continue;
             }
             int found = -1;
-            for (int k = 0; k < tag_count; ++k)
+            for (int k = 0; k < scene_tag_count(v11); ++k)
                 if (t == scene_tag_spec(k).tag) found = k;
             if (found < 0)
                 GPURT_THROW(InputError, name, line_no,
-                            "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list() + ")");
+                            "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(v11) + ")" +
+                                (t == "<Mesh>" ? std::string("; <Mesh> needs 'scene file version 1.1'") : std::string()));
             if (tag >= 0)
                 GPURT_THROW(InputError, name, line_no,
                             std::string(scene_tag_spec(tag).tag) + " opened at line " + std::to_string(block_line) +
@@ -597,6 +657,14 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
             case SceneKind::vec3: f.v[0] = scene_vec3(value, ctx); break;
             case SceneKind::number: f.number = scene_number(value, ctx); break;
             case SceneKind::integer: f.integer = scene_integer(value, ctx); break;
+            case SceneKind::text: break;  // f.text holds it
+            case SceneKind::vec3_or_number:
+                if (value.find(',') == std::string_view::npos) {
+                    f.v[0] = Vec3(scene_number(value, ctx));
+                } else {
+                    f.v[0] = scene_vec3(value, ctx);
+                }
+                break;
             case SceneKind::vertices: {
                 std::size_t count = 1;
                 for (char c : value) count += c == ';';

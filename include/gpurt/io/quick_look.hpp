@@ -1,0 +1,79 @@
+#pragma once
+/// \file io/quick_look.hpp
+/// The scene of `gpurt render model.obj`: a mesh on its own, framed by a default camera,
+/// lit by one light, standing on a slightly reflective floor. A quick look at a model, with
+/// no scene file to write.
+#include "gpurt/io/obj.hpp"
+#include "gpurt/io/scene.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace gpurt {
+
+/// Builds the quick-look scene around the triangles of OBJ file `path`: 1280×720 (or
+/// width × height), depth 2, vertical field of view 40°, looking at the model's bounding box
+/// centre from the front (+z), a little to the right and above, the whole box in view.
+inline Scene quick_look_scene(const std::string& path, int width = 1280, int height = 720) {
+    Scene scene;
+    // 1: the model (plastic), 2: the floor (a dim mirror).
+    scene.materials.push_back(Material{40.0f, 0.4f, 0.0f, 1.0f, 0.0f});
+    scene.materials.push_back(Material{20.0f, 0.2f, 0.3f, 1.0f, 0.0f});
+    ObjLoadOptions opt;
+    opt.material = 0;
+    opt.color = Vec3(0.75f, 0.72f, 0.68f);
+    opt.max_triangles = k_max_objects - 2;
+    scene.triangles = load_obj(path, opt);
+
+    Aabb box = Aabb::empty();
+    for (const Triangle& t : scene.triangles) {
+        box.extend(t.a);
+        box.extend(t.b);
+        box.extend(t.c);
+    }
+    const Vec3 c = box.center(), h = 0.5f * box.extent();
+    const float radius = std::max(glm::length(h), 1e-6f);
+
+    // Camera: from the front (+z), 30° to the right and 20° above, far enough that the
+    // bounding sphere fits the smaller field of view.
+    const float aspect = static_cast<float>(width) / static_cast<float>(height);
+    const float deg = 3.14159265358979f / 180.0f;
+    const float half_fov = 20.0f * deg;
+    const float fit = radius / std::sin(std::min(half_fov, std::atan(std::tan(half_fov) * aspect)));
+    const float elev = 20.0f * deg, azim = 30.0f * deg;
+    const Vec3 d = glm::normalize(
+        Vec3(-std::sin(azim) * std::cos(elev), -std::sin(elev), -std::cos(azim) * std::cos(elev)));
+    const Vec3 right = glm::normalize(glm::cross(d, Vec3(0.0f, 1.0f, 0.0f)));
+    const Vec3 up = glm::cross(right, d);
+    Camera& cam = scene.camera;
+    cam.position = c - 1.05f * fit * d;
+    cam.dir = d;
+    cam.up = up;
+    cam.right = right;
+    cam.width = width;
+    cam.height = height;
+    cam.zoom = 0.5f * static_cast<float>(height) / std::tan(half_fov);
+    scene.depth = 2;
+
+    // Floor: a large square just under the box, two triangles facing up.
+    const float y = box.lo.y - 1e-3f * radius, s = 20.0f * radius;
+    Triangle f0{}, f1{};
+    f0.a = Vec3(c.x - s, y, c.z - s);
+    f0.b = Vec3(c.x - s, y, c.z + s);
+    f0.c = Vec3(c.x + s, y, c.z + s);
+    f1.a = f0.a;
+    f1.b = f0.c;
+    f1.c = Vec3(c.x + s, y, c.z - s);
+    f0.color = f1.color = Vec3(0.45f, 0.47f, 0.5f);
+    f0.material = f1.material = 1;
+    scene.triangles.push_back(f0);
+    scene.triangles.push_back(f1);
+
+    // One white light above, to the front right; a fainter fill light to the left.
+    scene.lights.push_back(PointLight{c + radius * Vec3(2.0f, 4.0f, 3.0f), Vec3(0.9f)});
+    scene.lights.push_back(PointLight{c + radius * Vec3(-3.0f, 2.0f, 2.0f), Vec3(0.3f)});
+    scene.epsilon = scene_epsilon(scene.spheres, scene.triangles);
+    return scene;
+}
+
+}  // namespace gpurt

@@ -1,0 +1,238 @@
+#!/usr/bin/env bash
+# The GPU suite (issue 3): one script for both sides.
+#
+#   tools/gpu-suite.sh build            here (nvcc 13, GLM, gtest): Release build for sm_90 into
+#                                       build-gpu/, the embedding example against an installed
+#                                       gpurt, and the binaries staged into .carry/gpu/ (checked
+#                                       with ldd; non-system libraries are staged beside them)
+#   tools/gpu-suite.sh run [FLAGS]      on the device machine, from the repository root, with
+#                                       .carry/gpu carried: GPU tests, the CLI on --device gpu
+#                                       against --device cpu for every scene, error paths,
+#                                       compute-sanitizer, `gpurt bench`, the example, ncu;
+#                                       logs to $OUT (or ./gpu-suite-out), a summary table LAST.
+#
+# run FLAGS:  --no-sanitize      skip compute-sanitizer memcheck
+#             --sanitize-all     also racecheck, initcheck and synccheck (issue 5)
+#             --no-bench         skip `gpurt bench`;  BENCH_ARGS="..." replaces its default options
+#             --ncu              profile the 111-object, 5-light, depth-4 frame with Nsight Compute
+#             --quick            fewer bench rows and no CPU bench beyond Table 6.3
+# The device machine has no GLM and no network, so nothing is compiled there.
+set -uo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+STAGE="$ROOT/.carry/gpu"
+
+build() {
+    set -e
+    cd "$ROOT"
+    local bdir="$ROOT/build-gpu"
+    cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 -DGPURT_ENABLE_CUDA=ON >/dev/null
+    cmake --build "$bdir" -j2 --target gpurt_cli gpurt_gpu_tests
+    cmake --install "$bdir" --prefix "$bdir/install" >/dev/null
+    cmake -S examples -B "$bdir/examples" -G Ninja -DCMAKE_PREFIX_PATH="$bdir/install" >/dev/null
+    cmake --build "$bdir/examples"
+    # Resource use of the render kernels as ptxas reports it (docs/gpu.md).
+    nvcc -std=c++17 -O3 -arch=sm_90 -Iinclude -Icli --expt-relaxed-constexpr -diag-suppress=20012 \
+        -Xptxas -v -c cli/gpu_backend.cu -o "$bdir/ptxas-probe.o" 2>"$bdir/ptxas.txt"
+    rm -rf "$STAGE"
+    mkdir -p "$STAGE/bin" "$STAGE/lib"
+    cp "$bdir/cli/gpurt" "$bdir/tests/gpu/gpurt_gpu_tests" "$bdir/examples/depth_image" "$STAGE/bin/"
+    cp "$bdir/ptxas.txt" "$STAGE/"
+    strip "$STAGE"/bin/*
+    # Shared libraries beyond glibc/libstdc++/libgcc travel with the binaries.
+    local lib
+    for lib in $(ldd "$STAGE"/bin/* | awk '/=>/ {print $3}' | sort -u); do
+        case "$(basename "$lib")" in
+            libc.so*|libm.so*|libstdc++.so*|libgcc_s.so*|libpthread.so*|libdl.so*|librt.so*|ld-linux*) ;;
+            *) echo "staging non-system library $lib"; cp -L "$lib" "$STAGE/lib/" ;;
+        esac
+    done
+    echo "--- ldd of the staged binaries (with the staged lib/ on the path)"
+    LD_LIBRARY_PATH="$STAGE/lib" ldd "$STAGE"/bin/* | grep -v "^\s*linux-vdso"
+    if LD_LIBRARY_PATH="$STAGE/lib" ldd "$STAGE"/bin/* | grep -q "not found"; then
+        echo "gpu-suite: a staged binary misses a library" >&2
+        exit 1
+    fi
+    du -sh "$STAGE"
+    grep -A2 "render_kernel" "$STAGE/ptxas.txt" | grep -E "stack frame|registers" | head -14
+    echo "gpu-suite build: staged in .carry/gpu; on the device: tools/gpu-suite.sh run  (carry: [\".carry/gpu\"])"
+}
+
+# ---- the device side --------------------------------------------------------------------
+
+png_diff() {  # png_diff A.png B.png -> "pixels exact within1 maxdiff" (stdlib-only PNG reader)
+    python3 - "$1" "$2" <<'PY'
+import struct, sys, zlib
+def read_png(path):
+    data = open(path, 'rb').read()
+    assert data[:8] == b'\x89PNG\r\n\x1a\n', path
+    pos, idat, w = 8, b'', None
+    while pos < len(data):
+        n, kind = struct.unpack('>I4s', data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b'IHDR':
+            w, h, depth, ctype = struct.unpack('>IIBB', body[:10])
+            assert depth == 8 and ctype in (2, 6), '8-bit RGB(A) only'
+            bpp = 3 if ctype == 2 else 4
+        elif kind == b'IDAT':
+            idat += body
+        pos += 12 + n
+    raw, stride = zlib.decompress(idat), w * bpp
+    out, prev, i = bytearray(), bytearray(stride), 0
+    for _ in range(h):
+        f, line = raw[i], bytearray(raw[i + 1:i + 1 + stride]); i += 1 + stride
+        for x in range(stride):
+            a = line[x - bpp] if x >= bpp else 0
+            b = prev[x]
+            c = prev[x - bpp] if x >= bpp else 0
+            if f == 1: line[x] = (line[x] + a) & 255
+            elif f == 2: line[x] = (line[x] + b) & 255
+            elif f == 3: line[x] = (line[x] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c; pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                line[x] = (line[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        for x in range(w): out += line[x * bpp:x * bpp + 3]
+        prev = line
+    return w, h, out
+wa, ha, a = read_png(sys.argv[1]); wb, hb, b = read_png(sys.argv[2])
+if (wa, ha) != (wb, hb): print(0, 0, 0, 255); sys.exit()
+exact = within = worst = 0
+for k in range(0, len(a), 3):
+    m = max(abs(a[k] - b[k]), abs(a[k + 1] - b[k + 1]), abs(a[k + 2] - b[k + 2]))
+    exact += m == 0; within += m <= 1; worst = max(worst, m)
+print(wa * ha, exact, within, worst)
+PY
+}
+
+run_suite() {
+    local sanitize=1 sanitize_all=0 bench=1 ncu=0 quick=0
+    while [ $# -gt 0 ]; do
+        case "$1" in
+            --no-sanitize) sanitize=0 ;;
+            --sanitize-all) sanitize_all=1 ;;
+            --no-bench) bench=0 ;;
+            --ncu) ncu=1 ;;
+            --quick) quick=1 ;;
+            *) echo "gpu-suite run: unknown flag $1" >&2; exit 2 ;;
+        esac
+        shift
+    done
+    cd "$ROOT"
+    out="${OUT:-$ROOT/gpu-suite-out}"  # globals: the EXIT trap reads them
+    work=/tmp/gpu-suite
+    rm -rf "$work"; mkdir -p "$work" "$out"
+    export LD_LIBRARY_PATH="$STAGE/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+    export GPURT_SOURCE_DIR="$ROOT"
+    bin="$STAGE/bin"
+    summary="$work/summary.txt"
+    : >"$summary"
+    row() { printf '%-34s %s\n' "$1" "$2" >>"$summary"; }
+    finish() {
+        (cd "$work" && tar czf "$out/gpu-suite-logs.tar.gz" --exclude='*.o' . 2>/dev/null)
+        cp "$summary" "$out/summary.txt" 2>/dev/null
+        echo
+        echo "================ gpu-suite summary ($(date -u +%Y-%m-%dT%H:%MZ)) ================"
+        cat "$summary"
+    }
+    trap finish EXIT
+
+    nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.sm,clocks.max.sm --format=csv,noheader >"$work/gpu.txt" 2>&1
+    row "card" "$(head -1 "$work/gpu.txt")"
+    row "host" "$(nproc) cores, $(uname -r)"
+
+    echo "=== 1. GPU tests"
+    timeout 300 "$bin/gpurt_gpu_tests" --gtest_output=xml:"$work/gpu-tests.xml" >"$work/gpu-tests.log" 2>&1
+    local rc=$?
+    grep -E "^IMAGE" "$work/gpu-tests.log" | tee "$work/images.txt"
+    grep -E "^\[  (FAILED|PASSED|SKIPPED) " "$work/gpu-tests.log" | tail -20
+    local tests pass fail skip
+    tests=$(grep -c "^\[ RUN      \]" "$work/gpu-tests.log")
+    pass=$(grep -c "^\[       OK \]" "$work/gpu-tests.log")
+    fail=$(grep -c "^\[  FAILED  \] .*(" "$work/gpu-tests.log")
+    skip=$(grep -c "^\[  SKIPPED \] .*(" "$work/gpu-tests.log")
+    row "gpu tests" "rc $rc: $tests run, $pass passed, $fail failed, $skip skipped"
+    awk '/^IMAGE/ && /pixels/ {printf "  %-32s within1 %s  max %s\n", $2, $9, $11}' "$work/images.txt" >>"$summary"
+
+    echo "=== 2. CLI: --device gpu against --device cpu"
+    local s name
+    for s in scenes/*.txt; do
+        name=$(basename "$s" .txt)
+        if ! "$bin/gpurt" render "$s" -o "$work/$name-gpu.png" --device gpu --stats >"$work/$name-gpu.log" 2>&1; then
+            if grep -q "\.obj" "$work/$name-gpu.log"; then row "cli $name" "skipped (mesh file absent)"; continue; fi
+            row "cli $name" "GPU RENDER FAILED: $(tail -1 "$work/$name-gpu.log")"; continue
+        fi
+        "$bin/gpurt" render "$s" -o "$work/$name-cpu.png" --device cpu --stats >"$work/$name-cpu.log" 2>&1 ||
+            { row "cli $name" "CPU RENDER FAILED"; continue; }
+        read -r px ex w1 mx < <(png_diff "$work/$name-gpu.png" "$work/$name-cpu.png")
+        local pct gpu_t cpu_t
+        pct=$(python3 -c "print(f'{100*$w1/max($px,1):.4f}')")
+        gpu_t=$(grep -m1 -E "^render" "$work/$name-gpu.log" | tr -s ' ' | cut -c1-40)
+        cpu_t=$(grep -m1 -E "^render" "$work/$name-cpu.log" | tr -s ' ' | cut -c1-40)
+        local gr cr
+        gr=$(awk '$1 == "total" || $2 == "total" {print $NF; exit}' "$work/$name-gpu.log")
+        cr=$(awk '$1 == "total" || $2 == "total" {print $NF; exit}' "$work/$name-cpu.log")
+        row "cli $name" "$px px: $ex exact, $w1 within 1/255 ($pct %), max $mx; rays gpu $gr cpu $cr; gpu [$gpu_t] cpu [$cpu_t]"
+        cp "$work/$name-gpu.png" "$out/" 2>/dev/null || true
+    done
+
+    echo "=== 3. error paths"
+    CUDA_VISIBLE_DEVICES="" "$bin/gpurt" render scenes/whitted.txt -o "$work/none.png" --device gpu >"$work/err-gpu.log" 2>&1
+    row "no device, --device gpu" "exit $? : $(head -1 "$work/err-gpu.log")"
+    CUDA_VISIBLE_DEVICES="" "$bin/gpurt" render scenes/whitted.txt -o "$work/auto.png" --device auto --size 160x120 >"$work/err-auto.log" 2>&1
+    row "no device, --device auto" "exit $? : $(head -1 "$work/err-auto.log")"
+
+    if [ $sanitize = 1 ]; then
+        echo "=== 4. compute-sanitizer"
+        local tool tools="memcheck"
+        [ $sanitize_all = 1 ] && tools="memcheck racecheck initcheck synccheck"
+        for tool in $tools; do
+            timeout 240 compute-sanitizer --tool "$tool" --error-exitcode 99 "$bin/gpurt_gpu_tests" \
+                --gtest_filter='Gpu*:-GpuErrors*:GpuRender.EveryScene*:GpuRender.Golden*:GpuTrace*:GpuRender.Generated*' \
+                >"$work/sanitize-$tool-tests.log" 2>&1
+            row "$tool gpu tests" "exit $? : $(grep -E "ERROR SUMMARY" "$work/sanitize-$tool-tests.log" | tail -1)"
+            timeout 120 compute-sanitizer --tool "$tool" --error-exitcode 99 "$bin/gpurt" render scenes/whitted.txt \
+                -o "$work/san.png" --device gpu --size 200x150 >"$work/sanitize-$tool-cli.log" 2>&1
+            row "$tool cli render" "exit $? : $(grep -E "ERROR SUMMARY" "$work/sanitize-$tool-cli.log" | tail -1)"
+        done
+    fi
+
+    echo "=== 5. embedding example"
+    for s in scenes/whitted.txt scenes/many.txt; do
+        name=$(basename "$s" .txt)
+        "$bin/depth_image" "$s" "$work/$name-depth.png" --check >"$work/example-$name.log" 2>&1
+        row "example depth_image $name" "exit $? : $(tail -1 "$work/example-$name.log")"
+    done
+    "$bin/depth_image" scenes/whitted.txt "$out/whitted-normals.png" --normals >>"$work/example-whitted.log" 2>&1
+    cp "$work/whitted-depth.png" "$out/" 2>/dev/null || true
+
+    if [ $ncu = 1 ]; then
+        echo "=== 6. Nsight Compute"
+        "$bin/gpurt" bench --tables lights --write-scene "$work/scenes" >/dev/null
+        local sc="$work/scenes/tablelights-o111-l5-d4.txt"
+        timeout 200 ncu --clock-control none --kernel-name regex:render_kernel --launch-count 1 \
+            --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
+            --section ComputeWorkloadAnalysis --section MemoryWorkloadAnalysis --section SchedulerStats \
+            --metrics smsp__thread_inst_executed_per_inst_executed.ratio,smsp__sass_inst_executed_op_local_ld.sum,smsp__sass_inst_executed_op_local_st.sum,sm__inst_executed_pipe_fma.avg.pct_of_peak_sustained_active \
+            "$bin/gpurt" render "$sc" -o "$work/ncu.png" --device gpu >"$work/ncu.txt" 2>&1
+        row "ncu (111 obj, 5 lights, d4)" "exit $?"
+        grep -E "Duration|Compute \(SM\) Throughput|Memory Throughput|Achieved Occupancy|Theoretical Occupancy|Registers Per|thread_inst_executed_per_inst|op_local_|pipe_fma|Issue Slots Busy|No Eligible|Local Memory" \
+            "$work/ncu.txt" | tr -s ' ' | head -16 | sed 's/^/  /' >>"$summary"
+    fi
+
+    if [ $bench = 1 ]; then
+        echo "=== 7. gpurt bench"
+        local args="${BENCH_ARGS:---stack-compare}"
+        [ $quick = 1 ] && args="${BENCH_ARGS:---quick --cpu-tables 6.3}"
+        # shellcheck disable=SC2086
+        timeout 420 "$bin/gpurt" bench $args --csv "$out/bench.csv" --svg "$out/bench-fig6.1.svg" >"$work/bench.txt" 2>"$work/bench.err"
+        row "gpurt bench $args" "exit $?"
+        cat "$work/bench.txt"
+        sed -n '/^Targets/,/^wrote/p' "$work/bench.txt" | sed 's/^/  /' >>"$summary"
+    fi
+}
+
+case "${1:-}" in
+    build) build ;;
+    run) shift; run_suite "$@" ;;
+    *) echo "usage: tools/gpu-suite.sh build | run [--no-sanitize] [--sanitize-all] [--no-bench] [--ncu] [--quick]" >&2; exit 2 ;;
+esac
