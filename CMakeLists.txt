@@ -7,6 +7,9 @@ option(GPURT_BUILD_TESTS "Build the tests (top-level builds only)" ${PROJECT_IS_
 option(GPURT_BUILD_CLI "Build the gpurt command-line program (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_BENCH "Build the benchmark programs (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_EMBREE_ORACLE "Build the Embree cross-check tests when Embree is found" ON)
+set(GPURT_SANITIZE "" CACHE STRING
+  "Sanitizers for every C++ target, as -fsanitize takes them, e.g. address,undefined (docs/robustness.md)")
+option(GPURT_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; docs/robustness.md)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -37,6 +40,16 @@ find_package(Threads REQUIRED)
 find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)  # io/obj.hpp (OBJ meshes)
 find_path(GPURT_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+
+# Sanitized build (docs/robustness.md): every C++ compile and link of this project, any
+# sanitizer report fails the program (no recovery).
+if(GPURT_SANITIZE)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=${GPURT_SANITIZE}>
+                      $<$<COMPILE_LANGUAGE:CXX>:-fno-sanitize-recover=all>
+                      $<$<COMPILE_LANGUAGE:CXX>:-fno-omit-frame-pointer>)
+  add_link_options($<$<LINK_LANGUAGE:CXX>:-fsanitize=${GPURT_SANITIZE}>)
+  message(STATUS "gpurt: sanitizers ${GPURT_SANITIZE}")
+endif()
 
 # ---- the header-only library -----------------------------------------------------------
 add_library(gpurt INTERFACE)
@@ -82,4 +95,8 @@ endif()
 if(GPURT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GPURT_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()

@@ -39,9 +39,11 @@ struct GpuBenchResult {
     int stack_capacity = 0;         ///< pending-ray entries of the kernel used
 };
 
-/// Uploads `scene` once, renders `warmup` untimed and then `runs` timed frames with
-/// `camera`. `full_stack`: use the k_max_depth + 1 stack whatever the depth (for comparing).
-/// Throws gpurt::CudaError.
-GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, bool full_stack = false);
+/// Uploads `scene` (and its BVH, if built) once, renders `warmup` untimed and then `runs`
+/// timed frames with `camera`. `full_stack`: use the k_max_depth + 1 stack whatever the
+/// depth; `min_blocks` 6 or 8: a depth-4 kernel with __launch_bounds__(128, min_blocks)
+/// (both for comparing, docs/gpu.md). Throws gpurt::CudaError.
+GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, bool full_stack = false,
+                         int min_blocks = 0);
 
 }  // namespace gpurt::cli

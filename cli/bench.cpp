@@ -60,6 +60,8 @@ struct BenchOptions {
     bool quick = false;
     bool no_gpu = false;
     bool stack_compare = false;
+    bool bvh = true;                ///< also time every row through its BVH (GPU)
+    bool occupancy_compare = false;  ///< time the depth-4 rows with __launch_bounds__(128, 6 / 8)
     int max_depth = 4;
     std::string csv = "bench.csv";
     std::string svg = "bench-fig6.1.svg";
@@ -74,6 +76,9 @@ struct Row {
     // measured
     bool has_gpu = false, has_cpu = false;
     double gpu_ms = NAN, gpu_kernel_ms = NAN, gpu_min_ms = NAN, gpu_max_ms = NAN, gpu_full_stack_ms = NAN;
+    double gpu_bvh_ms = NAN, bvh_match_fraction = NAN;
+    double gpu_mb6_ms = NAN, gpu_mb8_ms = NAN;
+    int mb6_registers = 0, mb8_registers = 0;
     double cpu_ms = NAN;
     RayCounts counts{};
     int registers = 0, stack_capacity = 0;
@@ -202,6 +207,21 @@ void measure(Row& r, const BenchOptions& opt, bool gpu, bool cpu) {
             const GpuBenchResult f = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), true);
             r.gpu_full_stack_ms = median(f.frame_ms);
         }
+        if (opt.occupancy_compare && r.depth == 4) {
+            const GpuBenchResult m6 = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), false, 6);
+            const GpuBenchResult m8 = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), false, 8);
+            r.gpu_mb6_ms = median(m6.frame_ms);
+            r.gpu_mb8_ms = median(m8.frame_ms);
+            r.mb6_registers = m6.registers;
+            r.mb8_registers = m8.registers;
+        }
+        if (opt.bvh) {
+            Scene with_bvh = scene;
+            build_scene_bvh(with_bvh);
+            const GpuBenchResult b = bench_gpu(with_bvh, with_bvh.camera, std::max(1, opt.warmup), std::max(1, opt.runs));
+            r.gpu_bvh_ms = median(b.frame_ms);
+            r.bvh_match_fraction = match_fraction(b.image, gpu_image);
+        }
     }
     if (cpu) {
         CpuRenderOptions co;
@@ -240,16 +260,17 @@ void print_row_table(const std::vector<Row>& rows, const std::string& table, con
     for (const Row& r : rows) any |= r.table == table;
     if (!any) return;
     std::printf("\n%s\n", title);
-    std::printf("%-5s %-6s %-5s | %10s %10s %9s | %10s %8s | %9s %9s | %9s %10s %7s\n", "obj", "lights", "depth",
-                "gpu ms", "kernel ms", "Grays/s", "cpu ms", "Mrays/s", "gpu/cpu", "rays/px", "thesis s",
+    std::printf("%-5s %-6s %-5s | %10s %10s %9s | %8s | %10s %8s | %9s %9s | %9s %10s %7s\n", "obj", "lights", "depth",
+                "gpu ms", "kernel ms", "Grays/s", "bvh ms", "cpu ms", "Mrays/s", "gpu/cpu", "rays/px", "thesis s",
                 "x thesis", "match%");
     for (const Row& r : rows) {
         if (r.table != table) continue;
         const double rays = double(r.counts.total());
         const double speedup_thesis = r.thesis_gpu_s * 1000.0 / r.gpu_ms;
-        std::printf("%-5d %-6d %-5d | %10s %10s %9s | %10s %8s | %9s %9s | %9s %10s %7s\n", r.objects, r.lights,
+        std::printf("%-5d %-6d %-5d | %10s %10s %9s | %8s | %10s %8s | %9s %9s | %9s %10s %7s\n", r.objects, r.lights,
                     r.depth, fmt("%.3f", r.gpu_ms).c_str(), fmt("%.3f", r.gpu_kernel_ms).c_str(),
-                    fmt("%.2f", rays / (r.gpu_ms * 1e6)).c_str(), fmt("%.1f", r.cpu_ms).c_str(),
+                    fmt("%.2f", rays / (r.gpu_ms * 1e6)).c_str(), fmt("%.3f", r.gpu_bvh_ms).c_str(),
+                    fmt("%.1f", r.cpu_ms).c_str(),
                     fmt("%.1f", rays / (r.cpu_ms * 1e3)).c_str(), fmt("%.1f", r.cpu_ms / r.gpu_ms).c_str(),
                     fmt("%.2f", rays / pixels(opt)).c_str(), fmt("%.3f", r.thesis_gpu_s).c_str(),
                     fmt("%.0f", speedup_thesis).c_str(), fmt("%.3f", 100.0 * r.match_fraction).c_str());
@@ -287,11 +308,12 @@ void write_csv(const std::vector<Row>& rows, const BenchOptions& opt, const std:
                  "table,objects,lights,depth,spheres_only,width,height,gpu_frame_ms,gpu_kernel_ms,gpu_min_ms,gpu_max_ms,"
                  "gpu_runs,gpu_full_stack_ms,cpu_ms,cpu_runs,cpu_threads,rays,primary,shadow,reflection,refraction,"
                  "rays_per_pixel,gpu_rays_per_s,cpu_rays_per_s,thesis_gpu_s,thesis_cpu_s,speedup_vs_thesis_gpu,"
-                 "gpu_over_cpu,match_fraction,lit_fraction,registers,local_bytes,stack_capacity,device_bytes,device\n");
+                 "gpu_over_cpu,match_fraction,lit_fraction,registers,local_bytes,stack_capacity,device_bytes,gpu_bvh_ms,"
+                 "bvh_match_fraction,gpu_minblocks6_ms,gpu_minblocks8_ms,device\n");
     const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
     for (const Row& r : rows) {
         const double rays = double(r.counts.total());
-        std::fprintf(f, "%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%d,%s,%s,%d,%d,%.0f,%llu,%llu,%llu,%llu,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d,%zu,%d,%zu,\"%s\"\n",
+        std::fprintf(f, "%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%d,%s,%s,%d,%d,%.0f,%llu,%llu,%llu,%llu,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d,%zu,%d,%zu,%s,%s,%s,%s,\"%s\"\n",
                      r.table.c_str(), r.objects, r.lights, r.depth, r.spheres_only ? 1 : 0, opt.size, opt.size,
                      fmt("%.5f", r.gpu_ms).c_str(), fmt("%.5f", r.gpu_kernel_ms).c_str(), fmt("%.5f", r.gpu_min_ms).c_str(),
                      fmt("%.5f", r.gpu_max_ms).c_str(), r.has_gpu ? opt.runs : 0, fmt("%.5f", r.gpu_full_stack_ms).c_str(),
@@ -303,7 +325,9 @@ void write_csv(const std::vector<Row>& rows, const BenchOptions& opt, const std:
                      fmt("%.3f", r.thesis_gpu_s).c_str(), fmt("%.3f", r.thesis_cpu_s).c_str(),
                      fmt("%.1f", r.thesis_gpu_s * 1000.0 / r.gpu_ms).c_str(), fmt("%.2f", r.cpu_ms / r.gpu_ms).c_str(),
                      fmt("%.6f", r.match_fraction).c_str(), fmt("%.4f", r.lit_fraction).c_str(), r.registers,
-                     r.local_bytes, r.stack_capacity, r.device_bytes, device.c_str());
+                     r.local_bytes, r.stack_capacity, r.device_bytes, fmt("%.5f", r.gpu_bvh_ms).c_str(),
+                     fmt("%.6f", r.bvh_match_fraction).c_str(), fmt("%.5f", r.gpu_mb6_ms).c_str(),
+                     fmt("%.5f", r.gpu_mb8_ms).c_str(), device.c_str());
     }
     std::fclose(f);
 }
@@ -432,8 +456,16 @@ int run_bench(const BenchOptions& opt) {
     std::printf("\nTargets (issue 3):\n");
     for (const Row& r : rows)
         if (r.table == "lights" && r.lights == 5 && r.depth == 4 && r.has_gpu)
-            std::printf("  111 objects, 5 lights, depth 4, %dx%d: %.3f ms GPU (target <= 2 ms: %s); thesis 18.512 s -> %.0fx\n",
+        {
+            std::printf("  111 objects, 5 lights, depth 4, %dx%d, brute force (the thesis's algorithm): %.3f ms GPU "
+                        "(target <= 2 ms: %s); thesis 18.512 s -> %.0fx\n",
                         opt.size, opt.size, r.gpu_ms, r.gpu_ms <= 2.0 ? "met" : "MISSED", k_scene_time_s * 1000.0 / r.gpu_ms);
+            if (!std::isnan(r.gpu_bvh_ms))
+                std::printf("  111 objects, 5 lights, depth 4, %dx%d, through the BVH: %.3f ms GPU (target <= 2 ms: %s); "
+                            "image %.4f %% within 1/255 of brute force\n",
+                            opt.size, opt.size, r.gpu_bvh_ms, r.gpu_bvh_ms <= 2.0 ? "met" : "MISSED",
+                            100.0 * r.bvh_match_fraction);
+        }
     double worst = INFINITY;
     for (const Row& r : rows)
         if (r.table == "6.3" && r.objects == 50 && r.has_gpu && r.has_cpu) {
@@ -448,6 +480,13 @@ int run_bench(const BenchOptions& opt) {
             if (r.has_gpu && !std::isnan(r.gpu_full_stack_ms) && r.table == "lights" && r.lights == 5)
                 std::printf("  111 objects, 5 lights, depth %d: %d entries, %zu B frame, %d regs: %.3f ms; 17 entries: %.3f ms\n", r.depth,
                             r.stack_capacity, r.local_bytes, r.registers, r.gpu_ms, r.gpu_full_stack_ms);
+    }
+    if (opt.occupancy_compare) {
+        std::printf("\nRegisters against occupancy, depth-4 rows, GPU ms (default kernel / __launch_bounds__(128,6) / (128,8)):\n");
+        for (const Row& r : rows)
+            if (r.has_gpu && !std::isnan(r.gpu_mb6_ms))
+                std::printf("  %-28s %d regs %.3f | %d regs %.3f | %d regs %.3f\n", row_name(r).c_str(), r.registers, r.gpu_ms,
+                            r.mb6_registers, r.gpu_mb6_ms, r.mb8_registers, r.gpu_mb8_ms);
     }
     write_csv(rows, opt, gpu ? device : "cpu");
     write_svg(rows, opt, gpu ? device : "cpu");
@@ -472,6 +511,9 @@ void add_bench_command(CLI::App& app) {
     cmd->add_flag("--quick", opt->quick, "Fewer rows: 20/111/222 objects, 1/5/8 lights, 20/50 spheres");
     cmd->add_flag("--no-gpu", opt->no_gpu, "Time the CPU only");
     cmd->add_flag("--stack-compare", opt->stack_compare, "Also time every row with the full 17-entry stack");
+    cmd->add_flag("--occupancy-compare", opt->occupancy_compare,
+                  "Also time the depth-4 rows with kernels built for 6 and 8 blocks per SM");
+    cmd->add_flag("!--no-bvh", opt->bvh, "Do not time the rows through a BVH (default: brute force and BVH)");
     cmd->add_option("--csv", opt->csv, "CSV output (default bench.csv)");
     cmd->add_option("--svg", opt->svg, "Plot like the thesis's Fig. 6.1 (default bench-fig6.1.svg)");
     cmd->add_option("--write-scene", opt->write_scene,

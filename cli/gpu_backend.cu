@@ -66,7 +66,8 @@ GpuRenderResult render_gpu(const Scene& scene, const Camera& camera, Image& out)
     return result;
 }
 
-GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, bool full_stack) {
+GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, bool full_stack,
+                         int min_blocks) {
     require_gpu();
     GpuBenchResult result;
     result.device_name = device_name_of(0);
@@ -78,17 +79,17 @@ GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, i
         gpurt::cuda::DeviceScene d_scene(scene);
         gpurt::cuda::FrameRenderer renderer;
         RayCounts counts{};
-        for (int i = 0; i < warmup; ++i) renderer.render(d_scene.view(), camera, result.image, counts, mode);
+        for (int i = 0; i < warmup; ++i) renderer.render(d_scene.view(), camera, result.image, counts, mode, min_blocks);
         GPURT_CUDA_CHECK(cudaMemGetInfo(&free_after, &total));
         for (int i = 0; i < runs; ++i) {
-            const gpurt::cuda::FrameTiming t = renderer.render(d_scene.view(), camera, result.image, counts, mode);
+            const gpurt::cuda::FrameTiming t = renderer.render(d_scene.view(), camera, result.image, counts, mode, min_blocks);
             result.frame_ms.push_back(t.total_ms);
             result.kernel_ms.push_back(t.kernel_ms);
         }
         result.counts = counts;
     }
     result.device_bytes = free_before > free_after ? free_before - free_after : 0;
-    const cudaFuncAttributes attr = gpurt::cuda::render_kernel_attributes(scene.depth, mode);
+    const cudaFuncAttributes attr = gpurt::cuda::render_kernel_attributes(scene.depth, mode, min_blocks);
     result.registers = attr.numRegs;
     result.local_bytes = attr.localSizeBytes;
     result.stack_capacity = gpurt::cuda::stack_capacity_for(scene.depth, mode);

@@ -151,7 +151,10 @@ run_suite() {
     fail=$(grep -c "^\[  FAILED  \] .*(" "$work/gpu-tests.log")
     skip=$(grep -c "^\[  SKIPPED \] .*(" "$work/gpu-tests.log")
     row "gpu tests" "rc $rc: $tests run, $pass passed, $fail failed, $skip skipped"
-    awk '/^IMAGE/ && /pixels/ {printf "  %-32s within1 %s  max %s\n", $2, $9, $11}' "$work/images.txt" >>"$summary"
+    awk '/^IMAGE/ && /pixels/ {gsub(/\(/, "", $9); printf "  %-32s %s px, %s exact, %s %% within 1/255, max %s\n", $2, $4, $6, $9, $12}' \
+        "$work/images.txt" >>"$summary"
+    grep -h "^TRIANGLE" "$work/gpu-tests.log" | sed 's/^/  /' >>"$summary"
+    grep -E "^\[  FAILED  \] .*\(" "$work/gpu-tests.log" | sed 's/^/  /' >>"$summary"
 
     echo "=== 2. CLI: --device gpu against --device cpu"
     local s name

@@ -16,6 +16,10 @@ struct alignas(16) Sphere {
 static_assert(sizeof(Sphere) == 32, "Sphere crosses to the device as 32 bytes");
 
 /// Geometric sphere test of thesis §2.2.2: V = S − O, t_c = V·D, t_h² = r² − V·V + t_c².
+/// t_h² is evaluated as r² − |V − t_c·D|², the same quantity for unit D (V − t_c·D is the
+/// offset of the centre from the ray), without the cancellation of V·V against t_c² that
+/// loses most digits for a sphere far away or seen near its silhouette (the Embree oracle
+/// disagreed on 10 of 120,000 rays with the literal form, 4 with this one).
 /// Returns true and writes to t_out the nearer root (t_c ∓ t_h) with t_min < t < t_max;
 /// returns false on a miss and leaves t_out alone. For an origin outside
 /// the sphere that root is t_c − t_h, inside it t_c + t_h, as the thesis states; a sphere
@@ -26,7 +30,8 @@ GPURT_HD GPURT_INLINE bool intersect_sphere(const Ray& ray, const Vec3& center, 
                                             float& t_out) {
     const Vec3 v = center - ray.origin;
     const float t_c = glm::dot(v, ray.dir);
-    const float t_h2 = radius * radius - glm::dot(v, v) + t_c * t_c;
+    const Vec3 off = v - t_c * ray.dir;
+    const float t_h2 = radius * radius - glm::dot(off, off);
     if (!(t_h2 >= 0.0f)) return false;
     const float t_h = sqrt_f(t_h2);
     const float t_near = t_c - t_h;

@@ -47,6 +47,19 @@ GPURT_HD GPURT_INLINE WatertightRay make_watertight_ray(const Vec3& dir) {
     return w;
 }
 
+/// a·b − c·d with both products rounded before the subtraction, on the host and the device
+/// alike. The edge functions of two triangles that share an edge must be exact negatives
+/// of each other for the test to stay watertight; a fused multiply-add (nvcc contracts
+/// a·b − c·d into one by default) rounds the two orders differently, and rays through the
+/// shared edge then slipped between the triangles on the GPU (tests/gpu, SharedEdge test).
+GPURT_HD GPURT_INLINE float diff_of_products(float a, float b, float c, float d) {
+#if GPURT_DEVICE_CODE
+    return __fsub_rn(__fmul_rn(a, b), __fmul_rn(c, d));  // intrinsics are never contracted
+#else
+    return a * b - c * d;  // g++ in ISO mode (-std=c++17) does not contract
+#endif
+}
+
 /// Watertight ray-triangle test. Returns true and writes t (ray parameter, in units of
 /// |dir|) when the ray meets triangle (a, b, c) with t_min < t < t_max, from either side
 /// (surfaces are two-sided); false otherwise, t_out untouched. A ray exactly through a
@@ -64,9 +77,9 @@ GPURT_HD GPURT_INLINE bool intersect_triangle(const Ray& ray, const WatertightRa
     const float by = component(pb, w.ky) - w.sy * bz;
     const float cx = component(pc, w.kx) - w.sx * cz;
     const float cy = component(pc, w.ky) - w.sy * cz;
-    float u = cx * by - cy * bx;
-    float v = ax * cy - ay * cx;
-    float e = bx * ay - by * ax;
+    float u = diff_of_products(cx, by, cy, bx);
+    float v = diff_of_products(ax, cy, ay, cx);
+    float e = diff_of_products(bx, ay, by, ax);
     if (u == 0.0f || v == 0.0f || e == 0.0f) {
         // The edge functions are exactly zero only on an edge: redo them in double so the
         // sign is exact and the shared-edge rule of the paper holds. Rare, so the double

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -160,7 +161,7 @@ TEST(GpuSphere, RandomRaysMatchDoubleQuadraticAndHost) {
         }
     }
     EXPECT_EQ(host_differs, 0);
-    EXPECT_GT(hits, 2000);
+    EXPECT_GT(hits, 1000);  // the host finds 1307 hits among these rays
     RecordProperty("checked", checked);
 }
 
@@ -230,9 +231,10 @@ TEST(GpuTriangle, SharedEdgeIsWatertightAndAgreesWithHost) {
         const bool host2 = intersect_triangle(q2[i].ray, make_watertight_ray(q2[i].ray.dir), b, d, c, t);
         host_differs += (host1 != (h1[i].hit != 0)) + (host2 != (h2[i].hit != 0));
     }
-    // The watertight test's decisions are exact edge-function signs; FMA contraction on the
-    // device may still flip a hair-line case, so report rather than demand zero.
+    // The edge functions are computed without contraction on both sides (triangle.hpp's
+    // diff_of_products), but the shear before them may still be fused on the device: count.
     RecordProperty("host_device_decisions_differing", host_differs);
+    std::printf("TRIANGLE shared-edge rays %zu, host/device decisions differing %d\n", 2 * q1.size(), host_differs);
     EXPECT_LE(host_differs, 40) << "of " << 2 * q1.size();
 }
 

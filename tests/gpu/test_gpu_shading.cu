@@ -196,7 +196,7 @@ TEST(GpuShading, LightBehindAndHardShadows) {
     t.triangles.push_back(tri);
     t.epsilon = scene_epsilon(t.spheres, t.triangles);
     o = shade_on_gpu(t, Vec3(0, -1, 0));
-    const double k = 1.0 + 0.5 / std::sqrt(2.0);
+    const double k = 1.0 + 0.5 * 9.0 / std::sqrt(181.0);  // light 2: L = (10, 9, 0)/√181 from P
     expect_vec(o.color, 0.8 * k, 0.5 * k, 0.2 * k);
     EXPECT_EQ(o.shadow, 3u);
 }

@@ -14,9 +14,11 @@ if(NOT embree_FOUND OR NOT tinyobjloader_FOUND)
 endif()
 message(STATUS "gpurt: Embree oracle tests with Embree ${embree_VERSION}")
 
-add_executable(gpurt_oracle_tests test_embree_oracle.cpp)
+# test_embree_mesh_scale.cpp: issue 4 item 4, millions of rays on the bunny and dragon
+# through the BVH; it reuses the mesh-rays rays of bench/mesh_rays_workload.hpp.
+add_executable(gpurt_oracle_tests test_embree_oracle.cpp test_embree_mesh_scale.cpp)
 target_link_libraries(gpurt_oracle_tests PRIVATE
   gpurt::gpurt gpurt_warnings embree tinyobjloader::tinyobjloader GTest::gtest_main)
-target_include_directories(gpurt_oracle_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(gpurt_oracle_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_SOURCE_DIR}/bench)
 target_compile_definitions(gpurt_oracle_tests PRIVATE GPURT_MESH_DIR="${GPURT_MESH_DIR}")
 gtest_discover_tests(gpurt_oracle_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS oracle)

@@ -18,7 +18,12 @@ inline std::string cuda_error_message(cudaError_t err, const char* call_text) {
 
 /// Throws CudaError (with `src_file`:`src_line`) when `err` is not cudaSuccess.
 inline void check_cuda(cudaError_t err, const char* call_text, const char* src_file, int src_line) {
-    if (err != cudaSuccess) throw CudaError(cuda_error_message(err, call_text), src_file, src_line);
+    if (err != cudaSuccess) {
+        // The runtime also keeps a failed call's error as the "last error"; clear it, so a
+        // caller that catches this one does not see it again at the next launch check.
+        cudaGetLastError();
+        throw CudaError(cuda_error_message(err, call_text), src_file, src_line);
+    }
 }
 
 /// Checks the launch of the kernel just issued (bad configuration, missing image for this

@@ -45,8 +45,10 @@ __device__ __forceinline__ unsigned warp_sum(unsigned v) { return __reduce_add_s
 /// (row-major, row 0 at the top) and adds the block's ray counts to `d_counts[4]`.
 /// Launched as 2-D blocks of k_block_x × k_block_y threads. Stack capacity `Capacity`
 /// must be ≥ scene.depth + 1 (trace_tree cuts deeper trees, never overflows).
-template <int Capacity>
-__global__ void __launch_bounds__(k_block_threads)
+/// `MinBlocks` > 1 asks ptxas for that many resident blocks per SM (fewer registers);
+/// the default leaves the register count to the compiler (docs/gpu.md has the measurements).
+template <int Capacity, int MinBlocks = 1>
+__global__ void __launch_bounds__(k_block_threads, MinBlocks)
     render_kernel(const SceneView scene, const Camera cam, std::uint8_t* __restrict__ d_rgb,
                   unsigned long long* __restrict__ d_counts) {
     const int x = static_cast<int>(blockIdx.x) * k_block_x + static_cast<int>(threadIdx.x);
@@ -80,12 +82,12 @@ __global__ void __launch_bounds__(k_block_threads)
     }
 }
 
-template <int Capacity>
+template <int Capacity, int MinBlocks = 1>
 inline void launch_capacity(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb,
                             unsigned long long* d_counts, cudaStream_t stream) {
     const dim3 block(k_block_x, k_block_y);
     const dim3 grid((cam.width + k_block_x - 1) / k_block_x, (cam.height + k_block_y - 1) / k_block_y);
-    render_kernel<Capacity><<<grid, block, 0, stream>>>(scene, cam, d_rgb, d_counts);
+    render_kernel<Capacity, MinBlocks><<<grid, block, 0, stream>>>(scene, cam, d_rgb, d_counts);
     GPURT_CUDA_CHECK_LAUNCH("render_kernel<<<...>>>");
 }
 
@@ -105,11 +107,20 @@ inline int stack_capacity_for(int depth, StackMode mode = StackMode::by_depth) {
 /// holds width·height·3 bytes, `d_counts` 4 counters that the kernel adds to (zero them
 /// first). `scene` must be a view of device arrays (DeviceScene::view()) with depth in
 /// [0, k_max_depth]. Throws CudaError if the launch is refused.
+/// `min_blocks` (measurements only, docs/gpu.md): 6 or 8 selects a depth-4 kernel built
+/// with __launch_bounds__(128, min_blocks); 0 is the default kernel.
 inline void launch_render(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb,
                           unsigned long long* d_counts, cudaStream_t stream = nullptr,
-                          StackMode mode = StackMode::by_depth) {
+                          StackMode mode = StackMode::by_depth, int min_blocks = 0) {
     if (scene.depth < 0 || scene.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
     if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
+    if (min_blocks != 0) {
+        if (scene.depth != 4 || mode != StackMode::by_depth || (min_blocks != 6 && min_blocks != 8))
+            GPURT_THROW(UsageError, "min_blocks 6 or 8 exists for depth 4 only");
+        if (min_blocks == 6) detail::launch_capacity<5, 6>(scene, cam, d_rgb, d_counts, stream);
+        else detail::launch_capacity<5, 8>(scene, cam, d_rgb, d_counts, stream);
+        return;
+    }
     switch (stack_capacity_for(scene.depth, mode)) {
         case 1: detail::launch_capacity<1>(scene, cam, d_rgb, d_counts, stream); break;
         case 2: detail::launch_capacity<2>(scene, cam, d_rgb, d_counts, stream); break;
@@ -129,8 +140,17 @@ inline cudaError_t probe_render_kernel() {
 }
 
 /// Resource use of the kernel for a capacity (registers, local bytes) as the driver reports it.
-inline cudaFuncAttributes render_kernel_attributes(int depth, StackMode mode = StackMode::by_depth) {
+inline cudaFuncAttributes render_kernel_attributes(int depth, StackMode mode = StackMode::by_depth,
+                                                   int min_blocks = 0) {
     cudaFuncAttributes attr{};
+    if (min_blocks == 6) {
+        GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<5, 6>));
+        return attr;
+    }
+    if (min_blocks == 8) {
+        GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<5, 8>));
+        return attr;
+    }
     switch (stack_capacity_for(depth, mode)) {
         case 1: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<1>)); break;
         case 2: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<2>)); break;
@@ -177,12 +197,12 @@ public:
     /// (pinned) host memory, as the thesis timed it (§6.2). Throws CudaError on any failure,
     /// a kernel fault included.
     FrameTiming render(const SceneView& scene, const Camera& cam, Image& out, RayCounts& counts,
-                       StackMode mode = StackMode::by_depth) {
+                       StackMode mode = StackMode::by_depth, int min_blocks = 0) {
         const std::size_t bytes = static_cast<std::size_t>(cam.width) * cam.height * 3;
         reserve(bytes);
         GPURT_CUDA_CHECK(cudaEventRecord(start_, stream_));
         GPURT_CUDA_CHECK(cudaMemsetAsync(d_counts_.data(), 0, d_counts_.bytes(), stream_));
-        launch_render(scene, cam, d_rgb_.data(), d_counts_.data(), stream_, mode);
+        launch_render(scene, cam, d_rgb_.data(), d_counts_.data(), stream_, mode, min_blocks);
         GPURT_CUDA_CHECK(cudaEventRecord(kernel_done_, stream_));
         GPURT_CUDA_CHECK(cudaMemcpyAsync(h_rgb_, d_rgb_.data(), bytes, cudaMemcpyDeviceToHost, stream_));
         GPURT_CUDA_CHECK(cudaMemcpyAsync(h_counts_, d_counts_.data(), d_counts_.bytes(), cudaMemcpyDeviceToHost,

@@ -1,0 +1,65 @@
+// libFuzzer target: the scene file reader (parse_scene_text, versions 1.0 and 1.1).
+// Any input must either parse into a scene that keeps the reader's documented invariants
+// or throw gpurt::InputError; anything else (a crash, a sanitizer report, another
+// exception, a broken invariant) is a finding. docs/robustness.md says how to run it.
+// tinyobjloader is compiled here from its header (instrumented), for the <Mesh> path.
+#define TINYOBJLOADER_IMPLEMENTATION
+#include "gpurt/io/scene_file.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#ifndef GPURT_FUZZ_MESH_DIR
+#error "GPURT_FUZZ_MESH_DIR must name fuzz/meshes"
+#endif
+
+namespace {
+
+[[noreturn]] void broken(const char* what) {
+    std::fprintf(stderr, "fuzz_scene: invariant broken: %s\n", what);
+    std::abort();
+}
+
+bool finite3(const gpurt::Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+void check(const gpurt::Scene& s) {
+    using namespace gpurt;
+    if (s.camera.width < 1 || s.camera.width > k_max_image_side) broken("width");
+    if (s.camera.height < 1 || s.camera.height > k_max_image_side) broken("height");
+    if (s.depth < 0 || s.depth > k_max_depth) broken("depth");
+    if (s.lights.size() > k_max_lights) broken("light count");
+    if (s.materials.size() > k_max_materials) broken("material count");
+    if (s.spheres.size() + s.triangles.size() > k_max_objects) broken("object count");
+    if (!(s.camera.zoom > 0.0f) || !finite3(s.camera.position) || !finite3(s.camera.dir)) broken("camera");
+    if (!std::isfinite(s.epsilon) || s.epsilon < 0.0f) broken("epsilon");
+    for (const Sphere& sp : s.spheres) {
+        if (sp.material >= s.materials.size()) broken("sphere material index");
+        if (!(sp.radius > 0.0f) || !finite3(sp.center)) broken("sphere");
+    }
+    for (const Triangle& t : s.triangles) {
+        if (t.material >= s.materials.size()) broken("triangle material index");
+        if (!finite3(t.a) || !finite3(t.b) || !finite3(t.c)) broken("triangle vertex");
+    }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    // Mesh paths with a '/' could name any file on this machine (a device, /proc): the
+    // harness keeps <Mesh> inside fuzz/meshes. The file cases are tested in tests/robustness.
+    if (std::memchr(data, '/', size) != nullptr) return -1;
+    const std::string text(reinterpret_cast<const char*>(data), size);
+    std::vector<std::string> warnings;
+    try {
+        const gpurt::Scene s = gpurt::parse_scene_text(text, GPURT_FUZZ_MESH_DIR "/scene.txt", &warnings);
+        check(s);
+    } catch (const gpurt::InputError& e) {
+        if (std::strlen(e.what()) == 0) broken("empty message");
+    }
+    return 0;
+}
