@@ -39,11 +39,16 @@ struct GpuBenchResult {
     int stack_capacity = 0;         ///< pending-ray entries of the kernel used
 };
 
+/// Kernel variants `gpurt bench` can compare (docs/gpu.md); the defaults are the renderer's.
+struct GpuVariant {
+    bool full_stack = false;  ///< k_max_depth + 1 stack entries whatever the depth
+    bool persistent = true;   ///< persistent warps taking tiles from a counter; false: one block per tile
+    int min_blocks = 0;       ///< 6 or 8 (depth 4 only): __launch_bounds__(128, min_blocks)
+};
+
 /// Uploads `scene` (and its BVH, if built) once, renders `warmup` untimed and then `runs`
-/// timed frames with `camera`. `full_stack`: use the k_max_depth + 1 stack whatever the
-/// depth; `min_blocks` 6 or 8: a depth-4 kernel with __launch_bounds__(128, min_blocks)
-/// (both for comparing, docs/gpu.md). Throws gpurt::CudaError.
-GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, bool full_stack = false,
-                         int min_blocks = 0);
+/// timed frames with `camera` using kernel `variant`. Throws gpurt::CudaError.
+GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs,
+                         const GpuVariant& variant = {});
 
 }  // namespace gpurt::cli

@@ -77,7 +77,7 @@ struct Row {
     bool has_gpu = false, has_cpu = false;
     double gpu_ms = NAN, gpu_kernel_ms = NAN, gpu_min_ms = NAN, gpu_max_ms = NAN, gpu_full_stack_ms = NAN;
     double gpu_bvh_ms = NAN, bvh_match_fraction = NAN;
-    double gpu_mb6_ms = NAN, gpu_mb8_ms = NAN;
+    double gpu_mb6_ms = NAN, gpu_mb8_ms = NAN, gpu_blocks_ms = NAN;
     int mb6_registers = 0, mb8_registers = 0;
     double cpu_ms = NAN;
     RayCounts counts{};
@@ -204,12 +204,20 @@ void measure(Row& r, const BenchOptions& opt, bool gpu, bool cpu) {
         gpu_image = g.image;
         r.lit_fraction = lit_fraction(gpu_image);
         if (opt.stack_compare) {
-            const GpuBenchResult f = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), true);
+            GpuVariant v;
+            v.full_stack = true;
+            const GpuBenchResult f = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), v);
             r.gpu_full_stack_ms = median(f.frame_ms);
         }
         if (opt.occupancy_compare && r.depth == 4) {
-            const GpuBenchResult m6 = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), false, 6);
-            const GpuBenchResult m8 = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), false, 8);
+            GpuVariant v6, v8, blocks;
+            v6.min_blocks = 6;
+            v8.min_blocks = 8;
+            blocks.persistent = false;
+            const GpuBenchResult m6 = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), v6);
+            const GpuBenchResult m8 = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), v8);
+            const GpuBenchResult nb = bench_gpu(scene, scene.camera, 1, std::max(1, opt.runs), blocks);
+            r.gpu_blocks_ms = median(nb.frame_ms);
             r.gpu_mb6_ms = median(m6.frame_ms);
             r.gpu_mb8_ms = median(m8.frame_ms);
             r.mb6_registers = m6.registers;
@@ -309,11 +317,11 @@ void write_csv(const std::vector<Row>& rows, const BenchOptions& opt, const std:
                  "gpu_runs,gpu_full_stack_ms,cpu_ms,cpu_runs,cpu_threads,rays,primary,shadow,reflection,refraction,"
                  "rays_per_pixel,gpu_rays_per_s,cpu_rays_per_s,thesis_gpu_s,thesis_cpu_s,speedup_vs_thesis_gpu,"
                  "gpu_over_cpu,match_fraction,lit_fraction,registers,local_bytes,stack_capacity,device_bytes,gpu_bvh_ms,"
-                 "bvh_match_fraction,gpu_minblocks6_ms,gpu_minblocks8_ms,device\n");
+                 "bvh_match_fraction,gpu_minblocks6_ms,gpu_minblocks8_ms,gpu_one_block_per_tile_ms,device\n");
     const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
     for (const Row& r : rows) {
         const double rays = double(r.counts.total());
-        std::fprintf(f, "%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%d,%s,%s,%d,%d,%.0f,%llu,%llu,%llu,%llu,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d,%zu,%d,%zu,%s,%s,%s,%s,\"%s\"\n",
+        std::fprintf(f, "%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%d,%s,%s,%d,%d,%.0f,%llu,%llu,%llu,%llu,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d,%zu,%d,%zu,%s,%s,%s,%s,%s,\"%s\"\n",
                      r.table.c_str(), r.objects, r.lights, r.depth, r.spheres_only ? 1 : 0, opt.size, opt.size,
                      fmt("%.5f", r.gpu_ms).c_str(), fmt("%.5f", r.gpu_kernel_ms).c_str(), fmt("%.5f", r.gpu_min_ms).c_str(),
                      fmt("%.5f", r.gpu_max_ms).c_str(), r.has_gpu ? opt.runs : 0, fmt("%.5f", r.gpu_full_stack_ms).c_str(),
@@ -327,7 +335,7 @@ void write_csv(const std::vector<Row>& rows, const BenchOptions& opt, const std:
                      fmt("%.6f", r.match_fraction).c_str(), fmt("%.4f", r.lit_fraction).c_str(), r.registers,
                      r.local_bytes, r.stack_capacity, r.device_bytes, fmt("%.5f", r.gpu_bvh_ms).c_str(),
                      fmt("%.6f", r.bvh_match_fraction).c_str(), fmt("%.5f", r.gpu_mb6_ms).c_str(),
-                     fmt("%.5f", r.gpu_mb8_ms).c_str(), device.c_str());
+                     fmt("%.5f", r.gpu_mb8_ms).c_str(), fmt("%.5f", r.gpu_blocks_ms).c_str(), device.c_str());
     }
     std::fclose(f);
 }
@@ -482,11 +490,12 @@ int run_bench(const BenchOptions& opt) {
                             r.stack_capacity, r.local_bytes, r.registers, r.gpu_ms, r.gpu_full_stack_ms);
     }
     if (opt.occupancy_compare) {
-        std::printf("\nRegisters against occupancy, depth-4 rows, GPU ms (default kernel / __launch_bounds__(128,6) / (128,8)):\n");
+        std::printf("\nKernel variants, depth-4 rows, GPU ms: default (persistent warps) | one block per 8x16 pixels |"
+                    " __launch_bounds__(128,6) | (128,8):\n");
         for (const Row& r : rows)
             if (r.has_gpu && !std::isnan(r.gpu_mb6_ms))
-                std::printf("  %-28s %d regs %.3f | %d regs %.3f | %d regs %.3f\n", row_name(r).c_str(), r.registers, r.gpu_ms,
-                            r.mb6_registers, r.gpu_mb6_ms, r.mb8_registers, r.gpu_mb8_ms);
+                std::printf("  %-28s %d regs %.3f | %.3f | %d regs %.3f | %d regs %.3f\n", row_name(r).c_str(), r.registers,
+                            r.gpu_ms, r.gpu_blocks_ms, r.mb6_registers, r.gpu_mb6_ms, r.mb8_registers, r.gpu_mb8_ms);
     }
     write_csv(rows, opt, gpu ? device : "cpu");
     write_svg(rows, opt, gpu ? device : "cpu");

@@ -66,33 +66,37 @@ GpuRenderResult render_gpu(const Scene& scene, const Camera& camera, Image& out)
     return result;
 }
 
-GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, bool full_stack,
-                         int min_blocks) {
+GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, int runs, const GpuVariant& variant) {
     require_gpu();
     GpuBenchResult result;
     result.device_name = device_name_of(0);
     GPURT_CUDA_CHECK(cudaFree(nullptr));  // create the context before measuring free memory
     std::size_t free_before = 0, free_after = 0, total = 0;
     GPURT_CUDA_CHECK(cudaMemGetInfo(&free_before, &total));
-    const auto mode = full_stack ? gpurt::cuda::StackMode::full : gpurt::cuda::StackMode::by_depth;
+    gpurt::cuda::KernelOptions opt;
+    opt.stack = variant.full_stack ? gpurt::cuda::StackMode::full : gpurt::cuda::StackMode::by_depth;
+    opt.persistent = variant.persistent;
+    opt.min_blocks = variant.min_blocks;
     {
         gpurt::cuda::DeviceScene d_scene(scene);
         gpurt::cuda::FrameRenderer renderer;
         RayCounts counts{};
-        for (int i = 0; i < warmup; ++i) renderer.render(d_scene.view(), camera, result.image, counts, mode, min_blocks);
+        for (int i = 0; i < warmup; ++i) renderer.render(d_scene.view(), camera, result.image, counts, opt);
         GPURT_CUDA_CHECK(cudaMemGetInfo(&free_after, &total));
         for (int i = 0; i < runs; ++i) {
-            const gpurt::cuda::FrameTiming t = renderer.render(d_scene.view(), camera, result.image, counts, mode, min_blocks);
+            const gpurt::cuda::FrameTiming t = renderer.render(d_scene.view(), camera, result.image, counts, opt);
             result.frame_ms.push_back(t.total_ms);
             result.kernel_ms.push_back(t.kernel_ms);
         }
         result.counts = counts;
     }
+    // What the render took: scene arrays, frame buffer, counters and the local memory the
+    // driver reserves for the kernel's stack frames (it keeps that after the first launch).
     result.device_bytes = free_before > free_after ? free_before - free_after : 0;
-    const cudaFuncAttributes attr = gpurt::cuda::render_kernel_attributes(scene.depth, mode, min_blocks);
+    const cudaFuncAttributes attr = gpurt::cuda::render_kernel_attributes(scene.depth, !scene.bvh.nodes.empty(), opt);
     result.registers = attr.numRegs;
     result.local_bytes = attr.localSizeBytes;
-    result.stack_capacity = gpurt::cuda::stack_capacity_for(scene.depth, mode);
+    result.stack_capacity = gpurt::cuda::stack_capacity_for(scene.depth, opt.stack);
     return result;
 }
 

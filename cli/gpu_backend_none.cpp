@@ -14,7 +14,7 @@ GpuRenderResult render_gpu(const Scene&, const Camera&, Image&) {
     GPURT_THROW(CudaError, "the GPU renderer is not available: this gpurt was built without CUDA");
 }
 
-GpuBenchResult bench_gpu(const Scene&, const Camera&, int, int, bool, int) {
+GpuBenchResult bench_gpu(const Scene&, const Camera&, int, int, const GpuVariant&) {
     GPURT_THROW(CudaError, "the GPU renderer is not available: this gpurt was built without CUDA");
 }
 

@@ -9,7 +9,7 @@ mode=${1:-run}
 if [ "$mode" = pack ]; then
   build=${2:?build dir}
   mkdir -p .carry/bin .carry/lib .carry/meshes
-  cp "$build"/bench/gpurt_mesh_rays "$build"/bench/gpurt_embree_peer .carry/bin/
+  cp "$build"/bench/gpurt_mesh_rays "$build"/bench/gpurt_embree_peer "$build"/bench/gpurt_render_scene .carry/bin/
   cp /lib/x86_64-linux-gnu/libtbb.so.12 /lib/x86_64-linux-gnu/libtinyobjloader.so.2rc10 .carry/lib/
   [ -f .carry/lib/libembree3.so.3.gz ] || gzip -9 -c /lib/x86_64-linux-gnu/libembree3.so.3 > .carry/lib/libembree3.so.3.gz
   m=../shared/meshes
@@ -25,6 +25,12 @@ mkdir -p "$out"
 export LD_LIBRARY_PATH=$PWD/.carry/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader || true
 nproc
+# Whole frames: the dragon (and the bunny) on a mirror floor with a glass sphere, 2 lights,
+# depth 3, all rays counted; the scene files name ../../shared/meshes, here .carry/meshes.
+for s in bunny dragon; do
+  sed "s|file: .*/\(.*\.obj\)|file: $PWD/.carry/meshes/\1|" scenes/$s.txt > "$out/$s.txt"
+  .carry/bin/gpurt_render_scene "$out/$s.txt" --png "$out/$s-gpu.png" ${RENDER_ARGS:-}
+done
 for mesh in stanford-bunny.obj dragon_vrip.obj; do
   .carry/bin/gpurt_mesh_rays .carry/meshes/$mesh --csv "$out/mesh_rays.csv" ${MESH_RAYS_ARGS:-}
   .carry/bin/gpurt_embree_peer .carry/meshes/$mesh --threads 16 --csv "$out/embree.csv" ${EMBREE_ARGS:-}

@@ -157,25 +157,26 @@ run_suite() {
     grep -E "^\[  FAILED  \] .*\(" "$work/gpu-tests.log" | sed 's/^/  /' >>"$summary"
 
     echo "=== 2. CLI: --device gpu against --device cpu"
-    local s name
+    local s name accel
     for s in scenes/*.txt; do
         name=$(basename "$s" .txt)
-        if ! "$bin/gpurt" render "$s" -o "$work/$name-gpu.png" --device gpu --stats >"$work/$name-gpu.log" 2>&1; then
-            if grep -q "\.obj" "$work/$name-gpu.log"; then row "cli $name" "skipped (mesh file absent)"; continue; fi
-            row "cli $name" "GPU RENDER FAILED: $(tail -1 "$work/$name-gpu.log")"; continue
-        fi
-        "$bin/gpurt" render "$s" -o "$work/$name-cpu.png" --device cpu --stats >"$work/$name-cpu.log" 2>&1 ||
-            { row "cli $name" "CPU RENDER FAILED"; continue; }
-        read -r px ex w1 mx < <(png_diff "$work/$name-gpu.png" "$work/$name-cpu.png")
-        local pct gpu_t cpu_t
-        pct=$(python3 -c "print(f'{100*$w1/max($px,1):.4f}')")
-        gpu_t=$(grep -m1 -E "^render" "$work/$name-gpu.log" | tr -s ' ' | cut -c1-40)
-        cpu_t=$(grep -m1 -E "^render" "$work/$name-cpu.log" | tr -s ' ' | cut -c1-40)
-        local gr cr
-        gr=$(awk '$1 == "total" || $2 == "total" {print $NF; exit}' "$work/$name-gpu.log")
-        cr=$(awk '$1 == "total" || $2 == "total" {print $NF; exit}' "$work/$name-cpu.log")
-        row "cli $name" "$px px: $ex exact, $w1 within 1/255 ($pct %), max $mx; rays gpu $gr cpu $cr; gpu [$gpu_t] cpu [$cpu_t]"
-        cp "$work/$name-gpu.png" "$out/" 2>/dev/null || true
+        for accel in bvh none; do
+            local tag="$name-$accel"
+            if ! "$bin/gpurt" render "$s" -o "$work/$tag-gpu.png" --device gpu --accel $accel --stats >"$work/$tag-gpu.log" 2>&1; then
+                if grep -q "\.obj" "$work/$tag-gpu.log"; then row "cli $name" "skipped (mesh file absent)"; break; fi
+                row "cli $tag" "GPU RENDER FAILED: $(tail -1 "$work/$tag-gpu.log")"; continue
+            fi
+            "$bin/gpurt" render "$s" -o "$work/$tag-cpu.png" --device cpu --accel $accel --stats >"$work/$tag-cpu.log" 2>&1 ||
+                { row "cli $tag" "CPU RENDER FAILED"; continue; }
+            read -r px ex w1 mx < <(png_diff "$work/$tag-gpu.png" "$work/$tag-cpu.png")
+            local pct gpu_t cpu_t gr cr
+            pct=$(python3 -c "print(f'{100*$w1/max($px,1):.4f}')")
+            gpu_t=$(grep -m1 -E "^render" "$work/$tag-gpu.log" | tr -s ' ' | cut -c1-40)
+            cpu_t=$(grep -m1 -E "^render" "$work/$tag-cpu.log" | tr -s ' ' | cut -c1-40)
+            gr=$(awk '$1 == "total" || $2 == "total" {print $NF; exit}' "$work/$tag-gpu.log")
+            cr=$(awk '$1 == "total" || $2 == "total" {print $NF; exit}' "$work/$tag-cpu.log")
+            row "cli $tag" "$px px: $ex exact, $w1 within 1/255 ($pct %), max $mx; rays gpu $gr cpu $cr; gpu [$gpu_t] cpu [$cpu_t]"
+        done
     done
 
     echo "=== 3. error paths"
@@ -212,14 +213,16 @@ run_suite() {
         echo "=== 6. Nsight Compute"
         "$bin/gpurt" bench --tables lights --write-scene "$work/scenes" >/dev/null
         local sc="$work/scenes/tablelights-o111-l5-d4.txt"
-        timeout 200 ncu --clock-control none --kernel-name regex:render_kernel --launch-count 1 \
-            --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
-            --section ComputeWorkloadAnalysis --section MemoryWorkloadAnalysis --section SchedulerStats \
-            --metrics smsp__thread_inst_executed_per_inst_executed.ratio,smsp__sass_inst_executed_op_local_ld.sum,smsp__sass_inst_executed_op_local_st.sum,sm__inst_executed_pipe_fma.avg.pct_of_peak_sustained_active \
-            "$bin/gpurt" render "$sc" -o "$work/ncu.png" --device gpu >"$work/ncu.txt" 2>&1
-        row "ncu (111 obj, 5 lights, d4)" "exit $?"
-        grep -E "Duration|Compute \(SM\) Throughput|Memory Throughput|Achieved Occupancy|Theoretical Occupancy|Registers Per|thread_inst_executed_per_inst|op_local_|pipe_fma|Issue Slots Busy|No Eligible|Local Memory" \
-            "$work/ncu.txt" | tr -s ' ' | head -16 | sed 's/^/  /' >>"$summary"
+        for accel in none bvh; do
+            timeout 200 ncu --clock-control none --kernel-name regex:render_kernel --launch-count 1 \
+                --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
+                --section ComputeWorkloadAnalysis --section MemoryWorkloadAnalysis --section SchedulerStats \
+                --metrics smsp__thread_inst_executed_per_inst_executed.ratio,smsp__sass_inst_executed_op_local_ld.sum,smsp__sass_inst_executed_op_local_st.sum,sm__inst_executed_pipe_fma.avg.pct_of_peak_sustained_active,sm__cycles_active.avg,sm__cycles_elapsed.avg \
+                "$bin/gpurt" render "$sc" -o "$work/ncu.png" --device gpu --accel $accel >"$work/ncu-$accel.txt" 2>&1
+            row "ncu (111 obj, 5 lights, d4, $accel)" "exit $?"
+            grep -E "render_kernel|Duration|Compute \(SM\) Throughput|Memory Throughput|Achieved Occupancy|Theoretical Occupancy|Registers Per|thread_inst_executed_per_inst|op_local_|pipe_fma|Issue Slots Busy|No Eligible|cycles_active|cycles_elapsed|Eligible Warps|Warp Cycles Per Issued" \
+                "$work/ncu-$accel.txt" | tr -s ' ' | cut -c1-110 | head -20 | sed 's/^/  /' >>"$summary"
+        done
     fi
 
     if [ $bench = 1 ]; then

@@ -207,21 +207,43 @@ TEST(GpuRender, GeneratedBenchScenesMatchTheCpu) {
     }
 }
 
-TEST(GpuRender, FullStackAndDepthSizedStackGiveTheSameImage) {
+TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
     GPURT_REQUIRE_GPU();
+    // Stack sizes, persistent warps or one block per tile, register limits: the same pixels
+    // and the same ray counts, bit for bit (each pixel runs the same code).
     GeneratorOptions o;
-    o.width = o.height = 200;
+    o.width = 203;  // not a multiple of the tile or block sides
+    o.height = 157;
     for (int depth = 0; depth <= 9; ++depth) {
         o.depth = depth;
         const Scene s = generate_scene(o);
         cuda::DeviceScene d(s);
         cuda::FrameRenderer renderer;
-        Image a, b;
-        RayCounts ca{}, cb{};
-        renderer.render(d.view(), s.camera, a, ca, cuda::StackMode::by_depth);
-        renderer.render(d.view(), s.camera, b, cb, cuda::StackMode::full);
-        EXPECT_EQ(a.rgb, b.rgb) << "depth " << depth;
-        EXPECT_EQ(ca.total(), cb.total()) << "depth " << depth;
+        Image base;
+        RayCounts cb{};
+        renderer.render(d.view(), s.camera, base, cb);
+        std::vector<cuda::KernelOptions> variants(3);
+        variants[0].stack = cuda::StackMode::full;
+        variants[1].persistent = false;
+        variants[2].persistent = false;
+        variants[2].stack = cuda::StackMode::full;
+        if (depth == 4) {
+            for (int mb : {6, 8})
+                for (bool persistent : {true, false}) {
+                    cuda::KernelOptions k;
+                    k.min_blocks = mb;
+                    k.persistent = persistent;
+                    variants.push_back(k);
+                }
+        }
+        for (std::size_t v = 0; v < variants.size(); ++v) {
+            Image img;
+            RayCounts c{};
+            renderer.render(d.view(), s.camera, img, c, variants[v]);
+            EXPECT_EQ(img.rgb, base.rgb) << "depth " << depth << " variant " << v;
+            EXPECT_EQ(c.total(), cb.total()) << "depth " << depth << " variant " << v;
+            EXPECT_EQ(c.primary, static_cast<std::uint64_t>(o.width) * o.height);
+        }
     }
 }
 

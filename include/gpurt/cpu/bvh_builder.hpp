@@ -42,6 +42,26 @@ struct BuildRef {
     std::uint32_t id;
 };
 
+/// Calls body(begin, end) over [0, count) split into one contiguous chunk per thread.
+template <class Body>
+inline void parallel_chunks(std::size_t count, int threads, Body&& body) {
+    const std::size_t parts = std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), count / 16384));
+    if (parts == 1) {
+        body(std::size_t(0), count);
+        return;
+    }
+    std::vector<std::thread> pool;
+    const std::size_t step = (count + parts - 1) / parts;
+    for (std::size_t p = 1; p < parts; ++p)
+        pool.emplace_back([&, p] { body(p * step, std::min(count, (p + 1) * step)); });
+    body(std::size_t(0), std::min(count, step));
+    for (std::thread& t : pool) t.join();
+}
+
+inline int thread_count(const BvhBuildOptions& opt) {
+    return std::max(1, opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency()));
+}
+
 struct ChildRef {
     Aabb box;
     std::int32_t index;
@@ -89,8 +109,7 @@ class BvhBuilder {
 public:
     BvhBuilder(std::vector<BuildRef>& refs, const BvhBuildOptions& opt, Bvh& out)
         : refs_(refs), opt_(opt), out_(out) {
-        threads_ = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
-        threads_ = std::max(1, threads_);
+        threads_ = thread_count(opt);
         spare_threads_.store(threads_ - 1);
     }
 
@@ -99,9 +118,20 @@ public:
         out_.nodes.assign(n > 1 ? n - 1 : 1, BvhNode{});
         next_node_.store(1);
         Range all{0, n, Aabb::empty(), Aabb::empty()};
-        for (const BuildRef& r : refs_) {
-            all.box.extend(r.box);
-            all.centroid_box.extend(r.centroid);
+        {
+            std::vector<Range> part(static_cast<std::size_t>(threads_), all);
+            std::atomic<int> slot{0};
+            parallel_chunks(n, threads_, [&](std::size_t b, std::size_t e) {
+                Range& r = part[static_cast<std::size_t>(slot.fetch_add(1))];
+                for (std::size_t i = b; i < e; ++i) {
+                    r.box.extend(refs_[i].box);
+                    r.centroid_box.extend(refs_[i].centroid);
+                }
+            });
+            for (const Range& r : part) {
+                all.box.extend(r.box);
+                all.centroid_box.extend(r.centroid_box);
+            }
         }
         if (n == 1) {
             const ChildRef leaf{refs_[0].box, 0, 1};
@@ -116,7 +146,9 @@ public:
         }
         out_.nodes.resize(next_node_.load());
         out_.prim_order.resize(n);
-        for (std::uint32_t i = 0; i < n; ++i) out_.prim_order[i] = refs_[i].id;
+        parallel_chunks(n, threads_, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) out_.prim_order[i] = refs_[i].id;
+        });
         out_.depth = max_depth_.load();
     }
 
@@ -324,33 +356,57 @@ private:
 
 }  // namespace detail
 
-/// Builds a BVH over primitives given by their boxes (index i = primitive i).
-inline Bvh build_bvh(const std::vector<Aabb>& boxes, const BvhBuildOptions& opt = {}) {
-    std::vector<detail::BuildRef> refs(boxes.size());
-    for (std::size_t i = 0; i < boxes.size(); ++i)
-        refs[i] = detail::BuildRef{boxes[i], boxes[i].center(), static_cast<std::uint32_t>(i)};
+namespace detail {
+
+/// Builds from refs made by make_ref(i, ref) for i in [0, count), in parallel.
+template <class MakeRef>
+inline Bvh build_bvh_from(std::size_t count, const BvhBuildOptions& opt, MakeRef&& make_ref) {
+    std::vector<BuildRef> refs(count);
+    parallel_chunks(count, thread_count(opt), [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) make_ref(i, refs[i]);
+    });
     Bvh bvh;
     if (refs.empty()) return bvh;
-    detail::BvhBuilder(refs, opt, bvh).build();
+    BvhBuilder(refs, opt, bvh).build();
     return bvh;
+}
+
+/// Box of scene primitive `i` (spheres first, then triangles).
+inline Aabb primitive_box(const SceneView& scene, std::size_t i) {
+    if (i < scene.sphere_count) {
+        const Sphere& s = scene.spheres[i];
+        return Aabb{s.center - Vec3(s.radius), s.center + Vec3(s.radius)};
+    }
+    const Triangle& t = scene.triangles[i - scene.sphere_count];
+    Aabb b = Aabb::empty();
+    b.extend(t.a);
+    b.extend(t.b);
+    b.extend(t.c);
+    return b;
+}
+
+}  // namespace detail
+
+/// Builds a BVH over primitives given by their boxes (index i = primitive i).
+inline Bvh build_bvh(const std::vector<Aabb>& boxes, const BvhBuildOptions& opt = {}) {
+    return detail::build_bvh_from(boxes.size(), opt, [&](std::size_t i, detail::BuildRef& r) {
+        r = detail::BuildRef{boxes[i], boxes[i].center(), static_cast<std::uint32_t>(i)};
+    });
+}
+
+/// Builds a BVH over all primitives of `scene` (spheres, then triangles: Hit::prim order).
+inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
+    return detail::build_bvh_from(scene.sphere_count + scene.triangle_count, opt,
+                                  [&](std::size_t i, detail::BuildRef& r) {
+                                      const Aabb b = detail::primitive_box(scene, i);
+                                      r = detail::BuildRef{b, b.center(), static_cast<std::uint32_t>(i)};
+                                  });
 }
 
 /// Boxes of the scene's primitives in SceneView order: spheres, then triangles.
 inline std::vector<Aabb> primitive_boxes(const SceneView& scene) {
-    std::vector<Aabb> boxes;
-    boxes.reserve(scene.sphere_count + scene.triangle_count);
-    for (std::uint32_t i = 0; i < scene.sphere_count; ++i) {
-        const Sphere& s = scene.spheres[i];
-        boxes.push_back(Aabb{s.center - Vec3(s.radius), s.center + Vec3(s.radius)});
-    }
-    for (std::uint32_t i = 0; i < scene.triangle_count; ++i) {
-        const Triangle& t = scene.triangles[i];
-        Aabb b = Aabb::empty();
-        b.extend(t.a);
-        b.extend(t.b);
-        b.extend(t.c);
-        boxes.push_back(b);
-    }
+    std::vector<Aabb> boxes(scene.sphere_count + scene.triangle_count);
+    for (std::size_t i = 0; i < boxes.size(); ++i) boxes[i] = detail::primitive_box(scene, i);
     return boxes;
 }
 

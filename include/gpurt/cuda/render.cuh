@@ -26,9 +26,20 @@ constexpr int k_block_x = 8;
 constexpr int k_block_y = 16;
 constexpr int k_block_threads = k_block_x * k_block_y;
 static_assert(k_block_threads % 32 == 0, "whole warps");
+/// The 8 × 4 pixel tile of one warp.
+constexpr int k_tile_x = 8;
+constexpr int k_tile_y = 4;
 
-/// Order of the four device ray counters.
-enum CounterIndex : int { k_count_primary = 0, k_count_shadow, k_count_reflection, k_count_refraction, k_counter_count };
+/// Order of the device counters: four ray counts, then the persistent kernel's tile counter.
+enum CounterIndex : int {
+    k_count_primary = 0,
+    k_count_shadow,
+    k_count_reflection,
+    k_count_refraction,
+    k_counter_count,                ///< ray counters
+    k_tile_counter = k_counter_count,
+    k_device_counter_count          ///< entries of the d_counts buffer
+};
 
 /// Which stack capacity a render uses.
 enum class StackMode {
@@ -36,37 +47,55 @@ enum class StackMode {
     full,      ///< k_max_depth + 1 entries whatever the depth (to measure what sizing saves)
 };
 
+/// How the render kernel is built and launched. The defaults are the measured best on the
+/// H100 (docs/gpu.md); the others exist to measure against.
+struct KernelOptions {
+    StackMode stack = StackMode::by_depth;
+    /// Persistent warps: a grid that just fills the GPU, each warp taking 8 × 4 tiles from
+    /// a global counter until none is left, so long-running tiles (glass, deep trees) do not
+    /// leave SMs idle at the end. false: one thread per pixel, one block per 8 × 16 pixels.
+    bool persistent = true;
+    /// 0: the compiler's register count; 6 or 8 (depth 4 only): __launch_bounds__(128, n).
+    int min_blocks = 0;
+};
+
 namespace detail {
 
 /// Sum of `v` over the 32 lanes of a warp; every lane must call it (full mask).
 __device__ __forceinline__ unsigned warp_sum(unsigned v) { return __reduce_add_sync(0xFFFFFFFFu, v); }
 
-/// One thread per pixel of `cam` (width × height); writes 3 bytes per pixel to `d_rgb`
-/// (row-major, row 0 at the top) and adds the block's ray counts to `d_counts[4]`.
-/// Launched as 2-D blocks of k_block_x × k_block_y threads. Stack capacity `Capacity`
-/// must be ≥ scene.depth + 1 (trace_tree cuts deeper trees, never overflows).
-/// `MinBlocks` > 1 asks ptxas for that many resident blocks per SM (fewer registers);
-/// the default leaves the register count to the compiler (docs/gpu.md has the measurements).
-template <int Capacity, int MinBlocks = 1>
-__global__ void __launch_bounds__(k_block_threads, MinBlocks)
-    render_kernel(const SceneView scene, const Camera cam, std::uint8_t* __restrict__ d_rgb,
-                  unsigned long long* __restrict__ d_counts) {
-    const int x = static_cast<int>(blockIdx.x) * k_block_x + static_cast<int>(threadIdx.x);
-    const int y = static_cast<int>(blockIdx.y) * k_block_y + static_cast<int>(threadIdx.y);
-    RayCounts counts{0, 0, 0, 0};
-    if (x < cam.width && y < cam.height) {  // no early return: every lane joins the reductions
-        const Vec3 c = trace_tree<Capacity>(scene, camera_ray_pixel(cam, x, y), counts);
-        std::uint8_t* p = d_rgb + (static_cast<std::size_t>(y) * cam.width + x) * 3;
-        p[0] = to_byte(c.x);
-        p[1] = to_byte(c.y);
-        p[2] = to_byte(c.z);
-    }
-    // A pixel's tree has < 2^17 nodes and ≤ 1024 shadow rays each: 32 bits per warp suffice.
-    unsigned v[k_counter_count] = {static_cast<unsigned>(counts.primary), static_cast<unsigned>(counts.shadow),
-                                   static_cast<unsigned>(counts.reflection),
-                                   static_cast<unsigned>(counts.refraction)};
+/// The view a kernel traces: for UseBvh == false a copy whose bvh.node_count is the constant
+/// 0, so that (everything being inlined) the compiler drops the BVH traversal from the
+/// brute-force kernel: fewer registers and no 256-byte traversal stack. Same core code.
+template <bool UseBvh>
+__device__ __forceinline__ SceneView kernel_view(const SceneView& scene) {
+    SceneView v = scene;
+    if (!UseBvh) v.bvh.node_count = 0;
+    return v;
+}
+
+/// Traces pixel (x, y) if it lies in the image and writes its 3 bytes.
+template <int Capacity, bool UseBvh>
+__device__ __forceinline__ void shade_pixel(const SceneView& scene_in, const Camera& cam, std::uint8_t* d_rgb, int x,
+                                            int y, RayCounts& counts) {
+    if (x >= cam.width || y >= cam.height) return;
+    const SceneView scene = kernel_view<UseBvh>(scene_in);
+    const Vec3 c = trace_tree<Capacity>(scene, camera_ray_pixel(cam, x, y), counts);
+    std::uint8_t* p = d_rgb + (static_cast<std::size_t>(y) * cam.width + x) * 3;
+    p[0] = to_byte(c.x);
+    p[1] = to_byte(c.y);
+    p[2] = to_byte(c.z);
+}
+
+/// Adds the block's ray counts to d_counts[0..3]: warp sums (__reduce_add_sync), then the
+/// block's warps through shared memory, then one atomic per counter. `tid` is the thread's
+/// index in the block; every thread of the block must call it.
+__device__ __forceinline__ void add_block_counts(const RayCounts& counts, int tid, unsigned long long* d_counts) {
+    // A thread traces < 2^32 rays of each kind in any image gpurt accepts, as does a warp.
+    const unsigned v[k_counter_count] = {static_cast<unsigned>(counts.primary), static_cast<unsigned>(counts.shadow),
+                                         static_cast<unsigned>(counts.reflection),
+                                         static_cast<unsigned>(counts.refraction)};
     __shared__ unsigned long long s_counts[k_block_threads / 32][k_counter_count];
-    const int tid = static_cast<int>(threadIdx.y) * k_block_x + static_cast<int>(threadIdx.x);
     const int warp = tid / 32, lane = tid % 32;
 #pragma unroll
     for (int k = 0; k < k_counter_count; ++k) {
@@ -82,14 +111,83 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     }
 }
 
-template <int Capacity, int MinBlocks = 1>
+/// One thread per pixel of `cam` (width × height); writes 3 bytes per pixel to `d_rgb`
+/// (row-major, row 0 at the top) and adds the block's ray counts to `d_counts[0..3]`.
+/// Launched as 2-D blocks of k_block_x × k_block_y threads over the whole image. Stack
+/// capacity `Capacity` must be ≥ scene.depth + 1 (trace_tree cuts deeper trees, never
+/// overflows). `MinBlocks` > 1 asks ptxas for that many resident blocks per SM. `UseBvh`:
+/// the scene has a BVH (scene.bvh.node_count > 0); false compiles brute force only.
+template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
+__global__ void __launch_bounds__(k_block_threads, MinBlocks)
+    render_kernel(const SceneView scene, const Camera cam, std::uint8_t* __restrict__ d_rgb,
+                  unsigned long long* __restrict__ d_counts) {
+    const int x = static_cast<int>(blockIdx.x) * k_block_x + static_cast<int>(threadIdx.x);
+    const int y = static_cast<int>(blockIdx.y) * k_block_y + static_cast<int>(threadIdx.y);
+    RayCounts counts{0, 0, 0, 0};
+    shade_pixel<Capacity, UseBvh>(scene, cam, d_rgb, x, y, counts);  // no early return: all join the sums
+    add_block_counts(counts, static_cast<int>(threadIdx.y) * k_block_x + static_cast<int>(threadIdx.x), d_counts);
+}
+
+/// The same per pixel, with persistent warps: 1-D blocks of k_block_threads; each warp
+/// takes the next 8 × 4 tile (row-major) from d_counts[k_tile_counter] until all are
+/// taken, lane i shading pixel (i % 8, i / 8) of the tile. Load balance at warp granularity.
+template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
+__global__ void __launch_bounds__(k_block_threads, MinBlocks)
+    render_kernel_persistent(const SceneView scene, const Camera cam, std::uint8_t* __restrict__ d_rgb,
+                             unsigned long long* __restrict__ d_counts) {
+    const int tid = static_cast<int>(threadIdx.x);
+    const int lane = tid % 32;
+    const unsigned tiles_x = static_cast<unsigned>((cam.width + k_tile_x - 1) / k_tile_x);
+    const unsigned long long tiles = static_cast<unsigned long long>(tiles_x) * ((cam.height + k_tile_y - 1) / k_tile_y);
+    RayCounts counts{0, 0, 0, 0};
+    for (;;) {
+        unsigned long long tile = 0;
+        if (lane == 0) tile = atomicAdd(d_counts + k_tile_counter, 1ull);
+        tile = __shfl_sync(0xFFFFFFFFu, tile, 0);
+        if (tile >= tiles) break;  // the whole warp leaves together
+        const int x = static_cast<int>(tile % tiles_x) * k_tile_x + lane % k_tile_x;
+        const int y = static_cast<int>(tile / tiles_x) * k_tile_y + lane / k_tile_x;
+        shade_pixel<Capacity, UseBvh>(scene, cam, d_rgb, x, y, counts);
+        __syncwarp();
+    }
+    add_block_counts(counts, tid, d_counts);
+}
+
+/// Grid of the persistent kernel: as many blocks as fit on the device at once (occupancy
+/// query), never more than the image has tiles for.
+template <class Kernel>
+inline int persistent_grid(Kernel kernel, const Camera& cam) {
+    int device = 0, sms = 0, per_sm = 0;
+    GPURT_CUDA_CHECK(cudaGetDevice(&device));
+    GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
+    GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, kernel, k_block_threads, 0));
+    const long long tiles = static_cast<long long>((cam.width + k_tile_x - 1) / k_tile_x) *
+                            ((cam.height + k_tile_y - 1) / k_tile_y);
+    const long long needed = (tiles + k_block_threads / 32 - 1) / (k_block_threads / 32);
+    const long long grid = static_cast<long long>(sms) * (per_sm > 0 ? per_sm : 1);
+    return static_cast<int>(grid < needed ? grid : needed);
+}
+
+template <int Capacity, int MinBlocks, bool UseBvh>
 inline void launch_capacity(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb,
-                            unsigned long long* d_counts, cudaStream_t stream) {
+                            unsigned long long* d_counts, cudaStream_t stream, bool persistent) {
+    if (persistent) {
+        const int grid = persistent_grid(render_kernel_persistent<Capacity, MinBlocks, UseBvh>, cam);
+        render_kernel_persistent<Capacity, MinBlocks, UseBvh>
+            <<<grid, k_block_threads, 0, stream>>>(scene, cam, d_rgb, d_counts);
+        GPURT_CUDA_CHECK_LAUNCH("render_kernel_persistent<<<...>>>");
+        return;
+    }
     const dim3 block(k_block_x, k_block_y);
     const dim3 grid((cam.width + k_block_x - 1) / k_block_x, (cam.height + k_block_y - 1) / k_block_y);
-    render_kernel<Capacity, MinBlocks><<<grid, block, 0, stream>>>(scene, cam, d_rgb, d_counts);
+    render_kernel<Capacity, MinBlocks, UseBvh><<<grid, block, 0, stream>>>(scene, cam, d_rgb, d_counts);
     GPURT_CUDA_CHECK_LAUNCH("render_kernel<<<...>>>");
 }
+
+/// Calls f.template operator()<Capacity, MinBlocks, UseBvh>() for the kernel that `depth`,
+/// `bvh` and `opt` select; the one switch over the instantiated kernels.
+template <class F>
+inline void with_kernel(int depth, bool bvh, const KernelOptions& opt, F&& f);
 
 }  // namespace detail
 
@@ -103,63 +201,85 @@ inline int stack_capacity_for(int depth, StackMode mode = StackMode::by_depth) {
     return k_max_depth + 1;
 }
 
-/// Launches the renderer over all of `cam`'s pixels on `stream` (asynchronous). `d_rgb`
-/// holds width·height·3 bytes, `d_counts` 4 counters that the kernel adds to (zero them
-/// first). `scene` must be a view of device arrays (DeviceScene::view()) with depth in
-/// [0, k_max_depth]. Throws CudaError if the launch is refused.
-/// `min_blocks` (measurements only, docs/gpu.md): 6 or 8 selects a depth-4 kernel built
-/// with __launch_bounds__(128, min_blocks); 0 is the default kernel.
-inline void launch_render(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb,
-                          unsigned long long* d_counts, cudaStream_t stream = nullptr,
-                          StackMode mode = StackMode::by_depth, int min_blocks = 0) {
-    if (scene.depth < 0 || scene.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
-    if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
-    if (min_blocks != 0) {
-        if (scene.depth != 4 || mode != StackMode::by_depth || (min_blocks != 6 && min_blocks != 8))
+namespace detail {
+
+template <bool UseBvh, class F>
+inline void with_capacity(int depth, const KernelOptions& opt, F&& f) {
+    if (opt.min_blocks != 0) {
+        if (depth != 4 || opt.stack != StackMode::by_depth || (opt.min_blocks != 6 && opt.min_blocks != 8))
             GPURT_THROW(UsageError, "min_blocks 6 or 8 exists for depth 4 only");
-        if (min_blocks == 6) detail::launch_capacity<5, 6>(scene, cam, d_rgb, d_counts, stream);
-        else detail::launch_capacity<5, 8>(scene, cam, d_rgb, d_counts, stream);
+        if (opt.min_blocks == 6) f.template operator()<5, 6, UseBvh>();
+        else f.template operator()<5, 8, UseBvh>();
         return;
     }
-    switch (stack_capacity_for(scene.depth, mode)) {
-        case 1: detail::launch_capacity<1>(scene, cam, d_rgb, d_counts, stream); break;
-        case 2: detail::launch_capacity<2>(scene, cam, d_rgb, d_counts, stream); break;
-        case 3: detail::launch_capacity<3>(scene, cam, d_rgb, d_counts, stream); break;
-        case 4: detail::launch_capacity<4>(scene, cam, d_rgb, d_counts, stream); break;
-        case 5: detail::launch_capacity<5>(scene, cam, d_rgb, d_counts, stream); break;
-        case 8: detail::launch_capacity<8>(scene, cam, d_rgb, d_counts, stream); break;
-        default: detail::launch_capacity<k_max_depth + 1>(scene, cam, d_rgb, d_counts, stream); break;
+    switch (stack_capacity_for(depth, opt.stack)) {
+        case 1: f.template operator()<1, 1, UseBvh>(); break;
+        case 2: f.template operator()<2, 1, UseBvh>(); break;
+        case 3: f.template operator()<3, 1, UseBvh>(); break;
+        case 4: f.template operator()<4, 1, UseBvh>(); break;
+        case 5: f.template operator()<5, 1, UseBvh>(); break;
+        case 8: f.template operator()<8, 1, UseBvh>(); break;
+        default: f.template operator()<k_max_depth + 1, 1, UseBvh>(); break;
     }
+}
+
+template <class F>
+inline void with_kernel(int depth, bool bvh, const KernelOptions& opt, F&& f) {
+    if (bvh) with_capacity<true>(depth, opt, f);
+    else with_capacity<false>(depth, opt, f);
+}
+
+struct Launcher {
+    const SceneView& scene;
+    const Camera& cam;
+    std::uint8_t* d_rgb;
+    unsigned long long* d_counts;
+    cudaStream_t stream;
+    bool persistent;
+    template <int C, int M, bool B>
+    void operator()() const {
+        launch_capacity<C, M, B>(scene, cam, d_rgb, d_counts, stream, persistent);
+    }
+};
+
+struct AttributeReader {
+    cudaFuncAttributes* attr;
+    bool persistent;
+    template <int C, int M, bool B>
+    void operator()() const {
+        if (persistent) GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel_persistent<C, M, B>));
+        else GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel<C, M, B>));
+    }
+};
+
+}  // namespace detail
+
+/// Launches the renderer over all of `cam`'s pixels on `stream` (asynchronous). `d_rgb`
+/// holds width·height·3 bytes, `d_counts` k_device_counter_count counters, all zero: the
+/// kernel adds the rays of each kind to [0..3] and uses [4] to hand out tiles. `scene` must
+/// be a view of device arrays (DeviceScene::view()) with depth in [0, k_max_depth].
+/// Throws CudaError if the launch is refused, UsageError for a bad depth, size or option.
+inline void launch_render(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb,
+                          unsigned long long* d_counts, cudaStream_t stream = nullptr,
+                          const KernelOptions& opt = {}) {
+    if (scene.depth < 0 || scene.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
+    if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
+    detail::with_kernel(scene.depth, scene.bvh.node_count > 0, opt,
+                        detail::Launcher{scene, cam, d_rgb, d_counts, stream, opt.persistent});
 }
 
 /// Returns cudaSuccess when the render kernel has an image this device can run (false on a
 /// card older than the build's architecture); no launch.
 inline cudaError_t probe_render_kernel() {
     cudaFuncAttributes attr{};
-    return cudaFuncGetAttributes(&attr, detail::render_kernel<1>);
+    return cudaFuncGetAttributes(&attr, detail::render_kernel_persistent<1>);
 }
 
-/// Resource use of the kernel for a capacity (registers, local bytes) as the driver reports it.
-inline cudaFuncAttributes render_kernel_attributes(int depth, StackMode mode = StackMode::by_depth,
-                                                   int min_blocks = 0) {
+/// Resource use (registers, local bytes per thread) of the kernel `depth`, `bvh` (the scene
+/// has one) and `opt` select, as the driver reports it.
+inline cudaFuncAttributes render_kernel_attributes(int depth, bool bvh = false, const KernelOptions& opt = {}) {
     cudaFuncAttributes attr{};
-    if (min_blocks == 6) {
-        GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<5, 6>));
-        return attr;
-    }
-    if (min_blocks == 8) {
-        GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<5, 8>));
-        return attr;
-    }
-    switch (stack_capacity_for(depth, mode)) {
-        case 1: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<1>)); break;
-        case 2: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<2>)); break;
-        case 3: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<3>)); break;
-        case 4: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<4>)); break;
-        case 5: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<5>)); break;
-        case 8: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<8>)); break;
-        default: GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, detail::render_kernel<k_max_depth + 1>)); break;
-    }
+    detail::with_kernel(depth, bvh, opt, detail::AttributeReader{&attr, opt.persistent});
     return attr;
 }
 
@@ -178,7 +298,7 @@ public:
         GPURT_CUDA_CHECK(cudaEventCreate(&start_));
         GPURT_CUDA_CHECK(cudaEventCreate(&kernel_done_));
         GPURT_CUDA_CHECK(cudaEventCreate(&copied_));
-        d_counts_.allocate(k_counter_count);
+        d_counts_.allocate(k_device_counter_count);
     }
     FrameRenderer(const FrameRenderer&) = delete;
     FrameRenderer& operator=(const FrameRenderer&) = delete;
@@ -197,12 +317,12 @@ public:
     /// (pinned) host memory, as the thesis timed it (§6.2). Throws CudaError on any failure,
     /// a kernel fault included.
     FrameTiming render(const SceneView& scene, const Camera& cam, Image& out, RayCounts& counts,
-                       StackMode mode = StackMode::by_depth, int min_blocks = 0) {
+                       const KernelOptions& opt = {}) {
         const std::size_t bytes = static_cast<std::size_t>(cam.width) * cam.height * 3;
         reserve(bytes);
         GPURT_CUDA_CHECK(cudaEventRecord(start_, stream_));
         GPURT_CUDA_CHECK(cudaMemsetAsync(d_counts_.data(), 0, d_counts_.bytes(), stream_));
-        launch_render(scene, cam, d_rgb_.data(), d_counts_.data(), stream_, mode, min_blocks);
+        launch_render(scene, cam, d_rgb_.data(), d_counts_.data(), stream_, opt);
         GPURT_CUDA_CHECK(cudaEventRecord(kernel_done_, stream_));
         GPURT_CUDA_CHECK(cudaMemcpyAsync(h_rgb_, d_rgb_.data(), bytes, cudaMemcpyDeviceToHost, stream_));
         GPURT_CUDA_CHECK(cudaMemcpyAsync(h_counts_, d_counts_.data(), d_counts_.bytes(), cudaMemcpyDeviceToHost,
@@ -238,7 +358,7 @@ private:
         GPURT_CUDA_CHECK(cudaMallocHost(&p, bytes));
         h_rgb_ = static_cast<std::uint8_t*>(p);
         if (!h_counts_) {
-            GPURT_CUDA_CHECK(cudaMallocHost(&p, k_counter_count * sizeof(unsigned long long)));
+            GPURT_CUDA_CHECK(cudaMallocHost(&p, k_device_counter_count * sizeof(unsigned long long)));
             h_counts_ = static_cast<unsigned long long*>(p);
         }
     }

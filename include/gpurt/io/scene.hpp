@@ -66,7 +66,7 @@ inline SceneView make_view(const Scene& scene) {
 /// Call again after changing the primitives.
 inline void build_scene_bvh(Scene& scene, const BvhBuildOptions& opt = {}) {
     scene.bvh = Bvh{};
-    scene.bvh = build_bvh(primitive_boxes(make_view(scene)), opt);
+    scene.bvh = build_bvh(make_view(scene), opt);
 }
 
 }  // namespace gpurt

@@ -259,9 +259,11 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
     return specs[tag];
 }
 
-inline std::string scene_key_list(const SceneTagSpec& spec) {
+/// The block's keys, comma-separated; only the required ones when `required_only`.
+inline std::string scene_key_list(const SceneTagSpec& spec, bool required_only = false) {
     std::string out;
-    for (int k = 0; k < spec.key_count; ++k) out += (k ? ", " : "") + std::string(spec.keys[k].name);
+    for (int k = 0; k < spec.key_count; ++k)
+        if (!required_only || !spec.keys[k].optional) out += (out.empty() ? "" : ", ") + std::string(spec.keys[k].name);
     return out;
 }
 
@@ -496,7 +498,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                 where += " (object " + std::to_string(object_number) + " of the block at line " +
                          std::to_string(block_line) + ")";
             GPURT_THROW(InputError, name, object_line,
-                        where + " is missing key '" + spec.keys[k].name + "' (required: " + scene_key_list(spec) + ")");
+                        where + " is missing key '" + spec.keys[k].name + "' (required: " + scene_key_list(spec, true) + ")");
         }
         switch (tag) {
             case tag_camera: {
@@ -579,7 +581,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                     if (fields[5].set) opt.transform.rotation_deg = fields[5].v[0];
                     const std::string file(fields[0].text);
                     const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
-                    opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.triangles.size());
+                    opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.object_count());
                     std::vector<Triangle> tris;
                     try {
                         tris = load_obj(path, opt);
@@ -707,6 +709,13 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                             (defined_materials ? scene_plural(defined_materials, "material", "materials") + " (1.." +
                                                      std::to_string(defined_materials) + ")"
                                                : std::string("no materials")));
+    // Meshes add many triangles per object; spheres and triangles read after a mesh could
+    // still push the total past the limit.
+    if (scene.object_count() > k_max_objects)
+        GPURT_THROW(InputError, name, 0,
+                    "the scene has " + std::to_string(scene.object_count()) +
+                        " primitives (spheres + triangles, mesh triangles included), more than the limit of " +
+                        std::to_string(k_max_objects));
     scene.epsilon = scene_epsilon(scene.spheres, scene.triangles);
     return scene;
 }

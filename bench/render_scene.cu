@@ -1,0 +1,112 @@
+// render_scene: times whole frames of a scene file on the GPU (issue 4's full render:
+// rays per second over every kind of ray) and checks the frame against the CPU renderer.
+//
+//   render_scene SCENE.txt [--runs 10] [--accel bvh|none] [--size WxH] [--png OUT.png] [--no-cpu]
+// GPU time: CUDA events around the render kernel (and with the copy of the frame back),
+// median of --runs frames after 2 warm-up frames. CPU: one frame on all cores.
+#include "gpurt/cpu/render.hpp"
+#include "gpurt/cuda/device_scene.hpp"
+#include "gpurt/cuda/render.cuh"
+#include "gpurt/io/png.hpp"
+#include "gpurt/io/scene_file.hpp"
+
+#include "bench_util.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+using namespace gpurt;
+using namespace gpurt::bench;
+
+int main(int argc, char** argv) try {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: render_scene SCENE.txt [--runs N] [--accel bvh|none] [--size WxH] [--png OUT] [--no-cpu]\n");
+        return 2;
+    }
+    const std::string path = argv[1];
+    int runs = 10, width = 0, height = 0;
+    std::string accel = "bvh", png;
+    bool cpu = true;
+    for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
+        if (a == "--runs") runs = std::atoi(next().c_str());
+        else if (a == "--accel") accel = next();
+        else if (a == "--png") png = next();
+        else if (a == "--no-cpu") cpu = false;
+        else if (a == "--size") {
+            const std::string s = next();
+            width = std::atoi(s.c_str());
+            height = std::atoi(s.substr(s.find('x') + 1).c_str());
+        } else { std::fprintf(stderr, "render_scene: unknown option %s\n", a.c_str()); return 2; }
+    }
+    double t0 = now_ms();
+    Scene scene = read_scene_file(path);
+    const double read_ms = now_ms() - t0;
+    if (width > 0) {
+        scene.camera.zoom *= static_cast<float>(width) / static_cast<float>(scene.camera.width);
+        scene.camera.width = width;
+        scene.camera.height = height;
+    }
+    double build_ms = 0.0;
+    if (accel == "bvh") {
+        std::vector<double> builds;
+        for (int i = 0; i < 3; ++i) {
+            t0 = now_ms();
+            build_scene_bvh(scene);
+            builds.push_back(now_ms() - t0);
+        }
+        build_ms = median(builds);
+    }
+    cudaDeviceProp prop{};
+    GPURT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
+    cuda::DeviceScene dscene(scene);
+    cuda::FrameRenderer renderer;
+    Image gpu_image;
+    RayCounts counts{};
+    for (int i = 0; i < 2; ++i) renderer.render(dscene.view(), scene.camera, gpu_image, counts);
+    std::vector<double> kernel, total;
+    for (int i = 0; i < runs; ++i) {
+        const cuda::FrameTiming t = renderer.render(dscene.view(), scene.camera, gpu_image, counts);
+        kernel.push_back(t.kernel_ms);
+        total.push_back(t.total_ms);
+    }
+    const double k_ms = median(kernel), t_ms = median(total);
+    const double rays = static_cast<double>(counts.total());
+    std::printf("render_scene %s on %s: %dx%d depth %d, %zu spheres, %zu triangles, %zu lights, accel %s (build %.1f ms median of 3, read %.0f ms)\n",
+                path.c_str(), prop.name, scene.camera.width, scene.camera.height, scene.depth, scene.spheres.size(),
+                scene.triangles.size(), scene.lights.size(), accel.c_str(), build_ms, read_ms);
+    std::printf("rays: primary %llu shadow %llu reflection %llu refraction %llu total %llu (%.2f per pixel)\n",
+                static_cast<unsigned long long>(counts.primary), static_cast<unsigned long long>(counts.shadow),
+                static_cast<unsigned long long>(counts.reflection), static_cast<unsigned long long>(counts.refraction),
+                static_cast<unsigned long long>(counts.total()),
+                rays / (static_cast<double>(scene.camera.width) * scene.camera.height));
+    std::printf("gpu: kernel %.3f ms (%.3g rays/s), with copy back %.3f ms (%.3g rays/s); median of %d\n", k_ms,
+                rays / (k_ms * 1e-3), t_ms, rays / (t_ms * 1e-3), runs);
+    if (!png.empty()) write_png(gpu_image, png);
+    if (cpu) {
+        Image cpu_image;
+        t0 = now_ms();
+        const CpuRenderResult r = render_cpu(make_view(scene), scene.camera, cpu_image);
+        const double c_ms = now_ms() - t0;
+        std::size_t off = 0, max_diff = 0;
+        for (std::size_t p = 0; p < cpu_image.rgb.size() / 3; ++p) {
+            std::size_t d = 0;
+            for (int c = 0; c < 3; ++c) {
+                const int a = cpu_image.rgb[3 * p + c], b = gpu_image.rgb[3 * p + c];
+                d = std::max<std::size_t>(d, static_cast<std::size_t>(a > b ? a - b : b - a));
+            }
+            off += d > 1;
+            max_diff = std::max(max_diff, d);
+        }
+        std::printf("cpu: %.1f ms on %d threads (%.3g rays/s, %llu rays); gpu/cpu speed-up %.0fx; pixels off by > 1/255: %zu of %zu (%.4f %%), largest %zu\n",
+                    c_ms, hardware_threads(), static_cast<double>(r.counts.total()) / (c_ms * 1e-3),
+                    static_cast<unsigned long long>(r.counts.total()), c_ms / k_ms, off, cpu_image.rgb.size() / 3,
+                    100.0 * off / (cpu_image.rgb.size() / 3), max_diff);
+    }
+    return 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "render_scene: %s\n", e.what());
+    return 1;
+}
