@@ -3,6 +3,7 @@ project(gpurt VERSION 0.1.0 DESCRIPTION "A small CUDA Whitted ray tracer" LANGUA
 
 # ---- options ---------------------------------------------------------------------------
 option(GPURT_ENABLE_CUDA "Build the CUDA renderer and GPU tests when nvcc is found" ON)
+option(GPURT_ENABLE_MPI "Build `mpirun -n K gpurt render` (docs/multi-gpu.md) when MPI is found" ON)
 option(GPURT_BUILD_TESTS "Build the tests (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_CLI "Build the gpurt command-line program (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_BENCH "Build the benchmark programs (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
@@ -35,6 +36,17 @@ if(GPURT_ENABLE_CUDA)
   endif()
 endif()
 message(STATUS "gpurt: CUDA renderer ${GPURT_HAS_CUDA}")
+
+# MPI (Open MPI from Debian: libopenmpi-dev, openmpi-bin) for the CLI's distributed render.
+set(GPURT_HAS_MPI OFF)
+if(GPURT_ENABLE_MPI AND (GPURT_BUILD_CLI OR GPURT_BUILD_TESTS))
+  find_package(MPI COMPONENTS CXX QUIET)
+  find_program(GPURT_MPIEXEC NAMES mpiexec mpirun)
+  if(MPI_CXX_FOUND)
+    set(GPURT_HAS_MPI ON)
+  endif()
+endif()
+message(STATUS "gpurt: MPI rendering ${GPURT_HAS_MPI}")
 
 find_package(Threads REQUIRED)
 find_package(glm REQUIRED)

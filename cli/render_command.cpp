@@ -2,9 +2,11 @@
 #include "render_command.hpp"
 
 #include "backend.hpp"
+#include "distributed.hpp"
 #include "exit_codes.hpp"
 #include "interrupt.hpp"
 #include "progress.hpp"
+#include "tile_workers.hpp"
 
 #include "gpurt/cpu/render.hpp"
 #include "gpurt/error.hpp"
@@ -17,7 +19,10 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -184,6 +189,12 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
                     "device, else the CPU (default: auto)")
         ->check(CLI::IsMember({"cpu", "gpu", "auto"}))
         ->type_name("DEVICE");
+    cmd->add_option("--devices", opt.devices,
+                    "GPUs to share the frame: 'all' or device numbers, e.g. 0,1 (implies --device gpu). "
+                    "Tiles of " + std::to_string(k_gpu_tile_w) + "x" + std::to_string(k_gpu_tile_h) +
+                        " pixels are handed out to a host thread per device (two per listed entry), so a "
+                        "faster GPU takes more; the image is the same (default: device 0 alone, whole frame)")
+        ->type_name("LIST");
     cmd->add_option("--threads", opt.threads,
                     "CPU rendering threads, 0 = one per core (default: 0); the image is the same for "
                     "any count; ignored on the GPU")
@@ -222,30 +233,56 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
     return cmd;
 }
 
-int run_render(const RenderOptions& opt) {
-    install_interrupt_handlers();
+namespace {
 
-    // Everything that can be checked without the scene is checked first (fail fast).
+/// What run_render has made ready before rendering.
+struct Prepared {
+    Scene scene;
+    Device device = Device::cpu;
+    std::vector<int> devices;  ///< --devices resolved; empty: the default device (0)
+    double read_ms = 0.0;
+    double accel_ms = 0.0;
+};
+
+/// --devices as given: a device list implies the GPU. Syntax is checked before the GPU is
+/// looked for, so that a typo is a bad argument (exit 2) on any machine.
+std::vector<int> resolve_devices(const RenderOptions& opt) {
+    if (opt.devices.empty()) return {};
+    if (opt.device == "cpu") GPURT_THROW(UsageError, "--devices lists GPUs: it cannot be combined with --device cpu");
+    if (opt.devices != "all") parse_device_list(opt.devices, 1 << 30);
+    std::string why;
+    if (!gpu_available(why)) GPURT_THROW(CudaError, "--devices " + opt.devices + ": no usable GPU: " + why);
+    const int count = cuda_device_count(why);
+    return parse_device_list(opt.devices, count);
+}
+
+/// Everything before rendering: the fail-fast checks (the output path only where `speaks`:
+/// MPI ranks other than 0 write nothing), the device, the scene and its overrides, the BVH.
+/// Warnings and the fall-back note are printed only where `speaks`. Returns the signal that
+/// interrupted the read (0: none).
+int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     ImageSize size{0, 0};
     if (!opt.size.empty()) size = parse_size(opt.size);
-    check_output_path(opt.output_path);
+    if (speaks) check_output_path(opt.output_path);
     check_scene_path(opt.scene_path);
-    const DeviceChoice choice = choose_device(opt.device);
-    const Device device = choice.device;
+    p.devices = resolve_devices(opt);
+    const DeviceChoice choice = p.devices.empty() ? choose_device(opt.device) : DeviceChoice{Device::gpu, {}};
+    p.device = choice.device;
 
     const Clock::time_point t_read = Clock::now();
     std::vector<std::string> warnings;
-    Scene scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path) : read_scene_file(opt.scene_path, &warnings);
-    const double read_ms = ms_since(t_read);
+    p.scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path) : read_scene_file(opt.scene_path, &warnings);
+    p.read_ms = ms_since(t_read);
     // The reader words its warnings "FILE:LINE: warning: ...", like a compiler.
     for (const std::string& w : warnings) {
         const bool tagged = w.find("warning:") != std::string::npos;
-        std::fprintf(stderr, "gpurt: %s%s\n", tagged ? "" : "warning: ", w.c_str());
+        if (speaks) std::fprintf(stderr, "gpurt: %s%s\n", tagged ? "" : "warning: ", w.c_str());
     }
-    if (const int sig = interrupt_signal()) return report_interrupt(sig, "no image written");
+    if (const int sig = interrupt_signal()) return sig;
     // After the read, so that a bad scene still gets exactly one line on stderr.
-    if (!choice.note.empty()) std::fprintf(stderr, "%s\n", choice.note.c_str());
+    if (speaks && !choice.note.empty()) std::fprintf(stderr, "%s\n", choice.note.c_str());
 
+    Scene& scene = p.scene;
     if (!opt.size.empty()) {
         // Keep the horizontal field of view: zoom is in pixels of image width.
         scene.camera.zoom *= static_cast<float>(size.width) / static_cast<float>(scene.camera.width);
@@ -256,13 +293,126 @@ int run_render(const RenderOptions& opt) {
 
     const Clock::time_point t_accel = Clock::now();
     if (opt.accel == "bvh") build_scene_bvh(scene, BvhBuildOptions{opt.threads, 8, 1.0f});
-    const double accel_ms = ms_since(t_accel);
+    p.accel_ms = ms_since(t_accel);
+    return 0;
+}
+
+std::string join_ints(const std::vector<int>& v, const char* sep) {
+    std::string s;
+    for (int x : v) s += (s.empty() ? "" : sep) + std::to_string(x);
+    return s;
+}
+
+/// `mpirun -n K gpurt render ...`: every rank prepares (each reads the scene), the ranks
+/// agree, render their tiles, agree again; rank 0 writes the image (docs/multi-gpu.md).
+int run_render_world(const RenderOptions& opt, World& world) {
+    const bool root = world.rank() == 0;
+    Prepared p;
+    int sig = 0, any_sig = 0;
+    std::exception_ptr error;
+    try {
+        sig = prepare(opt, root, p);
+    } catch (...) {
+        error = std::current_exception();
+    }
+    if (const int code = world.agree(error, sig, &any_sig)) return code;
+    if (any_sig) return root ? report_interrupt(any_sig, "no image written") : exit_for_signal(any_sig);
+
+    // Rank 0 decides the tiles; every rank must see the same frame.
+    const Camera& cam = p.scene.camera;
+    const bool gpu = p.device == Device::gpu;
+    int shared[5] = {gpu ? k_gpu_tile_w : k_cpu_tile, gpu ? k_gpu_tile_h : k_cpu_tile, cam.width, cam.height,
+                     p.scene.depth};
+    world.broadcast(shared, 5);
+    std::unique_ptr<TileWorkers> workers;
+    try {
+        if (shared[2] != cam.width || shared[3] != cam.height || shared[4] != p.scene.depth) {
+            GPURT_THROW(UsageError, opt.scene_path + ": this rank reads a different frame (size or depth) than rank 0");
+        }
+        if (gpu) {
+            std::vector<int> devices = p.devices;
+            if (devices.empty()) {
+                // Ranks sharing a host share its GPUs out by their local rank.
+                std::string why;
+                const int count = std::max(cuda_device_count(why), 1);
+                const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_RANK");
+                devices.push_back(local ? std::atoi(local) % count : 0);
+            }
+            workers = make_gpu_tile_workers(p.scene, cam, devices, TileGrid(cam.width, cam.height, shared[0], shared[1]).max_tile_bytes());
+        } else {
+            workers = make_cpu_tile_workers(p.scene, cam, opt.threads);
+        }
+    } catch (...) {
+        error = std::current_exception();
+    }
+    if (const int code = world.agree(error, 0, nullptr)) return code;
+
+    const TileGrid grid(cam.width, cam.height, shared[0], shared[1]);
+    ProgressLine progress(root && ProgressLine::wanted(opt.quiet));
+    Image image;
+    RayCounts counts{};
+    std::vector<int> tiles_per_rank;
+    const Clock::time_point t_render = Clock::now();
+    error = world.render(
+        *workers, grid, image,
+        [&progress](int done, int total) {
+            progress.update(done, total);
+            return interrupt_signal() == 0;
+        },
+        [] { return interrupt_signal() == 0; }, counts, tiles_per_rank);
+    progress.finish();
+    const double render_ms = ms_since(t_render);
+    if (const int code = world.agree(error, interrupt_signal(), &any_sig)) return code;
+    if (any_sig) return root ? report_interrupt(any_sig, "no image written") : exit_for_signal(any_sig);
+    if (!root) return k_exit_ok;  // rank 0 alone writes
+
+    const Clock::time_point t_write = Clock::now();
+    write_png(image, opt.output_path);
+    const double write_ms = ms_since(t_write);
+    if (opt.stats) {
+        const std::string text = "mpi, " + std::to_string(world.size()) + " ranks, tiles " +
+                                 std::to_string(grid.tile_w) + "x" + std::to_string(grid.tile_h) + " per rank " +
+                                 join_ints(tiles_per_rank, " ") + "; rank 0: " + workers->describe();
+        print_stats(opt, p.scene, text, p.read_ms, p.accel_ms, render_ms, write_ms, counts);
+    }
+    if (const int s = interrupt_signal()) return report_interrupt(s, ("the image was written to " + opt.output_path).c_str());
+    return k_exit_ok;
+}
+
+}  // namespace
+
+int run_render(const RenderOptions& opt) {
+    install_interrupt_handlers();
+    // Under mpirun (in a build with MPI) the ranks render together; else gpurt renders alone.
+    if (const std::unique_ptr<World> world = join_world()) return run_render_world(opt, *world);
+
+    Prepared p;
+    if (const int sig = prepare(opt, true, p)) return report_interrupt(sig, "no image written");
+    Scene& scene = p.scene;
+    const Device device = p.device;
 
     Image image;
     RayCounts counts{};
     std::string device_text;
     const Clock::time_point t_render = Clock::now();
-    if (device == Device::gpu) {
+    if (device == Device::gpu && !p.devices.empty()) {
+        // --devices: tiles handed out over a host thread per worker, two workers per entry.
+        ProgressLine progress(ProgressLine::wanted(opt.quiet));
+        std::unique_ptr<TileWorkers> workers = make_gpu_tile_workers(
+            scene, scene.camera, p.devices,
+            TileGrid(scene.camera.width, scene.camera.height, k_gpu_tile_w, k_gpu_tile_h).max_tile_bytes());
+        std::vector<int> per_worker;
+        render_frame_tiles(*workers, scene.camera, k_gpu_tile_w, k_gpu_tile_h, image,
+                           [&progress](int done, int total) {
+                               progress.update(done, total);
+                               return interrupt_signal() == 0;
+                           },
+                           &per_worker);
+        progress.finish();
+        counts = workers->counts();
+        device_text = workers->describe() + ", tiles " + std::to_string(k_gpu_tile_w) + "x" +
+                      std::to_string(k_gpu_tile_h) + " per worker " + join_ints(per_worker, " ");
+    } else if (device == Device::gpu) {
         const GpuRenderResult r = render_gpu(scene, scene.camera, image);
         counts = r.counts;
         char text[256];
@@ -291,7 +441,7 @@ int run_render(const RenderOptions& opt) {
     write_png(image, opt.output_path);
     const double write_ms = ms_since(t_write);
 
-    if (opt.stats) print_stats(opt, scene, device_text, read_ms, accel_ms, render_ms, write_ms, counts);
+    if (opt.stats) print_stats(opt, scene, device_text, p.read_ms, p.accel_ms, render_ms, write_ms, counts);
     // A signal that came during the (atomic) write let it finish: the image is complete.
     if (const int sig = interrupt_signal()) {
         return report_interrupt(sig, ("the image was written to " + opt.output_path).c_str());

@@ -12,6 +12,7 @@ struct RenderOptions {
     std::string scene_path;
     std::string output_path;
     std::string device = "auto";  ///< "cpu", "gpu" or "auto"
+    std::string devices;          ///< --devices: "all" or "0,1,..."; empty: device 0 alone
     int threads = 0;              ///< CPU threads; 0: all cores
     std::string size;             ///< "WxH" to override the scene's resolution; empty: keep
     int depth = -1;               ///< ray-tree depth override; -1: keep the scene's

@@ -6,12 +6,15 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GPURT_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
+# _GLIBCXX_ASSERTIONS: libstdc++ checks every vector[] index, so an overrun within a
+# vector's capacity (which ASan cannot see) is a finding too.
 set(GPURT_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+set(GPURT_FUZZ_DEFINES _GLIBCXX_ASSERTIONS)
 foreach(target scene obj)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_compile_options(fuzz_${target} PRIVATE ${GPURT_FUZZ_FLAGS})
   target_link_options(fuzz_${target} PRIVATE ${GPURT_FUZZ_FLAGS})
-  target_compile_definitions(fuzz_${target} PRIVATE GPURT_FUZZ_MESH_DIR="${CMAKE_CURRENT_SOURCE_DIR}/meshes")
+  target_compile_definitions(fuzz_${target} PRIVATE ${GPURT_FUZZ_DEFINES} GPURT_FUZZ_MESH_DIR="${CMAKE_CURRENT_SOURCE_DIR}/meshes")
   target_include_directories(fuzz_${target} PRIVATE $<TARGET_PROPERTY:gpurt::gpurt,INTERFACE_INCLUDE_DIRECTORIES>)
   target_link_libraries(fuzz_${target} PRIVATE glm::glm)
   if(TRUE)

@@ -9,7 +9,8 @@ mode=${1:-run}
 if [ "$mode" = pack ]; then
   build=${2:?build dir}
   mkdir -p .carry/bin .carry/lib .carry/meshes
-  cp "$build"/bench/gpurt_mesh_rays "$build"/bench/gpurt_embree_peer "$build"/bench/gpurt_render_scene .carry/bin/
+  cp "$build"/bench/gpurt_mesh_rays "$build"/bench/gpurt_embree_peer "$build"/bench/gpurt_render_scene \
+     "$build"/bench/gpurt_bvh_build .carry/bin/
   cp /lib/x86_64-linux-gnu/libtbb.so.12 /lib/x86_64-linux-gnu/libtinyobjloader.so.2rc10 .carry/lib/
   [ -f .carry/lib/libembree3.so.3.gz ] || gzip -9 -c /lib/x86_64-linux-gnu/libembree3.so.3 > .carry/lib/libembree3.so.3.gz
   m=../shared/meshes
@@ -25,6 +26,8 @@ mkdir -p "$out"
 export LD_LIBRARY_PATH=$PWD/.carry/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv,noheader || true
 nproc
+# BVH build time against the thread count (the build target is for the host's 16 cores).
+.carry/bin/gpurt_bvh_build .carry/meshes/dragon_vrip.obj 1 4 8 16
 # Whole frames: the dragon (and the bunny) on a mirror floor with a glass sphere, 2 lights,
 # depth 3, all rays counted; the scene files name ../../shared/meshes, here .carry/meshes.
 for s in bunny dragon; do

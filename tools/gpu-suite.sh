@@ -54,7 +54,16 @@ build() {
         exit 1
     fi
     du -sh "$STAGE"
-    grep -A2 "render_kernel" "$STAGE/ptxas.txt" | grep -E "stack frame|registers" | head -14
+    python3 - "$STAGE/ptxas.txt" <<'PY' | tee "$STAGE/ptxas-table.md"
+import re, sys
+txt = open(sys.argv[1]).read()
+pat = (r"Compiling entry function '_ZN5gpurt4cuda6detail\d+(render_kernel(?:_persistent)?)ILi(\d+)ELi(\d+)ELb(\d)E[^\n]*\n"
+       r"[^\n]*\n\s*(\d+) bytes stack frame, (\d+) bytes spill stores, (\d+) bytes spill loads\nptxas info\s*: Used (\d+) registers")
+print("| kernel | stack capacity | min blocks | BVH path | registers | stack frame | spill stores / loads |")
+print("|---|---|---|---|---|---|---|")
+for e in sorted(re.findall(pat, txt), key=lambda e: (e[3], e[0], int(e[2]), int(e[1]))):
+    print(f"| {e[0]} | {e[1]} | {e[2] if e[2] != '1' else '-'} | {'yes' if e[3] == '1' else 'no'} | {e[7]} | {e[4]} B | {e[5]} / {e[6]} B |")
+PY
     echo "gpu-suite build: staged in .carry/gpu; on the device: tools/gpu-suite.sh run  (carry: [\".carry/gpu\"])"
 }
 
@@ -193,10 +202,10 @@ run_suite() {
             timeout 240 compute-sanitizer --tool "$tool" --error-exitcode 99 "$bin/gpurt_gpu_tests" \
                 --gtest_filter='Gpu*:-GpuErrors*:GpuRender.EveryScene*:GpuRender.Golden*:GpuTrace*:GpuRender.Generated*' \
                 >"$work/sanitize-$tool-tests.log" 2>&1
-            row "$tool gpu tests" "exit $? : $(grep -E "ERROR SUMMARY" "$work/sanitize-$tool-tests.log" | tail -1)"
+            row "$tool gpu tests" "exit $? : $(grep -E "(ERROR|RACECHECK) SUMMARY" "$work/sanitize-$tool-tests.log" | tail -1)"
             timeout 120 compute-sanitizer --tool "$tool" --error-exitcode 99 "$bin/gpurt" render scenes/whitted.txt \
                 -o "$work/san.png" --device gpu --size 200x150 >"$work/sanitize-$tool-cli.log" 2>&1
-            row "$tool cli render" "exit $? : $(grep -E "ERROR SUMMARY" "$work/sanitize-$tool-cli.log" | tail -1)"
+            row "$tool cli render" "exit $? : $(grep -E "(ERROR|RACECHECK) SUMMARY" "$work/sanitize-$tool-cli.log" | tail -1)"
         done
     fi
 

@@ -6,6 +6,7 @@
 /// stack-based, recursion-free traversal for nearest-hit and any-hit queries.
 /// Built on the host by cpu/bvh_builder.hpp.
 #include "gpurt/aabb.hpp"
+#include "gpurt/load.hpp"
 #include "gpurt/ray.hpp"
 
 #include <type_traits>
@@ -29,6 +30,19 @@ struct alignas(16) BvhNode {
 static_assert(sizeof(BvhNode) == 64, "BvhNode is 64 bytes");
 static_assert(std::is_trivially_copyable<BvhNode>::value, "BvhNode crosses to the device");
 
+/// A primitive as the leaves hold it, in leaf order: the traversal tests these without
+/// going back to the scene's arrays (one dependent load less per test), and reports `prim`.
+/// A sphere has radius > 0 and its centre in `a`; a triangle has radius 0 and vertices a, b, c.
+struct alignas(16) LeafPrim {
+    Vec3 a;
+    float radius;
+    Vec3 b;
+    std::uint32_t prim;  ///< the scene primitive index (Hit::prim)
+    Vec3 c;
+    float pad;
+};
+static_assert(sizeof(LeafPrim) == 48, "LeafPrim is three 16-byte loads");
+
 /// Deepest tree the builder makes; the traversal stack holds one entry per level.
 constexpr int k_bvh_max_depth = 64;
 
@@ -36,6 +50,7 @@ constexpr int k_bvh_max_depth = 64;
 struct BvhView {
     const BvhNode* nodes;             ///< nodes[0] is the root
     const std::uint32_t* prim_order;  ///< leaf slots -> scene primitive index
+    const LeafPrim* leaf_prims;       ///< leaf slots -> the primitive's geometry and index
     std::uint32_t node_count;
     std::uint32_t prim_count;
 };
@@ -54,7 +69,7 @@ GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, Leaf
     int top = 0;
     std::int32_t node = 0;
     for (;;) {
-        const BvhNode n = bvh.nodes[node];
+        const BvhNode n = load_readonly(bvh.nodes + node);
         float t0, t1;
         bool hit0 = intersect_aabb(inv, n.lo0, n.hi0, ray.t_min, t_max, t0);
         bool hit1 = intersect_aabb(inv, n.lo1, n.hi1, ray.t_min, t_max, t1);

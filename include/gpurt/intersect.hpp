@@ -6,16 +6,10 @@
 
 namespace gpurt {
 
-/// Test of ray against scene primitive `prim` (spheres first, then triangles); on a hit
-/// with t_min < t < t_max writes t and returns true.
-GPURT_HD GPURT_INLINE bool intersect_primitive(const SceneView& scene, const Ray& ray, const WatertightRay& w,
-                                               std::uint32_t prim, float& t) {
-    if (prim < scene.sphere_count) {
-        const Sphere& s = scene.spheres[prim];
-        return intersect_sphere(ray, s.center, s.radius, t);
-    }
-    const Triangle& tri = scene.triangles[prim - scene.sphere_count];
-    return intersect_triangle(ray, w, tri.a, tri.b, tri.c, t);
+/// Test of ray against a BVH leaf primitive; on a hit with t_min < t < t_max writes t and
+/// returns true.
+GPURT_HD GPURT_INLINE bool intersect_leaf_prim(const LeafPrim& p, const Ray& ray, const WatertightRay& w, float& t) {
+    return p.radius > 0.0f ? intersect_sphere(ray, p.a, p.radius, t) : intersect_triangle(ray, w, p.a, p.b, p.c, t);
 }
 
 /// Nearest primitive hit with ray.t_min < t < ray.t_max (SPEC §2), or a Hit with
@@ -30,10 +24,10 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
         traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             r.t_max = t_max;
             for (std::uint32_t i = first; i < first + count; ++i) {
-                const std::uint32_t prim = scene.bvh.prim_order[i];
+                const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
                 float t;
-                if (intersect_primitive(scene, r, w, prim, t)) {
-                    best = Hit{t, prim};
+                if (intersect_leaf_prim(p, r, w, t)) {
+                    best = Hit{t, p.prim};
                     r.t_max = t;
                 }
             }
@@ -68,7 +62,7 @@ GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
         traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             for (std::uint32_t i = first; i < first + count; ++i) {
                 float t;
-                if (intersect_primitive(scene, ray, w, scene.bvh.prim_order[i], t)) {
+                if (intersect_leaf_prim(load_readonly(scene.bvh.leaf_prims + i), ray, w, t)) {
                     hit = true;
                     return -1.0f;
                 }

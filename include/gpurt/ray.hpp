@@ -8,13 +8,13 @@ namespace gpurt {
 /// 32 bytes, the layout of the shared "mesh-rays" workload: origin, t_min, direction, t_max.
 /// `dir` is unit length for every ray the renderer makes; intersection routines
 /// return t in units of |dir| either way.
-struct Ray {
+struct alignas(16) Ray {
     Vec3 origin;
     float t_min;
     Vec3 dir;
     float t_max;
 };
-static_assert(sizeof(Ray) == 32, "Ray crosses to the device as 32 bytes");
+static_assert(sizeof(Ray) == 32 && alignof(Ray) == 16, "Ray crosses to the device as two 16-byte words");
 
 /// Primitive index meaning "no hit".
 constexpr std::uint32_t k_no_hit = 0xFFFFFFFFu;

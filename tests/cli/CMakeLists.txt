@@ -40,3 +40,23 @@ add_test(NAME cli.consumer
     ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}/tests/consumer
     ${CMAKE_CURRENT_BINARY_DIR}/work/consumer ${CMAKE_GENERATOR} ${CMAKE_CXX_COMPILER})
 set_tests_properties(cli.consumer PROPERTIES TIMEOUT 300)
+
+# Issue 6: --devices and `mpirun -n K gpurt render` (multi_test.sh; docs/multi-gpu.md). The
+# MPI cases exist where the build has MPI; devices_identical skips without a GPU.
+set(gpurt_multi_cases devices_bad_arguments devices_without_gpu devices_identical)
+if(GPURT_HAS_MPI AND GPURT_MPIEXEC)
+  list(APPEND gpurt_multi_cases mpi_image_equals_one_process mpi_bad_scene mpi_one_rank_fails
+    mpi_output_folder_missing)
+endif()
+foreach(case IN LISTS gpurt_multi_cases)
+  add_test(NAME cli.${case}
+    COMMAND ${GPURT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/multi_test.sh ${case})
+  set_tests_properties(cli.${case} PROPERTIES
+    SKIP_RETURN_CODE 77
+    TIMEOUT 300
+    ENVIRONMENT "GPURT=$<TARGET_FILE:gpurt_cli>;DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;SCENES=${PROJECT_SOURCE_DIR}/scenes;WORK=${CMAKE_CURRENT_BINARY_DIR}/work/${case};HAS_CUDA=${gpurt_cli_cuda};MPIRUN=${GPURT_MPIEXEC}")
+endforeach()
+if(GPURT_HAS_MPI AND GPURT_MPIEXEC)
+  # Several ranks each keep the cores busy.
+  set_tests_properties(cli.mpi_image_equals_one_process PROPERTIES RUN_SERIAL TRUE)
+endif()

@@ -113,8 +113,9 @@ namespace {
 struct ShadeQuery {
     Vec3 view_dir;
 };
-struct ShadeOut {
+struct ShadeOut {  // no padding: every byte is written (compute-sanitizer initcheck)
     Vec3 color;
+    std::uint32_t pad;
     unsigned long long shadow;
 };
 /// Shades the top point (0,1,0) of the unit sphere of one_sphere() seen along view_dir.
@@ -126,7 +127,7 @@ struct ShadeFn {
         std::uint64_t shadow = 0;
         const Vec3 c = local_color(scene, p, p + scene.epsilon * n, n, r, scene.spheres[0].color,
                                    scene.materials[0], shadow);
-        return ShadeOut{c, shadow};
+        return ShadeOut{c, 0u, shadow};
     }
 };
 
@@ -203,15 +204,16 @@ TEST(GpuShading, LightBehindAndHardShadows) {
 
 namespace {
 
-struct TreeOut {
+struct TreeOut {  // no padding: every byte is written (compute-sanitizer initcheck)
     Vec3 color;
+    std::uint32_t pad;
     RayCounts counts;
 };
 template <int Capacity>
 struct TreeFn {
     SceneView scene;
     __device__ TreeOut operator()(const Ray& r) const {
-        TreeOut o{Vec3(0.0f), RayCounts{0, 0, 0, 0}};
+        TreeOut o{Vec3(0.0f), 0u, RayCounts{0, 0, 0, 0}};
         o.color = trace_tree<Capacity>(scene, r, o.counts);
         return o;
     }

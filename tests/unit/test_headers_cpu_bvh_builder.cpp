@@ -4,5 +4,5 @@
 #include <gtest/gtest.h>
 
 TEST(HeaderAlone, cpu_bvh_builder) {
-    EXPECT_EQ(gpurt::build_bvh({}).view().prim_count, 0u);
+    EXPECT_EQ(gpurt::build_bvh(gpurt::SceneView{}).view().prim_count, 0u);
 }

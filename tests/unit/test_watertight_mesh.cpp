@@ -101,7 +101,7 @@ Ray ray(const Vec3& o, const Vec3& d) { return Ray{o, 0.0f, glm::normalize(d), g
 TEST(Watertight, AxisRaysExactlyThroughCubeEdgesAndVerticesAllHit) {
     const int n = 8;
     const std::vector<Triangle> tris = grid_cube(n);
-    const gpurt::Bvh bvh = gpurt::build_bvh(gpurt::primitive_boxes(view_of(tris, nullptr)));
+    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     int rays = 0, misses_brute = 0, misses_bvh = 0;
     // From outside along ±axis, aimed at every vertex, edge midpoint and square centre of
@@ -131,7 +131,7 @@ TEST(Watertight, AxisRaysExactlyThroughCubeEdgesAndVerticesAllHit) {
 TEST(Watertight, RaysFromInsideTheCubeThroughEdgesAndVerticesNeverEscape) {
     const int n = 8;
     const std::vector<Triangle> tris = grid_cube(n);
-    const gpurt::Bvh bvh = gpurt::build_bvh(gpurt::primitive_boxes(view_of(tris, nullptr)));
+    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.5f, n - 0.5f);
@@ -162,7 +162,7 @@ TEST(Watertight, RaysFromInsideTheCubeThroughEdgesAndVerticesNeverEscape) {
 TEST(Watertight, RaysFromInsideAnIcosphereNeverEscape) {
     const std::vector<Triangle> tris = icosphere(4, 1.0f);  // 5120 triangles
     ASSERT_EQ(tris.size(), 5120u);
-    const gpurt::Bvh bvh = gpurt::build_bvh(gpurt::primitive_boxes(view_of(tris, nullptr)));
+    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -187,7 +187,7 @@ TEST(Watertight, RaysFromInsideAnIcosphereNeverEscape) {
 
 TEST(Watertight, BvhFindsTheBruteForceHitOnEveryRay) {
     const std::vector<Triangle> tris = icosphere(3, 2.0f);
-    const gpurt::Bvh bvh = gpurt::build_bvh(gpurt::primitive_boxes(view_of(tris, nullptr)));
+    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(-4.0f, 4.0f);

@@ -8,10 +8,40 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
+#include <new>
+#include <utility>
 #include <thread>
 #include <vector>
 
 namespace gpurt {
+
+/// An allocator whose value-less construct() default-initializes: resize() of a vector of
+/// PODs then leaves the memory untouched instead of zeroing it, and the builder's worker
+/// threads are the first to touch (and fault in) the pages they write. Zeroing the ~130 MB
+/// of a 871k-triangle build on one thread otherwise costs more than the parallel build.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = DefaultInitAllocator<U>;
+    };
+    DefaultInitAllocator() = default;
+    template <class U>
+    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+/// A std::vector whose resize() does not zero (see DefaultInitAllocator).
+template <class T>
+using PodVector = std::vector<T, DefaultInitAllocator<T>>;
 
 struct BvhBuildOptions {
     int threads = 0;            ///< 0: std::thread::hardware_concurrency()
@@ -21,12 +51,13 @@ struct BvhBuildOptions {
 
 /// An owning BVH; view() hands the tracer plain pointers into it.
 struct Bvh {
-    std::vector<BvhNode> nodes;
-    std::vector<std::uint32_t> prim_order;
+    PodVector<BvhNode> nodes;
+    PodVector<std::uint32_t> prim_order;
+    PodVector<LeafPrim> leaf_prims;  ///< the primitives in prim_order, for the traversal
     int depth = 0;  ///< levels of inner nodes on the deepest path
 
     BvhView view() const {
-        return BvhView{nodes.data(), prim_order.data(), static_cast<std::uint32_t>(nodes.size()),
+        return BvhView{nodes.data(), prim_order.data(), leaf_prims.data(), static_cast<std::uint32_t>(nodes.size()),
                        static_cast<std::uint32_t>(prim_order.size())};
     }
 };
@@ -68,11 +99,10 @@ struct ChildRef {
     std::uint32_t count;
 };
 
-/// Per-bin sums of one binning pass: primitive boxes, centroid boxes and counts.
+/// Per-bin sums of one binning pass: primitive boxes and counts.
 struct Bins {
     int n = k_bins;  ///< bins in use: fewer for small ranges, where clearing 32 would dominate
     Aabb box[3][k_bins];
-    Aabb centroid[3][k_bins];
     std::uint32_t count[3][k_bins];
 
     void clear(int bins_used) {
@@ -80,7 +110,6 @@ struct Bins {
         for (int a = 0; a < 3; ++a) {
             for (int b = 0; b < n; ++b) {
                 box[a][b] = Aabb::empty();
-                centroid[a][b] = Aabb::empty();
                 count[a][b] = 0;
             }
         }
@@ -89,7 +118,6 @@ struct Bins {
         for (int a = 0; a < 3; ++a) {
             for (int b = 0; b < n; ++b) {
                 box[a][b].extend(o.box[a][b]);
-                centroid[a][b].extend(o.centroid[a][b]);
                 count[a][b] += o.count[a][b];
             }
         }
@@ -107,15 +135,17 @@ struct Range {
 
 class BvhBuilder {
 public:
-    BvhBuilder(std::vector<BuildRef>& refs, const BvhBuildOptions& opt, Bvh& out)
+    BvhBuilder(PodVector<BuildRef>& refs, const BvhBuildOptions& opt, Bvh& out)
         : refs_(refs), opt_(opt), out_(out) {
         threads_ = thread_count(opt);
-        spare_threads_.store(threads_ - 1);
+        // Up to 4 tasks a core: subtrees differ in size, and the operating system's scheduler
+        // then balances the load that a one-thread-a-core split cannot foresee.
+        spare_threads_.store(threads_ > 1 ? 4 * threads_ - 1 : 0);
     }
 
     void build() {
         const std::uint32_t n = static_cast<std::uint32_t>(refs_.size());
-        out_.nodes.assign(n > 1 ? n - 1 : 1, BvhNode{});
+        out_.nodes.resize(n > 1 ? n - 1 : 1);  // every used node is written by split_into
         next_node_.store(1);
         Range all{0, n, Aabb::empty(), Aabb::empty()};
         {
@@ -175,7 +205,6 @@ private:
             for (int a = 0; a < 3; ++a) {
                 const int b = bin_of(r.centroid, a, lo[a], scale[a], n);
                 bins.box[a][b].extend(r.box);
-                bins.centroid[a][b].extend(r.centroid);
                 ++bins.count[a][b];
             }
         }
@@ -246,17 +275,19 @@ private:
             return false;
         const float lo = component(r.centroid_box.lo, best_axis);
         const float scale = static_cast<float>(nb) / (component(r.centroid_box.hi, best_axis) - lo);
-        auto it = std::partition(refs_.begin() + r.begin, refs_.begin() + r.end, [&](const BuildRef& ref) {
-            return bin_of(ref.centroid, best_axis, lo, scale, nb) < best_bin;
-        });
-        const std::uint32_t mid = static_cast<std::uint32_t>(it - refs_.begin());
-        left = Range{r.begin, mid, Aabb::empty(), Aabb::empty()};
-        right = Range{mid, r.end, Aabb::empty(), Aabb::empty()};
-        for (int b = 0; b < nb; ++b) {
-            Range& side = b < best_bin ? left : right;
-            side.box.extend(bins.box[best_axis][b]);
-            side.centroid_box.extend(bins.centroid[best_axis][b]);
+        auto goes_left = [&](const BuildRef& ref) { return bin_of(ref.centroid, best_axis, lo, scale, nb) < best_bin; };
+        // Partition in place, gathering each side's centroid box on the way.
+        Aabb left_c = Aabb::empty(), right_c = Aabb::empty();
+        std::uint32_t i = r.begin, j = r.end;
+        for (;;) {
+            while (i < j && goes_left(refs_[i])) left_c.extend(refs_[i++].centroid);
+            while (i < j && !goes_left(refs_[j - 1])) right_c.extend(refs_[--j].centroid);
+            if (i >= j) break;
+            std::swap(refs_[i], refs_[j - 1]);
         }
+        left = Range{r.begin, i, Aabb::empty(), left_c};
+        right = Range{i, r.end, Aabb::empty(), right_c};
+        for (int b = 0; b < nb; ++b) (b < best_bin ? left : right).box.extend(bins.box[best_axis][b]);
         return true;
     }
 
@@ -345,7 +376,7 @@ private:
         }
     }
 
-    std::vector<BuildRef>& refs_;
+    PodVector<BuildRef>& refs_;
     const BvhBuildOptions& opt_;
     Bvh& out_;
     int threads_ = 1;
@@ -361,7 +392,7 @@ namespace detail {
 /// Builds from refs made by make_ref(i, ref) for i in [0, count), in parallel.
 template <class MakeRef>
 inline Bvh build_bvh_from(std::size_t count, const BvhBuildOptions& opt, MakeRef&& make_ref) {
-    std::vector<BuildRef> refs(count);
+    PodVector<BuildRef> refs(count);
     parallel_chunks(count, thread_count(opt), [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) make_ref(i, refs[i]);
     });
@@ -387,27 +418,33 @@ inline Aabb primitive_box(const SceneView& scene, std::size_t i) {
 
 }  // namespace detail
 
-/// Builds a BVH over primitives given by their boxes (index i = primitive i).
-inline Bvh build_bvh(const std::vector<Aabb>& boxes, const BvhBuildOptions& opt = {}) {
-    return detail::build_bvh_from(boxes.size(), opt, [&](std::size_t i, detail::BuildRef& r) {
-        r = detail::BuildRef{boxes[i], boxes[i].center(), static_cast<std::uint32_t>(i)};
-    });
-}
-
-/// Builds a BVH over all primitives of `scene` (spheres, then triangles: Hit::prim order).
+/// Builds a BVH over all primitives of `scene` (spheres, then triangles: Hit::prim order),
+/// with their geometry copied into leaf order.
 inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
-    return detail::build_bvh_from(scene.sphere_count + scene.triangle_count, opt,
-                                  [&](std::size_t i, detail::BuildRef& r) {
-                                      const Aabb b = detail::primitive_box(scene, i);
-                                      r = detail::BuildRef{b, b.center(), static_cast<std::uint32_t>(i)};
-                                  });
-}
-
-/// Boxes of the scene's primitives in SceneView order: spheres, then triangles.
-inline std::vector<Aabb> primitive_boxes(const SceneView& scene) {
-    std::vector<Aabb> boxes(scene.sphere_count + scene.triangle_count);
-    for (std::size_t i = 0; i < boxes.size(); ++i) boxes[i] = detail::primitive_box(scene, i);
-    return boxes;
+    Bvh bvh = detail::build_bvh_from(scene.sphere_count + scene.triangle_count, opt,
+                                     [&](std::size_t i, detail::BuildRef& r) {
+                                         const Aabb b = detail::primitive_box(scene, i);
+                                         r = detail::BuildRef{b, b.center(), static_cast<std::uint32_t>(i)};
+                                     });
+    bvh.leaf_prims.resize(bvh.prim_order.size());
+    detail::parallel_chunks(bvh.prim_order.size(), detail::thread_count(opt), [&](std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) {
+            const std::uint32_t p = bvh.prim_order[k];
+            LeafPrim& lp = bvh.leaf_prims[k];
+            lp = LeafPrim{};  // zero padding: the arrays are uploaded byte for byte
+            lp.prim = p;
+            if (p < scene.sphere_count) {
+                lp.a = scene.spheres[p].center;
+                lp.radius = scene.spheres[p].radius;
+            } else {
+                const Triangle& t = scene.triangles[p - scene.sphere_count];
+                lp.a = t.a;
+                lp.b = t.b;
+                lp.c = t.c;
+            }
+        }
+    });
+    return bvh;
 }
 
 }  // namespace gpurt

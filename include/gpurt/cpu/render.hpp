@@ -10,6 +10,7 @@
 #include <atomic>
 #include <functional>
 #include <thread>
+#include <system_error>
 #include <vector>
 
 namespace gpurt {
@@ -64,7 +65,16 @@ inline CpuRenderResult render_cpu(const SceneView& scene, const Camera& camera, 
         }
     };
     std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) pool.emplace_back(worker, i);
+    pool.reserve(static_cast<std::size_t>(threads - 1));  // so that only the thread start can throw below
+    for (int i = 1; i < threads; ++i) {
+        // A thread the system cannot start (its stack cannot be mapped, a process limit)
+        // means fewer threads, not a crash: tiles are claimed dynamically, the image is the same.
+        try {
+            pool.emplace_back(worker, i);
+        } catch (const std::system_error&) {
+            break;
+        }
+    }
     worker(0);
     for (std::thread& th : pool) th.join();
 

@@ -20,6 +20,7 @@ public:
         d_lights_.upload(scene.lights.data(), scene.lights.size());
         d_bvh_nodes_.upload(scene.bvh.nodes.data(), scene.bvh.nodes.size());
         d_bvh_prims_.upload(scene.bvh.prim_order.data(), scene.bvh.prim_order.size());
+        d_leaf_prims_.upload(scene.bvh.leaf_prims.data(), scene.bvh.leaf_prims.size());
         view_ = make_view(scene);  // counts, epsilon and depth from the host scene ...
         view_.spheres = d_spheres_.data();  // ... pointers to the device copies
         view_.triangles = d_triangles_.data();
@@ -27,6 +28,7 @@ public:
         view_.lights = d_lights_.data();
         view_.bvh.nodes = d_bvh_nodes_.data();  // node_count 0 (no BVH): brute force
         view_.bvh.prim_order = d_bvh_prims_.data();
+        view_.bvh.leaf_prims = d_leaf_prims_.data();
     }
 
     /// The view kernels trace; its pointers are device pointers, valid while *this lives.
@@ -35,7 +37,7 @@ public:
     /// Device bytes held by the scene arrays.
     std::size_t bytes() const {
         return d_spheres_.bytes() + d_triangles_.bytes() + d_materials_.bytes() + d_lights_.bytes() +
-               d_bvh_nodes_.bytes() + d_bvh_prims_.bytes();
+               d_bvh_nodes_.bytes() + d_bvh_prims_.bytes() + d_leaf_prims_.bytes();
     }
 
 private:
@@ -45,6 +47,7 @@ private:
     DeviceBuffer<PointLight> d_lights_;
     DeviceBuffer<BvhNode> d_bvh_nodes_;
     DeviceBuffer<std::uint32_t> d_bvh_prims_;
+    DeviceBuffer<LeafPrim> d_leaf_prims_;
     SceneView view_{};
 };
 

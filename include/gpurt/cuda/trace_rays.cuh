@@ -6,6 +6,7 @@
 /// the API for programs that make their own rays. Needs nvcc; include from a .cu file.
 #include "gpurt/cuda/check.hpp"
 #include "gpurt/intersect.hpp"
+#include "gpurt/load.hpp"
 
 #include <cuda_runtime.h>
 
@@ -21,7 +22,7 @@ __global__ void __launch_bounds__(k_trace_block)
                        std::uint32_t count) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i >= count) return;
-    d_hits[i] = closest_hit(scene, d_rays[i]);
+    d_hits[i] = closest_hit(scene, load_readonly(d_rays + i));
 }
 
 template <int Unused = 0>
@@ -30,7 +31,7 @@ __global__ void __launch_bounds__(k_trace_block)
                     std::uint32_t count) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i >= count) return;
-    d_occluded[i] = occluded(scene, d_rays[i]) ? 1 : 0;
+    d_occluded[i] = occluded(scene, load_readonly(d_rays + i)) ? 1 : 0;
 }
 
 }  // namespace detail

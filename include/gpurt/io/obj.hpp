@@ -7,13 +7,19 @@
 #include "gpurt/error.hpp"
 #include "gpurt/triangle.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <istream>
+#include <map>
+#include <streambuf>
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <tiny_obj_loader.h>
 
 namespace gpurt {
@@ -45,32 +51,162 @@ struct ObjLoadOptions {
     std::size_t max_triangles = 1u << 24;
 };
 
+/// Largest OBJ or MTL file load_obj reads (docs/robustness.md): the file is read into memory
+/// in full, so this bounds what a hostile file can make it allocate.
+constexpr std::size_t k_max_mesh_file_bytes = std::size_t(1) << 30;  ///< 1 GiB
+
+namespace detail {
+
+/// The whole of regular file `path`, read through one descriptor (no FIFO, device or
+/// folder; at most k_max_mesh_file_bytes). `what` is "mesh" or "material library".
+/// Throws InputError naming `path`.
+inline std::string obj_read_file(const std::string& path, const char* what) {
+    // O_NONBLOCK: a FIFO with no writer must not block the open; fstat then refuses it.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        const int err = errno;
+        GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": " + std::strerror(err));
+    }
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) != 0) {
+        const int err = errno;
+        GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": " + std::strerror(err));
+    }
+    if (S_ISDIR(st.st_mode)) GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": is a directory");
+    if (!S_ISREG(st.st_mode)) GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": not a regular file");
+    const std::string too_big = std::string(what) + " file is larger than the limit of " +
+                                std::to_string(k_max_mesh_file_bytes) + " bytes";
+    if (static_cast<unsigned long long>(st.st_size) > k_max_mesh_file_bytes) GPURT_THROW(InputError, path, 0, too_big);
+    std::string text;
+    // At most limit + 1 bytes whatever stat said (a file may grow while it is read).
+    text.resize(st.st_size > 0 ? static_cast<std::size_t>(st.st_size) + 1 : 65536);
+    std::size_t used = 0;
+    while (true) {
+        if (used == text.size()) {
+            if (text.size() > k_max_mesh_file_bytes) GPURT_THROW(InputError, path, 0, too_big);
+            text.resize(std::min<std::size_t>(text.size() * 2, k_max_mesh_file_bytes + 1));
+        }
+        const ssize_t n = ::read(fd, &text[used], text.size() - used);
+        if (n < 0) {
+            const int err = errno;
+            if (err == EINTR) continue;
+            GPURT_THROW(InputError, path, 0, std::string("cannot read ") + what + ": " + std::strerror(err));
+        }
+        if (n == 0) break;
+        used += static_cast<std::size_t>(n);
+    }
+    if (used > k_max_mesh_file_bytes) GPURT_THROW(InputError, path, 0, too_big);
+    text.resize(used);
+    return text;
+}
+
+/// Read-only stream over a string's bytes (no copy of a large OBJ text).
+struct ObjTextBuf : std::streambuf {
+    explicit ObjTextBuf(std::string& s) { setg(&s[0], &s[0], &s[0] + s.size()); }
+};
+
+/// Upper bounds, from a scan of the text before tinyobjloader allocates anything: the
+/// triangles that fan triangulation makes of the 'f' lines, and the 'v' lines.
+inline void obj_count(const std::string& text, unsigned long long& triangles, unsigned long long& vertices) {
+    triangles = 0;
+    vertices = 0;
+    const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+    std::size_t i = 0;
+    const std::size_t n = text.size();
+    while (i < n) {
+        while (i < n && space(text[i])) ++i;
+        if (i + 1 < n && (text[i] == 'f' || text[i] == 'v') && space(text[i + 1])) {
+            const bool face = text[i] == 'f';
+            unsigned long long tokens = 0;
+            ++i;
+            while (i < n && text[i] != '\n') {
+                while (i < n && space(text[i])) ++i;
+                if (i < n && text[i] != '\n') {
+                    ++tokens;
+                    while (i < n && text[i] != '\n' && !space(text[i])) ++i;
+                }
+            }
+            if (face && tokens >= 3) triangles += tokens - 2;
+            if (!face) ++vertices;
+        }
+        while (i < n && text[i] != '\n') ++i;
+        ++i;
+    }
+}
+
+/// tinyobjloader's material reader, made safe for files from anywhere: an `mtllib` name is
+/// read only from the OBJ file's folder, by obj_read_file (bounded, regular files only; a
+/// FIFO or /dev/zero named there is an error, not a hang). A missing library is a warning,
+/// as in tinyobjloader: the faces keep the default colour.
+class ObjMaterialReader : public tinyobj::MaterialReader {
+public:
+    explicit ObjMaterialReader(std::string folder) : folder_(std::move(folder)) {}
+    bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                    std::map<std::string, int>* map, std::string* warn, std::string* err) override {
+        const std::string path = folder_ + name;
+        struct stat st {};
+        if (::stat(path.c_str(), &st) != 0 && errno == ENOENT) {
+            if (warn) *warn += "material library " + path + " not found\n";
+            return false;
+        }
+        std::string text = obj_read_file(path, "material library");
+        ObjTextBuf buf(text);
+        std::istream in(&buf);
+        tinyobj::LoadMtl(map, materials, &in, warn, err);
+        return true;
+    }
+
+private:
+    std::string folder_;
+};
+
+}  // namespace detail
+
 /// Loads the triangles of OBJ file `path`. Throws InputError naming the file (and the
-/// reason: missing, a directory, unreadable, a parse error, no triangles, too many).
+/// reason: missing, a directory or other non-regular file, unreadable, larger than
+/// k_max_mesh_file_bytes, a parse error, no triangles, more than opt.max_triangles faces or
+/// more than 3 × opt.max_triangles vertices — both counted before parsing).
 /// Faces with a zero-area triangle are dropped (they can never be hit; SPEC §2).
 inline std::vector<Triangle> load_obj(const std::string& path, const ObjLoadOptions& opt = {}) {
-    struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) GPURT_THROW(InputError, path, 0, std::string("cannot open mesh: ") + std::strerror(errno));
-    if (S_ISDIR(st.st_mode)) GPURT_THROW(InputError, path, 0, "cannot open mesh: is a directory");
-    if (!S_ISREG(st.st_mode)) GPURT_THROW(InputError, path, 0, "cannot open mesh: not a regular file");
+    std::string text = detail::obj_read_file(path, "mesh");
+    unsigned long long face_triangles = 0, vertex_lines = 0;
+    detail::obj_count(text, face_triangles, vertex_lines);
+    if (face_triangles > opt.max_triangles)
+        GPURT_THROW(InputError, path, 0,
+                    "mesh has more than " + std::to_string(opt.max_triangles) + " triangles (its faces make " +
+                        std::to_string(face_triangles) + ")");
+    if ((vertex_lines + 2) / 3 > opt.max_triangles)  // more than 3 × max_triangles, without overflow
+        GPURT_THROW(InputError, path, 0,
+                    "mesh has " + std::to_string(vertex_lines) + " vertices, more than 3 per triangle of the limit of " +
+                        std::to_string(opt.max_triangles) + " triangles");
 
-    tinyobj::ObjReaderConfig config;
-    config.triangulate = true;
-    config.vertex_color = false;
     const std::size_t slash = path.find_last_of('/');
-    config.mtl_search_path = slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1);
-    tinyobj::ObjReader reader;
-    if (!reader.ParseFromFile(path, config)) {
-        std::string why = reader.Error();
+    detail::ObjMaterialReader material_reader(slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1));
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warn, err;
+    bool parsed = false;
+    {
+        detail::ObjTextBuf buf(text);
+        std::istream in(&buf);
+        parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &material_reader,
+                                  /*triangulate=*/true, /*default_vcols_fallback=*/false);
+    }
+    std::string().swap(text);  // the text is no longer needed: free it before the triangles
+    if (!parsed) {
+        std::string why = err;
         while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();
         GPURT_THROW(InputError, path, 0, "cannot read mesh: " + (why.empty() ? std::string("parse error") : why));
     }
-    const tinyobj::attrib_t& attrib = reader.GetAttrib();
-    const std::vector<tinyobj::material_t>& materials = reader.GetMaterials();
     const std::size_t vertex_count = attrib.vertices.size() / 3;
 
     std::vector<Triangle> out;
-    for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    for (const tinyobj::shape_t& shape : shapes) {
         const tinyobj::mesh_t& mesh = shape.mesh;
         std::size_t offset = 0;
         for (std::size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {

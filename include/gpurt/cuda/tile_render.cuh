@@ -1,0 +1,263 @@
+#pragma once
+/// \file cuda/tile_render.cuh
+/// One frame on several GPUs (issue 6): a kernel that renders a rectangle of a frame, a
+/// per-worker tile renderer (stream, counters, pinned staging), and a pool that uploads the
+/// scene once to each listed device and renders tiles handed out by cpu/tile_scheduler.hpp.
+/// Every pixel goes through render.cuh's detail::shade_pixel — the very code of the
+/// whole-frame kernels, writing at its place in a frame-sized device buffer — so a frame
+/// assembled from tiles on any number of devices equals the single-GPU frame byte for byte.
+/// Header-only; include from a .cu file.
+#include "gpurt/cpu/tile_scheduler.hpp"
+#include "gpurt/cuda/render.cuh"
+
+#include <cuda_runtime.h>
+
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gpurt::cuda {
+
+namespace detail {
+
+/// Persistent warps over the rectangle [x0, x1) × [y0, y1) of `cam`'s frame: each warp takes
+/// the next 8 × 4 sub-tile of the rectangle from d_counts[k_tile_counter] (which must be 0 at
+/// launch), as render_kernel_persistent does over the whole frame. Pixels are written into
+/// the frame-sized `d_rgb` (row pitch cam.width · 3) at their own place; ray counts are added
+/// to d_counts[0..3] per block.
+template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
+__global__ void __launch_bounds__(k_block_threads, MinBlocks)
+    render_rect_kernel(const SceneView scene, const Camera cam, const int x0, const int y0, const int x1,
+                       const int y1, std::uint8_t* __restrict__ d_rgb, unsigned long long* __restrict__ d_counts) {
+    const int tid = static_cast<int>(threadIdx.x);
+    const int lane = tid % 32;
+    const unsigned tiles_x = static_cast<unsigned>((x1 - x0 + k_tile_x - 1) / k_tile_x);
+    const unsigned long long tiles = static_cast<unsigned long long>(tiles_x) * ((y1 - y0 + k_tile_y - 1) / k_tile_y);
+    RayCounts counts{0, 0, 0, 0};
+    for (;;) {
+        unsigned long long tile = 0;
+        if (lane == 0) tile = atomicAdd(d_counts + k_tile_counter, 1ull);
+        tile = __shfl_sync(0xFFFFFFFFu, tile, 0);
+        if (tile >= tiles) break;  // the whole warp leaves together
+        const int x = x0 + static_cast<int>(tile % tiles_x) * k_tile_x + lane % k_tile_x;
+        const int y = y0 + static_cast<int>(tile / tiles_x) * k_tile_y + lane / k_tile_x;
+        if (x < x1 && y < y1) shade_pixel<Capacity, UseBvh>(scene, cam, d_rgb, x, y, counts);
+        __syncwarp();
+    }
+    add_block_counts(counts, tid, d_counts);
+}
+
+struct RectLauncher {
+    const SceneView& scene;
+    const Camera& cam;
+    TileRect rect;
+    std::uint8_t* d_rgb;
+    unsigned long long* d_counts;
+    cudaStream_t stream;
+    template <int C, int M, bool B>
+    void operator()() const {
+        int device = 0, sms = 0, per_sm = 0;
+        GPURT_CUDA_CHECK(cudaGetDevice(&device));
+        GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
+        GPURT_CUDA_CHECK(
+            cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, render_rect_kernel<C, M, B>, k_block_threads, 0));
+        const long long tiles = static_cast<long long>((rect.width() + k_tile_x - 1) / k_tile_x) *
+                                ((rect.height() + k_tile_y - 1) / k_tile_y);
+        const long long needed = (tiles + k_block_threads / 32 - 1) / (k_block_threads / 32);
+        const long long full = static_cast<long long>(sms) * (per_sm > 0 ? per_sm : 1);
+        const int grid = static_cast<int>(full < needed ? full : needed);
+        render_rect_kernel<C, M, B>
+            <<<grid, k_block_threads, 0, stream>>>(scene, cam, rect.x0, rect.y0, rect.x1, rect.y1, d_rgb, d_counts);
+        GPURT_CUDA_CHECK_LAUNCH("render_rect_kernel<<<...>>>");
+    }
+};
+
+}  // namespace detail
+
+/// Launches the renderer over pixels `rect` of `cam`'s frame on `stream` (asynchronous).
+/// `d_rgb` is frame-sized (cam.width · cam.height · 3 bytes); only `rect`'s pixels are
+/// written. d_counts[k_tile_counter] must be 0; rays are added to d_counts[0..3]. The
+/// kernel chosen by depth and BVH is the same as launch_render's (default KernelOptions).
+/// Throws UsageError for a bad depth or a rectangle outside the frame, CudaError if refused.
+inline void launch_render_rect(const SceneView& scene, const Camera& cam, const TileRect& rect, std::uint8_t* d_rgb,
+                               unsigned long long* d_counts, cudaStream_t stream = nullptr) {
+    if (scene.depth < 0 || scene.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
+    if (rect.x0 < 0 || rect.y0 < 0 || rect.x1 > cam.width || rect.y1 > cam.height || rect.width() <= 0 ||
+        rect.height() <= 0) {
+        GPURT_THROW(UsageError, "tile rectangle outside the frame");
+    }
+    detail::with_kernel(scene.depth, scene.bvh.node_count > 0, KernelOptions{},
+                        detail::RectLauncher{scene, cam, rect, d_rgb, d_counts, stream});
+}
+
+/// One worker of a device: its own stream, counters and pinned staging of one tile, so that
+/// several workers (host threads) can keep one device busy at once.
+class TileRenderer {
+public:
+    /// Creates the stream and buffers on `device`, which it makes current.
+    TileRenderer(int device, std::size_t max_tile_bytes) : device_(device) {
+        GPURT_CUDA_CHECK(cudaSetDevice(device));
+        GPURT_CUDA_CHECK(cudaStreamCreateWithFlags(&stream_, cudaStreamNonBlocking));
+        d_counts_.allocate(k_device_counter_count);
+        GPURT_CUDA_CHECK(cudaMemsetAsync(d_counts_.data(), 0, d_counts_.bytes(), stream_));
+        void* p = nullptr;
+        GPURT_CUDA_CHECK(cudaMallocHost(&p, max_tile_bytes));
+        h_tile_ = static_cast<std::uint8_t*>(p);
+        capacity_ = max_tile_bytes;
+        GPURT_CUDA_CHECK(cudaStreamSynchronize(stream_));
+    }
+    TileRenderer(const TileRenderer&) = delete;
+    TileRenderer& operator=(const TileRenderer&) = delete;
+    ~TileRenderer() {
+        cudaSetDevice(device_);
+        if (h_tile_) cudaFreeHost(h_tile_);
+        cudaStreamDestroy(stream_);
+    }
+
+    /// Renders pixels `rect` of the frame into `d_frame` (frame-sized, on this device) and
+    /// copies them, compact, to host memory `rgb` (rect.bytes()); blocks until they are
+    /// there. Call from one host thread at a time. Throws CudaError, a kernel fault included.
+    void render(const SceneView& scene, const Camera& cam, const TileRect& rect, std::uint8_t* d_frame,
+                std::uint8_t* rgb) {
+        if (rect.bytes() > capacity_) GPURT_THROW(UsageError, "TileRenderer: tile larger than its staging");
+        GPURT_CUDA_CHECK(cudaSetDevice(device_));
+        GPURT_CUDA_CHECK(cudaMemsetAsync(d_counts_.data() + k_tile_counter, 0, sizeof(unsigned long long), stream_));
+        launch_render_rect(scene, cam, rect, d_frame, d_counts_.data(), stream_);
+        const std::size_t pitch = static_cast<std::size_t>(cam.width) * 3;
+        const std::size_t row = static_cast<std::size_t>(rect.width()) * 3;
+        GPURT_CUDA_CHECK(cudaMemcpy2DAsync(h_tile_, row, d_frame + rect.y0 * pitch + static_cast<std::size_t>(rect.x0) * 3,
+                                           pitch, row, static_cast<std::size_t>(rect.height()), cudaMemcpyDeviceToHost,
+                                           stream_));
+        GPURT_CUDA_CHECK(cudaStreamSynchronize(stream_));  // a kernel fault surfaces here
+        GPURT_CUDA_CHECK(cudaGetLastError());
+        std::memcpy(rgb, h_tile_, rect.bytes());
+    }
+
+    /// Rays traced by this worker's tiles so far.
+    RayCounts counts() const {
+        unsigned long long h[k_device_counter_count] = {};
+        GPURT_CUDA_CHECK(cudaSetDevice(device_));
+        GPURT_CUDA_CHECK(cudaMemcpy(h, d_counts_.data(), sizeof h, cudaMemcpyDeviceToHost));
+        return RayCounts{h[k_count_primary], h[k_count_shadow], h[k_count_reflection], h[k_count_refraction]};
+    }
+    int device() const { return device_; }
+
+private:
+    int device_;
+    cudaStream_t stream_ = nullptr;
+    DeviceBuffer<unsigned long long> d_counts_;
+    std::uint8_t* h_tile_ = nullptr;
+    std::size_t capacity_ = 0;
+};
+
+/// The scene on every device of a list, and `workers_per_entry` TileRenderers per list entry.
+/// A device listed twice gets one scene and one frame buffer but twice the workers (that is
+/// how the multi-device path is tested on one GPU).
+class DeviceTilePool {
+public:
+    /// Uploads `scene` to each distinct device of `devices` and allocates a frame buffer of
+    /// `cam`'s size there. Throws CudaError (no such device, out of memory).
+    DeviceTilePool(const Scene& scene, const Camera& cam, const std::vector<int>& devices, std::size_t max_tile_bytes,
+                   int workers_per_entry = 2)
+        : cam_(cam) {
+        if (devices.empty()) GPURT_THROW(UsageError, "DeviceTilePool: no device listed");
+        const std::size_t frame_bytes = static_cast<std::size_t>(cam.width) * cam.height * 3;
+        for (int d : devices) {
+            std::size_t slot = distinct_.size();
+            for (std::size_t i = 0; i < distinct_.size(); ++i)
+                if (distinct_[i]->device == d) slot = i;
+            if (slot == distinct_.size()) {
+                GPURT_CUDA_CHECK(cudaSetDevice(d));
+                auto dev = std::make_unique<PerDevice>();
+                dev->device = d;
+                dev->scene.upload(scene);
+                dev->frame.allocate(frame_bytes);
+                distinct_.push_back(std::move(dev));
+            }
+            for (int w = 0; w < workers_per_entry; ++w) {
+                workers_.push_back(Worker{slot, std::make_unique<TileRenderer>(d, max_tile_bytes)});
+            }
+        }
+    }
+    DeviceTilePool(const DeviceTilePool&) = delete;
+    DeviceTilePool& operator=(const DeviceTilePool&) = delete;
+    ~DeviceTilePool() {
+        workers_.clear();
+        for (auto& dev : distinct_) {  // free each device's arrays with that device current
+            cudaSetDevice(dev->device);
+            dev.reset();
+        }
+    }
+
+    int workers() const { return static_cast<int>(workers_.size()); }
+    /// The device worker `w` renders on.
+    int device_of(int w) const { return workers_[static_cast<std::size_t>(w)].renderer->device(); }
+    /// Renders tile `rect` on worker `w`'s device into `rgb` (compact); thread-safe across
+    /// distinct workers.
+    void render(int w, const TileRect& rect, std::uint8_t* rgb) {
+        Worker& wk = workers_[static_cast<std::size_t>(w)];
+        PerDevice& dev = *distinct_[wk.slot];
+        wk.renderer->render(dev.scene.view(), cam_, rect, dev.frame.data(), rgb);
+    }
+    /// Rays traced by all workers; call after they have finished.
+    RayCounts counts() const {
+        RayCounts sum{0, 0, 0, 0};
+        for (const Worker& wk : workers_) {
+            const RayCounts c = wk.renderer->counts();
+            sum.primary += c.primary;
+            sum.shadow += c.shadow;
+            sum.reflection += c.reflection;
+            sum.refraction += c.refraction;
+        }
+        return sum;
+    }
+
+private:
+    struct PerDevice {
+        int device = 0;
+        DeviceScene scene;
+        DeviceBuffer<std::uint8_t> frame;
+    };
+    struct Worker {
+        std::size_t slot;
+        std::unique_ptr<TileRenderer> renderer;
+    };
+    Camera cam_;
+    std::vector<std::unique_ptr<PerDevice>> distinct_;
+    std::vector<Worker> workers_;
+};
+
+/// Tiles of a multi-device frame: 512 × 256 pixels (4096 warps, about one wave of an H100
+/// at the renderer's occupancy), two workers per listed device so that one tile's tail
+/// overlaps the next tile's start.
+constexpr int k_device_tile_w = 512;
+constexpr int k_device_tile_h = 256;
+
+struct MultiDeviceResult {
+    RayCounts counts{};
+    std::vector<int> tiles_per_worker;  ///< per worker (workers_per_entry per list entry, in list order)
+    bool cancelled = false;
+};
+
+/// Renders `scene` seen by `cam` into `out` on the devices `devices` (a device may repeat),
+/// tiles handed out dynamically (cpu/tile_scheduler.hpp). `progress` as in FrameTiles.
+/// Throws CudaError on any device's failure (the other workers stop first).
+inline MultiDeviceResult render_frame_devices(const Scene& scene, const Camera& cam, const std::vector<int>& devices,
+                                              Image& out, int tile_w = k_device_tile_w, int tile_h = k_device_tile_h,
+                                              const std::function<bool(int, int)>& progress = {},
+                                              int workers_per_entry = 2) {
+    const TileGrid grid(cam.width, cam.height, tile_w, tile_h);
+    DeviceTilePool pool(scene, cam, devices, grid.max_tile_bytes(), workers_per_entry);
+    FrameTiles tiles(grid, out, pool.workers());
+    tiles.progress = progress;
+    run_tile_workers(tiles, grid, pool.workers(),
+                     [&pool](int w, int, const TileRect& r, std::uint8_t* rgb) { pool.render(w, r, rgb); });
+    MultiDeviceResult result;
+    result.counts = pool.counts();
+    result.tiles_per_worker = tiles.tiles_per_worker();
+    result.cancelled = tiles.cancelled();
+    return result;
+}
+
+}  // namespace gpurt::cuda

@@ -1,0 +1,312 @@
+#!/usr/bin/env bash
+# Fault tests of the gpurt program (docs/robustness.md): `fault_test.sh CASE` runs
+# test_CASE below. Each hostile input or failing resource must give exactly one
+# "gpurt: ..." line on stderr, the documented exit status, no hang, no crash, no output file
+# and no temporary file left; an existing output file must stay as it was.
+# Environment (tests/robustness/CMakeLists.txt):
+#   GPURT      the gpurt binary      WORK  a fresh folder for this case
+#   DATA       tests/cli/data        SANITIZED  1 in a -DGPURT_SANITIZE build, else 0
+# Exit 0 pass, 1 fail, 77 skipped (the reason is printed).
+set -euo pipefail
+
+case_name=${1:?usage: fault_test.sh CASE}
+rm -rf "$WORK"
+mkdir -p "$WORK"
+chmod 755 "$WORK"
+cd "$WORK"
+MOUNTS=()
+cleanup() {
+    local m
+    for m in "${MOUNTS[@]}"; do umount "$m" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+
+fail() {
+    echo "FAIL [$case_name]: $*" >&2
+    if [[ -f stderr.txt ]]; then
+        echo "--- stderr of the last run:" >&2
+        cat stderr.txt >&2
+    fi
+    exit 1
+}
+skip() {
+    echo "SKIP [$case_name]: $*" >&2
+    exit 77
+}
+
+# run ARGS...: gpurt with a 60 s limit (a hang is a failure, not a stuck test), capturing
+# stdout.txt, stderr.txt and $rc. PREFIX (an array) goes before the binary (setpriv, prlimit).
+PREFIX=()
+run() {
+    set +e
+    timeout -s KILL 60 "${PREFIX[@]}" "$GPURT" "$@" >stdout.txt 2>stderr.txt </dev/null
+    rc=$?
+    set -e
+    [[ $rc != 137 ]] || fail "gpurt hung (killed after 60 s): gpurt $*"
+}
+expect_rc() {
+    [[ $rc == "$1" ]] || fail "expected exit status $1, got $rc"
+}
+expect_one_error_line() {
+    local n
+    n=$(wc -l <stderr.txt)
+    [[ $n == 1 ]] || fail "expected exactly one line on stderr, got $n"
+    grep -q '^gpurt: ' stderr.txt || fail "stderr line does not start with 'gpurt: '"
+}
+expect_stderr_has() {
+    grep -Fq -- "$1" stderr.txt || fail "stderr does not say '$1'"
+}
+expect_no_file() {
+    [[ ! -e $1 ]] || fail "$1 was created"
+}
+expect_no_temp_files() {
+    local left
+    left=$(find "$1" -maxdepth 1 -name '*.tmp-*' 2>/dev/null | head -n 5)
+    [[ -z $left ]] || fail "temporary files left behind: $left"
+}
+# fails_cleanly STATUS TEXT ARGS...: gpurt ARGS ends with STATUS, one line saying TEXT, no out.png.
+fails_cleanly() {
+    local want=$1 text=$2
+    shift 2
+    run "$@"
+    expect_rc "$want"
+    expect_one_error_line
+    expect_stderr_has "$text"
+    expect_no_file out.png
+    expect_no_temp_files .
+}
+
+# as_nobody: the following runs are as user nobody, where permissions count (root ignores
+# them). Skips when this is root without setpriv.
+as_nobody() {
+    if [[ $(id -u) != 0 ]]; then
+        PREFIX=()
+    elif command -v setpriv >/dev/null; then
+        PREFIX=(setpriv --reuid=65534 --regid=65534 --clear-groups)
+    else
+        skip "running as root without setpriv: permissions cannot be tested"
+    fi
+}
+
+# A 1.1 scene whose only object is a mesh; $1 is the file key's text, as written.
+mesh_scene() {
+    printf '%s\n' "scene file version 1.1" "Number of lights: 1" "Number of objects: 1" "Number of materials: 1" \
+        "<Camera>" "position: 0, 0, 3" "direction: 0, 0, -1" "up direction: 0, 1, 0" "right direction: 1, 0, 0" \
+        "zoom: 64" "<end>" "<Screen>" "width: 32" "height: 24" "depth: 2" "<end>" \
+        "<Light>" "position: 0, 5, 5" "color: 1, 1, 1" "<end>" \
+        "<Material>" "shininess: 20" "specular: 0.5" "reflection: 0" "refraction: 1" "transparency: 0" "<end>" \
+        "<Mesh>" "file: $1" "material: 1" "<end>"
+}
+# write_triangle_obj FILE [FIRST-LINE]: one triangle, after FIRST-LINE (an mtllib line).
+write_triangle_obj() {
+    {
+        [[ -z ${2:-} ]] || echo "$2"
+        printf 'v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n'
+    } >"$1"
+}
+
+# ---- the scene file ---------------------------------------------------------------------
+
+test_scene_fifo() {
+    mkfifo pipe.txt
+    fails_cleanly 1 "is a FIFO" render pipe.txt -o out.png
+}
+test_scene_dev_zero() {
+    fails_cleanly 1 "'/dev/zero' is a character device" render /dev/zero -o out.png
+}
+test_scene_proc_file() {
+    # stat says 0 bytes: read in bounded chunks, then refused as not a scene.
+    fails_cleanly 2 "/proc/self/status:1: expected the header line" render /proc/self/status -o out.png
+}
+test_scene_too_large() {
+    # Sparse (no disk used): refused from its size before a byte is read.
+    cp "$DATA/small.txt" big.txt
+    truncate -s $(((1 << 30) + 1)) big.txt
+    fails_cleanly 2 "file is larger than the limit of 1073741824 bytes" render big.txt -o out.png
+}
+test_scene_unreadable() {
+    cp "$DATA/small.txt" secret.txt
+    chmod 000 secret.txt
+    chmod 777 .
+    as_nobody
+    fails_cleanly 1 "Permission denied" render secret.txt -o out.png
+}
+test_scene_missing_and_folder() {
+    # Also covered by tests/cli (cli.missing_scene, cli.scene_is_folder).
+    fails_cleanly 2 "no such scene file" render missing.txt -o out.png
+    mkdir folder.txt
+    fails_cleanly 2 "is a folder" render folder.txt -o out.png
+}
+
+# ---- the mesh of a <Mesh> block (and its MTL library) -------------------------------------
+
+test_mesh_missing() {
+    mesh_scene missing.obj >scene.txt
+    fails_cleanly 2 "scene.txt:29: cannot load mesh 'missing.obj'" render scene.txt -o out.png
+    expect_stderr_has "No such file or directory"
+}
+test_mesh_directory() {
+    mkdir dir.obj
+    mesh_scene dir.obj >scene.txt
+    fails_cleanly 2 "dir.obj: cannot open mesh: is a directory" render scene.txt -o out.png
+}
+test_mesh_fifo() {
+    mkfifo pipe.obj
+    mesh_scene pipe.obj >scene.txt
+    fails_cleanly 2 "pipe.obj: cannot open mesh: not a regular file" render scene.txt -o out.png
+}
+test_mesh_dev_zero() {
+    mesh_scene /dev/zero >scene.txt
+    fails_cleanly 2 "/dev/zero: cannot open mesh: not a regular file" render scene.txt -o out.png
+}
+test_mesh_unreadable() {
+    write_triangle_obj secret.obj
+    chmod 000 secret.obj
+    mesh_scene secret.obj >scene.txt
+    chmod 777 .
+    as_nobody
+    fails_cleanly 2 "secret.obj: cannot open mesh: Permission denied" render scene.txt -o out.png
+}
+test_mesh_too_large() {
+    write_triangle_obj big.obj
+    truncate -s $(((1 << 30) + 1)) big.obj
+    mesh_scene big.obj >scene.txt
+    fails_cleanly 2 "mesh file is larger than the limit of 1073741824 bytes" render scene.txt -o out.png
+}
+test_mtl_fifo() {
+    # Before the fix, tinyobjloader opened the FIFO and blocked for ever (SIGTERM too, as
+    # gpurt's handler restarts the open).
+    mkfifo pipe.mtl
+    write_triangle_obj mesh.obj "mtllib pipe.mtl"
+    mesh_scene mesh.obj >scene.txt
+    fails_cleanly 2 "pipe.mtl: cannot open material library: not a regular file" render scene.txt -o out.png
+}
+test_mtl_dev_zero() {
+    # Before the fix: tinyobjloader read /dev/zero as one endless line until memory ran out.
+    write_triangle_obj mesh.obj "mtllib ../../../../../../../../../../../../dev/zero"
+    mesh_scene mesh.obj >scene.txt
+    fails_cleanly 2 "cannot open material library: not a regular file" render scene.txt -o out.png
+}
+test_mtl_missing_is_a_default_colour() {
+    # A missing MTL library is not an error (tinyobjloader's rule, kept): default colours.
+    write_triangle_obj mesh.obj "mtllib nowhere.mtl"
+    mesh_scene mesh.obj >scene.txt
+    run render scene.txt -o out.png
+    expect_rc 0
+    [[ -s out.png ]] || fail "no image"
+}
+test_obj_quick_look_dev_zero_mtl() {
+    # The quick look (gpurt render model.obj) goes through the same loader.
+    write_triangle_obj model.obj "mtllib ../../../../../../../../../../../../dev/zero"
+    fails_cleanly 2 "cannot open material library: not a regular file" render model.obj -o out.png
+}
+
+# ---- limits of the command line ---------------------------------------------------------
+
+test_size_and_depth_limits() {
+    local s
+    for s in 16385x10 10x16385 0x10 10x0 -5x5 99999999999x1 1e3x10 x 10x; do
+        fails_cleanly 2 "--size" render "$DATA/small.txt" -o out.png --size "$s"
+    done
+    for s in 17 -1 99999999999; do
+        fails_cleanly 2 "--depth" render "$DATA/small.txt" -o out.png --depth "$s"
+    done
+    fails_cleanly 2 "--threads" render "$DATA/small.txt" -o out.png --threads 4097
+}
+test_host_out_of_memory() {
+    # 16384x16384 needs an 805 MB image: under a 600 MB address-space limit it cannot be
+    # had, and that must be "gpurt: out of memory", exit 1. The same limit renders a small
+    # size, so it is the image that failed, not the start-up.
+    [[ $SANITIZED == 0 ]] || skip "sanitizer builds reserve terabytes of address space: ulimit -v cannot apply"
+    set +e
+    (ulimit -v 600000 && exec "$GPURT" render "$DATA/small.txt" -o small.png --threads 2 -q) >stdout.txt 2>stderr.txt
+    rc=$?
+    set -e
+    expect_rc 0
+    set +e
+    (ulimit -v 600000 && exec timeout -s KILL 60 "$GPURT" render "$DATA/small.txt" -o out.png --size 16384x16384 --threads 2 -q) \
+        >stdout.txt 2>stderr.txt
+    rc=$?
+    set -e
+    expect_rc 1
+    expect_one_error_line
+    expect_stderr_has "gpurt: out of memory"
+    expect_no_file out.png
+}
+
+test_threads_that_cannot_start() {
+    # Regression: --threads 4096 under a 600 MB address-space limit, where the system cannot
+    # map 4096 thread stacks of 8 MB: render_cpu threw from std::thread's constructor with
+    # the started threads joinable, and std::terminate aborted (exit 134). Now it renders
+    # with the threads it could start, and the image is that of one thread.
+    [[ $SANITIZED == 0 ]] || skip "sanitizer builds reserve terabytes of address space: ulimit -v cannot apply"
+    run render "$DATA/small.txt" -o one.png --size 512x512 --threads 1 -q
+    expect_rc 0
+    set +e
+    (ulimit -v 600000 && exec timeout -s KILL 60 "$GPURT" render "$DATA/small.txt" -o many.png --size 512x512 --threads 4096 -q) \
+        >stdout.txt 2>stderr.txt
+    rc=$?
+    set -e
+    expect_rc 0
+    cmp -s one.png many.png || fail "the image with the threads that could start differs from one thread's"
+}
+
+# ---- the output file ----------------------------------------------------------------------
+
+test_output_folder_missing() {
+    # Also covered by tests/cli (cli.output_folder_missing).
+    fails_cleanly 1 "folder nowhere does not exist" render "$DATA/small.txt" -o nowhere/out.png
+}
+test_output_in_proc() {
+    # Root ignores folder permissions; a file system that cannot hold a new file still stops it.
+    run render "$DATA/small.txt" -o /proc/gpurt-robustness.png
+    expect_rc 1
+    expect_one_error_line
+    expect_stderr_has "cannot write /proc/gpurt-robustness.png"
+    expect_no_file /proc/gpurt-robustness.png
+}
+test_output_read_only_mount() {
+    mkdir ro
+    mount -t tmpfs -o ro,size=64k tmpfs ro 2>/dev/null || skip "cannot mount a tmpfs here (not root, or no CAP_SYS_ADMIN)"
+    MOUNTS+=("$WORK/ro")
+    fails_cleanly 1 "Read-only file system" render "$DATA/small.txt" -o ro/out.png
+}
+test_output_read_only_folder() {
+    mkdir ro
+    chmod 555 ro
+    chmod 777 .
+    as_nobody
+    fails_cleanly 1 "Permission denied" render "$DATA/small.txt" -o ro/out.png
+}
+test_output_disk_full() {
+    # A 64 KiB tmpfs holding an old image, then filled to the last block: the PNG cannot be
+    # written, the old image stays, and no temporary file is left in the full folder.
+    mkdir full
+    mount -t tmpfs -o size=64k tmpfs full 2>/dev/null || skip "cannot mount a tmpfs here (not root, or no CAP_SYS_ADMIN)"
+    MOUNTS+=("$WORK/full")
+    printf 'old image\n' >full/out.png
+    dd if=/dev/zero of=full/fill bs=1k 2>/dev/null || true
+    run render "$DATA/small.txt" -o full/out.png
+    expect_rc 1
+    expect_one_error_line
+    expect_stderr_has "No space left on device"
+    [[ $(cat full/out.png) == "old image" ]] || fail "the existing image was changed"
+    expect_no_temp_files full
+}
+test_output_file_size_limit() {
+    # RLIMIT_FSIZE of 1 KiB (SIGXFSZ ignored, so write(2) fails with EFBIG): a write failure
+    # that needs no privileges, so it runs wherever the tmpfs cannot be mounted.
+    command -v prlimit >/dev/null || skip "no prlimit"
+    printf 'old image\n' >out.png
+    PREFIX=(prlimit --fsize=1024)
+    trap '' XFSZ
+    run render "$DATA/small.txt" -o out.png --size 256x256
+    trap - XFSZ
+    expect_rc 1
+    expect_one_error_line
+    expect_stderr_has "cannot write out.png: File too large"
+    [[ $(cat out.png) == "old image" ]] || fail "the existing image was changed"
+    expect_no_temp_files .
+}
+
+"test_$case_name"
