@@ -25,13 +25,16 @@ int main(int argc, char** argv) try {
     for (int i = 2; i < argc; ++i) counts.push_back(std::atoi(argv[i]));
     if (counts.empty()) counts = {1, 2, 4, 8, 16, hardware_threads()};
     std::printf("bvh_build %s: %zu triangles, %d hardware threads\n", argv[1], tris.size(), hardware_threads());
-    std::printf("%8s %10s %10s %8s %12s\n", "threads", "median_ms", "min_ms", "nodes", "sah_cost");
+    std::printf("%8s %10s %10s %8s %12s   %s\n", "threads", "median_ms", "min_ms", "nodes", "sah_cost",
+                "last build: refs / root split / rest of tree / leaf order ms");
     for (int t : counts) {
         std::vector<double> ms;
         Bvh bvh;
+        BvhBuildTimes times;
         for (int k = 0; k < 5; ++k) {
             BvhBuildOptions opt;
             opt.threads = t;
+            opt.times = &times;
             const double t0 = now_ms();
             bvh = build_bvh(view, opt);
             ms.push_back(now_ms() - t0);
@@ -45,8 +48,9 @@ int main(int argc, char** argv) try {
             cost += (n.count0 ? n.count0 : 1.0) * a.half_area() / rb.half_area();
             cost += (n.count1 ? n.count1 : 1.0) * b.half_area() / rb.half_area();
         }
-        std::printf("%8d %10.1f %10.1f %8zu %12.2f\n", t, median(ms), *std::min_element(ms.begin(), ms.end()),
-                    bvh.nodes.size(), cost);
+        std::printf("%8d %10.1f %10.1f %8zu %12.2f   %.1f / %.1f / %.1f / %.1f\n", t, median(ms),
+                    *std::min_element(ms.begin(), ms.end()), bvh.nodes.size(), cost, times.refs_ms, times.root_ms,
+                    times.tree_ms, times.finish_ms);
     }
     return 0;
 } catch (const std::exception& e) {

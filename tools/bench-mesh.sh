@@ -31,8 +31,9 @@ nproc
 # Whole frames: the dragon (and the bunny) on a mirror floor with a glass sphere, 2 lights,
 # depth 3, all rays counted; the scene files name ../../shared/meshes, here .carry/meshes.
 for s in bunny dragon; do
-  sed "s|file: .*/\(.*\.obj\)|file: $PWD/.carry/meshes/\1|" scenes/$s.txt > "$out/$s.txt"
-  .carry/bin/gpurt_render_scene "$out/$s.txt" --png "$out/$s-gpu.png" ${RENDER_ARGS:-}
+  sed "s|file: .*/\(.*\.obj\)|file: $PWD/.carry/meshes/\1|" scenes/$s.txt > "/tmp/$s.txt"
+  png=/tmp/$s-gpu.png; [ $s = dragon ] && png=$out/dragon-gpu.png
+  .carry/bin/gpurt_render_scene "/tmp/$s.txt" --png "$png" ${RENDER_ARGS:-}
 done
 for mesh in stanford-bunny.obj dragon_vrip.obj; do
   .carry/bin/gpurt_mesh_rays .carry/meshes/$mesh --csv "$out/mesh_rays.csv" ${MESH_RAYS_ARGS:-}

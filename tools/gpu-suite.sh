@@ -26,7 +26,8 @@ build() {
     set -e
     cd "$ROOT"
     local bdir="$ROOT/build-gpu"
-    cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 -DGPURT_ENABLE_CUDA=ON >/dev/null
+    cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 -DGPURT_ENABLE_CUDA=ON \
+        -DGPURT_ENABLE_MPI=OFF >/dev/null  # the device machine has no mpirun; MPI is tested in CI
     cmake --build "$bdir" -j2 --target gpurt_cli gpurt_gpu_tests
     cmake --install "$bdir" --prefix "$bdir/install" >/dev/null
     cmake -S examples -B "$bdir/examples" -G Ninja -DCMAKE_PREFIX_PATH="$bdir/install" >/dev/null
@@ -187,6 +188,10 @@ run_suite() {
             row "cli $tag" "$px px: $ex exact, $w1 within 1/255 ($pct %), max $mx; rays gpu $gr cpu $cr; gpu [$gpu_t] cpu [$cpu_t]"
         done
     done
+
+    echo "=== 2b. --devices (issue 6): the multi-device path on this machine's GPU(s)"
+    tools/multi-gpu-check.sh "$bin/gpurt" "$work/multi" "$summary" >"$work/multi.log" 2>&1
+    row "multi-gpu check" "exit $?: $(tail -1 "$work/multi.log")"
 
     echo "=== 3. error paths"
     CUDA_VISIBLE_DEVICES="" "$bin/gpurt" render scenes/whitted.txt -o "$work/none.png" --device gpu >"$work/err-gpu.log" 2>&1

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <new>
 #include <utility>
@@ -43,10 +44,19 @@ struct DefaultInitAllocator : std::allocator<T> {
 template <class T>
 using PodVector = std::vector<T, DefaultInitAllocator<T>>;
 
+/// Where a build spent its time, in milliseconds (for benchmarks; see bench/bvh_build.cpp).
+struct BvhBuildTimes {
+    double refs_ms = 0.0;    ///< primitive boxes and centroids
+    double root_ms = 0.0;    ///< bounds and the root's split (binning + partition of all refs)
+    double tree_ms = 0.0;    ///< the rest of the tree, in parallel
+    double finish_ms = 0.0;  ///< leaf order and leaf primitives
+};
+
 struct BvhBuildOptions {
     int threads = 0;            ///< 0: std::thread::hardware_concurrency()
     int max_leaf_size = 8;      ///< larger ranges are always split (unless inseparable)
     float traversal_cost = 1.0f;  ///< SAH cost of one node visit, relative to one primitive test
+    BvhBuildTimes* times = nullptr;  ///< filled in when not null
 };
 
 /// An owning BVH; view() hands the tracer plain pointers into it.
@@ -87,6 +97,10 @@ inline void parallel_chunks(std::size_t count, int threads, Body&& body) {
         pool.emplace_back([&, p] { body(p * step, std::min(count, (p + 1) * step)); });
     body(std::size_t(0), std::min(count, step));
     for (std::thread& t : pool) t.join();
+}
+
+inline double elapsed_ms(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
 inline int thread_count(const BvhBuildOptions& opt) {
@@ -145,6 +159,7 @@ public:
 
     void build() {
         const std::uint32_t n = static_cast<std::uint32_t>(refs_.size());
+        auto t0 = std::chrono::steady_clock::now();
         out_.nodes.resize(n > 1 ? n - 1 : 1);  // every used node is written by split_into
         next_node_.store(1);
         Range all{0, n, Aabb::empty(), Aabb::empty()};
@@ -172,7 +187,10 @@ public:
             // The root is always an inner node, so traversal starts at nodes[0].
             Range left, right;
             if (!choose_split(all, left, right)) split_in_half(all, left, right);
+            if (opt_.times) opt_.times->root_ms = elapsed_ms(t0);
+            t0 = std::chrono::steady_clock::now();
             split_into(0, left, right, 1);
+            if (opt_.times) opt_.times->tree_ms = elapsed_ms(t0);
         }
         out_.nodes.resize(next_node_.load());
         out_.prim_order.resize(n);
@@ -392,10 +410,12 @@ namespace detail {
 /// Builds from refs made by make_ref(i, ref) for i in [0, count), in parallel.
 template <class MakeRef>
 inline Bvh build_bvh_from(std::size_t count, const BvhBuildOptions& opt, MakeRef&& make_ref) {
+    const auto t0 = std::chrono::steady_clock::now();
     PodVector<BuildRef> refs(count);
     parallel_chunks(count, thread_count(opt), [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) make_ref(i, refs[i]);
     });
+    if (opt.times) opt.times->refs_ms = elapsed_ms(t0);
     Bvh bvh;
     if (refs.empty()) return bvh;
     BvhBuilder(refs, opt, bvh).build();
@@ -426,6 +446,7 @@ inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
                                          const Aabb b = detail::primitive_box(scene, i);
                                          r = detail::BuildRef{b, b.center(), static_cast<std::uint32_t>(i)};
                                      });
+    const auto t0 = std::chrono::steady_clock::now();
     bvh.leaf_prims.resize(bvh.prim_order.size());
     detail::parallel_chunks(bvh.prim_order.size(), detail::thread_count(opt), [&](std::size_t b, std::size_t e) {
         for (std::size_t k = b; k < e; ++k) {
@@ -444,6 +465,7 @@ inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
             }
         }
     });
+    if (opt.times) opt.times->finish_ms = detail::elapsed_ms(t0);
     return bvh;
 }
 
