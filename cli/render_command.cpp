@@ -292,7 +292,11 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     if (opt.depth >= 0) scene.depth = opt.depth;
 
     const Clock::time_point t_accel = Clock::now();
-    if (opt.accel == "bvh") build_scene_bvh(scene, BvhBuildOptions{opt.threads, 8, 1.0f});
+    if (opt.accel == "bvh") {
+        BvhBuildOptions bvh_opt;
+        bvh_opt.threads = opt.threads;  // the CPU threads also build; 0 = all cores
+        build_scene_bvh(scene, bvh_opt);
+    }
     p.accel_ms = ms_since(t_accel);
     return 0;
 }

@@ -205,9 +205,11 @@ run_suite() {
         [ $sanitize_all = 1 ] && tools="memcheck racecheck initcheck synccheck"
         for tool in $tools; do
             timeout 240 compute-sanitizer --tool "$tool" --error-exitcode 99 "$bin/gpurt_gpu_tests" \
-                --gtest_filter='Gpu*:-GpuErrors*:GpuRender.EveryScene*:GpuRender.Golden*:GpuTrace*:GpuRender.Generated*' \
+                --gtest_filter='Gpu*:-GpuErrors*:GpuMultiDevice.NoSuchDevice*:GpuRender.EveryScene*:GpuRender.Golden*:GpuTrace*:GpuRender.Generated*' \
                 >"$work/sanitize-$tool-tests.log" 2>&1
             row "$tool gpu tests" "exit $? : $(grep -E "(ERROR|RACECHECK) SUMMARY" "$work/sanitize-$tool-tests.log" | tail -1)"
+            # The first report, if any, so that a failure can be read from the summary alone.
+            grep -m3 -E "^========= (Invalid|Program hit|Error|Race|Uninit)" "$work/sanitize-$tool-tests.log" | sed 's/^/  /' >>"$summary"
             timeout 120 compute-sanitizer --tool "$tool" --error-exitcode 99 "$bin/gpurt" render scenes/whitted.txt \
                 -o "$work/san.png" --device gpu --size 200x150 >"$work/sanitize-$tool-cli.log" 2>&1
             row "$tool cli render" "exit $? : $(grep -E "(ERROR|RACECHECK) SUMMARY" "$work/sanitize-$tool-cli.log" | tail -1)"

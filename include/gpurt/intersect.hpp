@@ -36,14 +36,15 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
         return best;
     }
     for (std::uint32_t i = 0; i < scene.sphere_count; ++i) {
+        const Sphere s = load_readonly(scene.spheres + i);
         float t;
-        if (intersect_sphere(r, scene.spheres[i].center, scene.spheres[i].radius, t)) {
+        if (intersect_sphere(r, s.center, s.radius, t)) {
             best = Hit{t, i};
             r.t_max = t;
         }
     }
     for (std::uint32_t i = 0; i < scene.triangle_count; ++i) {
-        const Triangle& tri = scene.triangles[i];
+        const Triangle tri = load_readonly(scene.triangles + i);
         float t;
         if (intersect_triangle(r, w, tri.a, tri.b, tri.c, t)) {
             best = Hit{t, scene.sphere_count + i};
@@ -72,11 +73,12 @@ GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
         return hit;
     }
     for (std::uint32_t i = 0; i < scene.sphere_count; ++i) {
+        const Sphere s = load_readonly(scene.spheres + i);
         float t;
-        if (intersect_sphere(ray, scene.spheres[i].center, scene.spheres[i].radius, t)) return true;
+        if (intersect_sphere(ray, s.center, s.radius, t)) return true;
     }
     for (std::uint32_t i = 0; i < scene.triangle_count; ++i) {
-        const Triangle& tri = scene.triangles[i];
+        const Triangle tri = load_readonly(scene.triangles + i);
         float t;
         if (intersect_triangle(ray, w, tri.a, tri.b, tri.c, t)) return true;
     }
@@ -96,12 +98,12 @@ GPURT_HD GPURT_INLINE SurfacePoint surface_at(const SceneView& scene, const Ray&
     SurfacePoint s;
     s.position = point_at(ray, hit.t);
     if (hit.prim < scene.sphere_count) {
-        const Sphere& sp = scene.spheres[hit.prim];
+        const Sphere sp = load_readonly(scene.spheres + hit.prim);
         s.normal = sphere_normal(sp, s.position);
         s.color = sp.color;
         s.material = sp.material;
     } else {
-        const Triangle& tri = scene.triangles[hit.prim - scene.sphere_count];
+        const Triangle tri = load_readonly(scene.triangles + (hit.prim - scene.sphere_count));
         s.normal = triangle_normal(tri.a, tri.b, tri.c);
         s.color = tri.color;
         s.material = tri.material;

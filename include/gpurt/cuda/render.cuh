@@ -128,54 +128,60 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     add_block_counts(counts, static_cast<int>(threadIdx.y) * k_block_x + static_cast<int>(threadIdx.x), d_counts);
 }
 
-/// The same per pixel, with persistent warps: 1-D blocks of k_block_threads; each warp
-/// takes the next 8 × 4 tile (row-major) from d_counts[k_tile_counter] until all are
-/// taken, lane i shading pixel (i % 8, i / 8) of the tile. Load balance at warp granularity.
+/// The same per pixel, with persistent warps, over the rectangle [x0, x1) × [y0, y1) of the
+/// frame (the whole frame, or one tile of it for cuda/tile_render.cuh): 1-D blocks of
+/// k_block_threads; each warp takes the next 8 × 4 sub-tile (row-major) from
+/// d_counts[k_tile_counter] (0 at launch) until all are taken, lane i shading pixel
+/// (i % 8, i / 8) of it, written at its own place in the frame-sized `d_rgb`. Load balance
+/// at warp granularity.
 template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
 __global__ void __launch_bounds__(k_block_threads, MinBlocks)
-    render_kernel_persistent(const SceneView scene, const Camera cam, std::uint8_t* __restrict__ d_rgb,
-                             unsigned long long* __restrict__ d_counts) {
+    render_kernel_persistent(const SceneView scene, const Camera cam, const int x0, const int y0, const int x1,
+                             const int y1, std::uint8_t* __restrict__ d_rgb, unsigned long long* __restrict__ d_counts) {
     const int tid = static_cast<int>(threadIdx.x);
     const int lane = tid % 32;
-    const unsigned tiles_x = static_cast<unsigned>((cam.width + k_tile_x - 1) / k_tile_x);
-    const unsigned long long tiles = static_cast<unsigned long long>(tiles_x) * ((cam.height + k_tile_y - 1) / k_tile_y);
+    const unsigned tiles_x = static_cast<unsigned>((x1 - x0 + k_tile_x - 1) / k_tile_x);
+    const unsigned long long tiles = static_cast<unsigned long long>(tiles_x) * ((y1 - y0 + k_tile_y - 1) / k_tile_y);
     RayCounts counts{0, 0, 0, 0};
     for (;;) {
         unsigned long long tile = 0;
         if (lane == 0) tile = atomicAdd(d_counts + k_tile_counter, 1ull);
         tile = __shfl_sync(0xFFFFFFFFu, tile, 0);
         if (tile >= tiles) break;  // the whole warp leaves together
-        const int x = static_cast<int>(tile % tiles_x) * k_tile_x + lane % k_tile_x;
-        const int y = static_cast<int>(tile / tiles_x) * k_tile_y + lane / k_tile_x;
-        shade_pixel<Capacity, UseBvh>(scene, cam, d_rgb, x, y, counts);
+        const int x = x0 + static_cast<int>(tile % tiles_x) * k_tile_x + lane % k_tile_x;
+        const int y = y0 + static_cast<int>(tile / tiles_x) * k_tile_y + lane / k_tile_x;
+        if (x < x1 && y < y1) shade_pixel<Capacity, UseBvh>(scene, cam, d_rgb, x, y, counts);
         __syncwarp();
     }
     add_block_counts(counts, tid, d_counts);
 }
 
-/// Grid of the persistent kernel: as many blocks as fit on the device at once (occupancy
-/// query), never more than the image has tiles for.
-template <class Kernel>
-inline int persistent_grid(Kernel kernel, const Camera& cam) {
+/// Launches render_kernel_persistent over [x0, x1) × [y0, y1): as many blocks as fit on the
+/// device at once (occupancy query), never more than the rectangle has sub-tiles for.
+template <int Capacity, int MinBlocks, bool UseBvh>
+inline void launch_persistent(const SceneView& scene, const Camera& cam, int x0, int y0, int x1, int y1,
+                              std::uint8_t* d_rgb, unsigned long long* d_counts, cudaStream_t stream) {
     int device = 0, sms = 0, per_sm = 0;
     GPURT_CUDA_CHECK(cudaGetDevice(&device));
     GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
-    GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, kernel, k_block_threads, 0));
-    const long long tiles = static_cast<long long>((cam.width + k_tile_x - 1) / k_tile_x) *
-                            ((cam.height + k_tile_y - 1) / k_tile_y);
+    GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
+        &per_sm, render_kernel_persistent<Capacity, MinBlocks, UseBvh>, k_block_threads, 0));
+    const long long tiles =
+        static_cast<long long>((x1 - x0 + k_tile_x - 1) / k_tile_x) * ((y1 - y0 + k_tile_y - 1) / k_tile_y);
     const long long needed = (tiles + k_block_threads / 32 - 1) / (k_block_threads / 32);
-    const long long grid = static_cast<long long>(sms) * (per_sm > 0 ? per_sm : 1);
-    return static_cast<int>(grid < needed ? grid : needed);
+    const long long full = static_cast<long long>(sms) * (per_sm > 0 ? per_sm : 1);
+    const int grid = static_cast<int>(full < needed ? full : needed);
+    render_kernel_persistent<Capacity, MinBlocks, UseBvh>
+        <<<grid, k_block_threads, 0, stream>>>(scene, cam, x0, y0, x1, y1, d_rgb, d_counts);
+    GPURT_CUDA_CHECK_LAUNCH("render_kernel_persistent<<<...>>>");
 }
 
 template <int Capacity, int MinBlocks, bool UseBvh>
 inline void launch_capacity(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb,
                             unsigned long long* d_counts, cudaStream_t stream, bool persistent) {
     if (persistent) {
-        const int grid = persistent_grid(render_kernel_persistent<Capacity, MinBlocks, UseBvh>, cam);
-        render_kernel_persistent<Capacity, MinBlocks, UseBvh>
-            <<<grid, k_block_threads, 0, stream>>>(scene, cam, d_rgb, d_counts);
-        GPURT_CUDA_CHECK_LAUNCH("render_kernel_persistent<<<...>>>");
+        launch_persistent<Capacity, MinBlocks, UseBvh>(scene, cam, 0, 0, cam.width, cam.height, d_rgb, d_counts,
+                                                       stream);
         return;
     }
     const dim3 block(k_block_x, k_block_y);

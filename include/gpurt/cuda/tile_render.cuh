@@ -1,8 +1,9 @@
 #pragma once
 /// \file cuda/tile_render.cuh
-/// One frame on several GPUs (issue 6): a kernel that renders a rectangle of a frame, a
-/// per-worker tile renderer (stream, counters, pinned staging), and a pool that uploads the
-/// scene once to each listed device and renders tiles handed out by cpu/tile_scheduler.hpp.
+/// One frame on several GPUs (issue 6): render.cuh's persistent kernel launched over a
+/// rectangle of the frame, a per-worker tile renderer (stream, counters, pinned staging),
+/// and a pool that uploads the scene once to each listed device and renders tiles handed
+/// out by cpu/tile_scheduler.hpp.
 /// Every pixel goes through render.cuh's detail::shade_pixel — the very code of the
 /// whole-frame kernels, writing at its place in a frame-sized device buffer — so a frame
 /// assembled from tiles on any number of devices equals the single-GPU frame byte for byte.
@@ -21,33 +22,6 @@ namespace gpurt::cuda {
 
 namespace detail {
 
-/// Persistent warps over the rectangle [x0, x1) × [y0, y1) of `cam`'s frame: each warp takes
-/// the next 8 × 4 sub-tile of the rectangle from d_counts[k_tile_counter] (which must be 0 at
-/// launch), as render_kernel_persistent does over the whole frame. Pixels are written into
-/// the frame-sized `d_rgb` (row pitch cam.width · 3) at their own place; ray counts are added
-/// to d_counts[0..3] per block.
-template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
-__global__ void __launch_bounds__(k_block_threads, MinBlocks)
-    render_rect_kernel(const SceneView scene, const Camera cam, const int x0, const int y0, const int x1,
-                       const int y1, std::uint8_t* __restrict__ d_rgb, unsigned long long* __restrict__ d_counts) {
-    const int tid = static_cast<int>(threadIdx.x);
-    const int lane = tid % 32;
-    const unsigned tiles_x = static_cast<unsigned>((x1 - x0 + k_tile_x - 1) / k_tile_x);
-    const unsigned long long tiles = static_cast<unsigned long long>(tiles_x) * ((y1 - y0 + k_tile_y - 1) / k_tile_y);
-    RayCounts counts{0, 0, 0, 0};
-    for (;;) {
-        unsigned long long tile = 0;
-        if (lane == 0) tile = atomicAdd(d_counts + k_tile_counter, 1ull);
-        tile = __shfl_sync(0xFFFFFFFFu, tile, 0);
-        if (tile >= tiles) break;  // the whole warp leaves together
-        const int x = x0 + static_cast<int>(tile % tiles_x) * k_tile_x + lane % k_tile_x;
-        const int y = y0 + static_cast<int>(tile / tiles_x) * k_tile_y + lane / k_tile_x;
-        if (x < x1 && y < y1) shade_pixel<Capacity, UseBvh>(scene, cam, d_rgb, x, y, counts);
-        __syncwarp();
-    }
-    add_block_counts(counts, tid, d_counts);
-}
-
 struct RectLauncher {
     const SceneView& scene;
     const Camera& cam;
@@ -57,19 +31,7 @@ struct RectLauncher {
     cudaStream_t stream;
     template <int C, int M, bool B>
     void operator()() const {
-        int device = 0, sms = 0, per_sm = 0;
-        GPURT_CUDA_CHECK(cudaGetDevice(&device));
-        GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
-        GPURT_CUDA_CHECK(
-            cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, render_rect_kernel<C, M, B>, k_block_threads, 0));
-        const long long tiles = static_cast<long long>((rect.width() + k_tile_x - 1) / k_tile_x) *
-                                ((rect.height() + k_tile_y - 1) / k_tile_y);
-        const long long needed = (tiles + k_block_threads / 32 - 1) / (k_block_threads / 32);
-        const long long full = static_cast<long long>(sms) * (per_sm > 0 ? per_sm : 1);
-        const int grid = static_cast<int>(full < needed ? full : needed);
-        render_rect_kernel<C, M, B>
-            <<<grid, k_block_threads, 0, stream>>>(scene, cam, rect.x0, rect.y0, rect.x1, rect.y1, d_rgb, d_counts);
-        GPURT_CUDA_CHECK_LAUNCH("render_rect_kernel<<<...>>>");
+        launch_persistent<C, M, B>(scene, cam, rect.x0, rect.y0, rect.x1, rect.y1, d_rgb, d_counts, stream);
     }
 };
 
