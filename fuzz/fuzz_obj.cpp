@@ -39,6 +39,16 @@ const std::string& folder() {
         const char* base = ::access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
         std::string tmpl = std::string(base) + "/gpurt_fuzz_obj_XXXXXX";
         if (!::mkdtemp(&tmpl[0])) broken("mkdtemp");
+        // Removed at exit; the paths are copied, as the string may be gone by then.
+        static char paths[3][256];
+        std::snprintf(paths[0], sizeof paths[0], "%s/mesh.obj", tmpl.c_str());
+        std::snprintf(paths[1], sizeof paths[1], "%s/m.mtl", tmpl.c_str());
+        std::snprintf(paths[2], sizeof paths[2], "%s", tmpl.c_str());
+        std::atexit([] {
+            ::unlink(paths[0]);
+            ::unlink(paths[1]);
+            ::rmdir(paths[2]);
+        });
         return tmpl;
     }();
     return dir;

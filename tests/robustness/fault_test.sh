@@ -38,6 +38,9 @@ skip() {
 # stdout.txt, stderr.txt and $rc. PREFIX (an array) goes before the binary (setpriv, prlimit).
 PREFIX=()
 run() {
+    # Renders go to the CPU: these are host faults, and a CUDA build on a machine without a
+    # GPU would otherwise add its one fall-back line to stderr.
+    [[ ${1:-} == render ]] && set -- "$@" --device cpu
     set +e
     timeout -s KILL 60 "${PREFIX[@]}" "$GPURT" "$@" >stdout.txt 2>stderr.txt </dev/null
     rc=$?
@@ -83,6 +86,9 @@ as_nobody() {
         PREFIX=()
     elif command -v setpriv >/dev/null; then
         PREFIX=(setpriv --reuid=65534 --regid=65534 --clear-groups)
+        # A checkout that nobody cannot enter (umask 077) cannot test permissions this way.
+        "${PREFIX[@]}" test -x "$GPURT" -a -r "$DATA/small.txt" ||
+            skip "user nobody cannot run $GPURT or read $DATA (the checkout's permissions)"
     else
         skip "running as root without setpriv: permissions cannot be tested"
     fi
@@ -219,12 +225,12 @@ test_host_out_of_memory() {
     # size, so it is the image that failed, not the start-up.
     [[ $SANITIZED == 0 ]] || skip "sanitizer builds reserve terabytes of address space: ulimit -v cannot apply"
     set +e
-    (ulimit -v 600000 && exec "$GPURT" render "$DATA/small.txt" -o small.png --threads 2 -q) >stdout.txt 2>stderr.txt
+    (ulimit -v 600000 && exec "$GPURT" render "$DATA/small.txt" -o small.png --threads 2 -q --device cpu) >stdout.txt 2>stderr.txt
     rc=$?
     set -e
     expect_rc 0
     set +e
-    (ulimit -v 600000 && exec timeout -s KILL 60 "$GPURT" render "$DATA/small.txt" -o out.png --size 16384x16384 --threads 2 -q) \
+    (ulimit -v 600000 && exec timeout -s KILL 60 "$GPURT" render "$DATA/small.txt" -o out.png --size 16384x16384 --threads 2 -q --device cpu) \
         >stdout.txt 2>stderr.txt
     rc=$?
     set -e

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -223,6 +224,64 @@ TEST(Limits, SceneMeshesShareTheObjectLimit) {
     EXPECT_TRUE(starts_with(what, dir.path + "/s.txt:35: cannot load mesh 'fan.obj': " + obj + ": mesh has more than "))
         << what;
     EXPECT_NE(what.find("triangles (its faces make 16777217)"), std::string::npos) << what;
+}
+
+TEST(Limits, FaceWithMoreThanTheLimitOfVerticesIsRefusedOnItsLine) {
+    // tinyobjloader ear-clips polygons in O(n^2) time or worse: one face of millions of
+    // corners would run for hours. A 1024-gon is read, a 1025-gon refused, before parsing.
+    TempDir dir;
+    for (int n : {1024, 1025}) {
+        std::string text = "# a regular polygon\n";
+        for (int i = 0; i < n; ++i) {
+            const double a = 6.283185307179586 * i / n;
+            text += "v " + std::to_string(1000 * std::cos(a)) + " " + std::to_string(1000 * std::sin(a)) + " 0\n";
+        }
+        text += "f";
+        for (int i = 1; i <= n; ++i) text += " " + std::to_string(i);
+        text += "\n";
+        const std::string path = dir.write("gon" + std::to_string(n) + ".obj", text);
+        if (n == 1024) {
+            EXPECT_EQ(error_of_obj(path), "");
+            EXPECT_EQ(gpurt::load_obj(path).size(), 1022u);
+        } else {
+            EXPECT_EQ(error_of_obj(path), path + ":1027: face has 1025 vertices, more than the limit of 1024");
+        }
+    }
+}
+
+TEST(Limits, MaterialLibrariesOfMoreThanTheLimitOfMaterialsAreRefused) {
+    TempDir dir;
+    std::string mtl;
+    for (int i = 0; i < 65537; ++i) mtl += "newmtl m\n";
+    dir.write("many.mtl", mtl);
+    const std::string path = dir.write("m.obj", "mtllib many.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    EXPECT_EQ(error_of_obj(path), dir.path + "/many.mtl: material libraries define more than 65536 materials");
+}
+
+TEST(Limits, TagLinesAreIgnoredWithoutTheirAllocations) {
+    // Regression: each 't' line (a subdivision tag, which gpurt does not use) made
+    // tinyobjloader allocate up to 8192 ints, floats and strings (~300 kB) however short
+    // the line: 1000 lines of 20 bytes cost ~300 MB. They are comments to it now.
+    TempDir dir;
+    std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    for (int i = 0; i < 1000; ++i) text += "t crease 9999/9999/9999\n";
+    const std::string path = dir.write("tags.obj", text);
+    std::vector<gpurt::Triangle> t;
+    {
+        AllocationWatch w;
+        t = gpurt::load_obj(path);
+        EXPECT_LT(w.total(), 4u << 20) << "allocated " << w.total() << " bytes";
+    }
+    EXPECT_EQ(t.size(), 1u);
+}
+
+TEST(Limits, VertexWeightLinesAreIgnored) {
+    // Regression (fuzz_obj, fuzz/corpus/obj/crash-vw-joint-id-float-to-int-overflow):
+    // tinyobjloader converted a 'vw' joint id of 1.1e16 to int, undefined behaviour that
+    // UBSan reports; gpurt does not use vertex weights, so the lines are comments to it now.
+    TempDir dir;
+    const std::string path = dir.write("vw.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1 11111111111111111 0.5\nf 1 2 3\n");
+    EXPECT_EQ(gpurt::load_obj(path).size(), 1u);
 }
 
 // ---- files that are not regular files ------------------------------------------------------

@@ -75,7 +75,7 @@ struct Bvh {
 namespace detail {
 
 constexpr int k_bins = 32;
-constexpr std::uint32_t k_parallel_min_prims = 8192;
+constexpr std::uint32_t k_parallel_min_prims = 4096;  // smaller subtrees run on the thread that split them
 
 struct BuildRef {
     Aabb box;

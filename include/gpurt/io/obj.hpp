@@ -1,9 +1,10 @@
 #pragma once
 /// \file io/obj.hpp
 /// Wavefront OBJ meshes (thesis §7.2: "loading a standard 3D format") through tinyobjloader:
-/// polygons are fan-triangulated, MTL diffuse colours (Kd) are kept per face where present,
-/// and a transform (scale, then rotations about x, y, z in degrees, then translation) puts
-/// the mesh into the scene. Host-only; link tinyobjloader::tinyobjloader.
+/// polygons are triangulated (by tinyobjloader: quads split in two, larger ones ear-clipped),
+/// MTL diffuse colours (Kd) are kept per face where present, and a transform (scale, then
+/// rotations about x, y, z in degrees, then translation) puts the mesh into the scene. Files
+/// are read by gpurt itself, bounded (docs/robustness.md). Host-only; link tinyobjloader.
 #include "gpurt/error.hpp"
 #include "gpurt/triangle.hpp"
 
@@ -54,6 +55,11 @@ struct ObjLoadOptions {
 /// Largest OBJ or MTL file load_obj reads (docs/robustness.md): the file is read into memory
 /// in full, so this bounds what a hostile file can make it allocate.
 constexpr std::size_t k_max_mesh_file_bytes = std::size_t(1) << 30;  ///< 1 GiB
+/// Most vertices of one OBJ face: tinyobjloader ear-clips polygons in O(n^2) time or worse,
+/// so one face of millions of corners would run for hours (docs/robustness.md).
+constexpr std::size_t k_max_face_vertices = 1024;
+/// Most materials of all the MTL libraries of one OBJ file (each costs about 1 kB).
+constexpr std::size_t k_max_mesh_materials = 65536;
 
 namespace detail {
 
@@ -109,33 +115,57 @@ struct ObjTextBuf : std::streambuf {
     explicit ObjTextBuf(std::string& s) { setg(&s[0], &s[0], &s[0] + s.size()); }
 };
 
-/// Upper bounds, from a scan of the text before tinyobjloader allocates anything: the
-/// triangles that fan triangulation makes of the 'f' lines, and the 'v' lines.
-inline void obj_count(const std::string& text, unsigned long long& triangles, unsigned long long& vertices) {
-    triangles = 0;
-    vertices = 0;
-    const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
-    std::size_t i = 0;
+/// What the scan of an OBJ text found before tinyobjloader sees it.
+struct ObjScan {
+    unsigned long long triangles = 0;  ///< that fan triangulation makes of the 'f' lines
+    unsigned long long vertices = 0;   ///< 'v' lines
+    unsigned long long widest_face = 0;
+    unsigned long long widest_face_line = 0;
+};
+
+/// Scans the text with tinyobjloader's line rules (lines end at \n or \r; leading spaces and
+/// tabs), before it allocates anything, for the bounds load_obj checks. It also turns the
+/// lines gpurt never uses and tinyobjloader handles unsafely into comments: 't' (tags: each
+/// line may make it allocate ~300 kB, whatever its length) and 'vw' (vertex weights: a
+/// float-to-int conversion without a range check, undefined behaviour found by fuzz_obj).
+inline ObjScan obj_scan(std::string& text) {
+    ObjScan r;
+    const auto blank = [](char c) { return c == ' ' || c == '\t'; };
+    const auto end_of_line = [](char c) { return c == '\n' || c == '\r'; };
     const std::size_t n = text.size();
+    std::size_t i = 0;
+    unsigned long long line = 0;
     while (i < n) {
-        while (i < n && space(text[i])) ++i;
-        if (i + 1 < n && (text[i] == 'f' || text[i] == 'v') && space(text[i + 1])) {
-            const bool face = text[i] == 'f';
+        ++line;
+        while (i < n && blank(text[i])) ++i;
+        const std::size_t start = i;
+        if (i + 1 < n && text[i] == 't' && blank(text[i + 1])) text[i] = '#';
+        if (i + 2 < n && text[i] == 'v' && text[i + 1] == 'w' && blank(text[i + 2])) text[i] = '#';
+        if (i + 1 < n && (text[i] == 'f' || text[i] == 'v') && blank(text[i + 1])) {
             unsigned long long tokens = 0;
             ++i;
-            while (i < n && text[i] != '\n') {
-                while (i < n && space(text[i])) ++i;
-                if (i < n && text[i] != '\n') {
+            while (i < n && !end_of_line(text[i])) {
+                while (i < n && blank(text[i])) ++i;
+                if (i < n && !end_of_line(text[i])) {
                     ++tokens;
-                    while (i < n && text[i] != '\n' && !space(text[i])) ++i;
+                    while (i < n && !end_of_line(text[i]) && !blank(text[i])) ++i;
                 }
             }
-            if (face && tokens >= 3) triangles += tokens - 2;
-            if (!face) ++vertices;
+            if (text[start] == 'f') {
+                if (tokens >= 3) r.triangles += tokens - 2;
+                if (tokens > r.widest_face) {
+                    r.widest_face = tokens;
+                    r.widest_face_line = line;
+                }
+            } else {
+                ++r.vertices;
+            }
         }
-        while (i < n && text[i] != '\n') ++i;
+        while (i < n && !end_of_line(text[i])) ++i;
+        if (i < n && text[i] == '\r' && i + 1 < n && text[i + 1] == '\n') ++i;
         ++i;
     }
+    return r;
 }
 
 /// tinyobjloader's material reader, made safe for files from anywhere: an `mtllib` name is
@@ -154,6 +184,17 @@ public:
             return false;
         }
         std::string text = obj_read_file(path, "material library");
+        std::size_t count = 0;  // 'newmtl' lines, with tinyobjloader's line rules
+        for (std::size_t i = 0; i < text.size();) {
+            while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+            if (text.compare(i, 6, "newmtl") == 0) ++count;
+            while (i < text.size() && text[i] != '\n' && text[i] != '\r') ++i;
+            ++i;
+        }
+        materials_ += count;
+        if (materials_ > k_max_mesh_materials)
+            GPURT_THROW(InputError, path, 0,
+                        "material libraries define more than " + std::to_string(k_max_mesh_materials) + " materials");
         ObjTextBuf buf(text);
         std::istream in(&buf);
         tinyobj::LoadMtl(map, materials, &in, warn, err);
@@ -162,27 +203,32 @@ public:
 
 private:
     std::string folder_;
+    std::size_t materials_ = 0;  ///< over every library this OBJ file names
 };
 
 }  // namespace detail
 
 /// Loads the triangles of OBJ file `path`. Throws InputError naming the file (and the
 /// reason: missing, a directory or other non-regular file, unreadable, larger than
-/// k_max_mesh_file_bytes, a parse error, no triangles, more than opt.max_triangles faces or
-/// more than 3 × opt.max_triangles vertices — both counted before parsing).
+/// k_max_mesh_file_bytes, a parse error, no triangles, more than opt.max_triangles faces,
+/// more than 3 × opt.max_triangles vertices or a face of more than k_max_face_vertices —
+/// all counted before parsing — or MTL libraries of more than k_max_mesh_materials).
 /// Faces with a zero-area triangle are dropped (they can never be hit; SPEC §2).
 inline std::vector<Triangle> load_obj(const std::string& path, const ObjLoadOptions& opt = {}) {
     std::string text = detail::obj_read_file(path, "mesh");
-    unsigned long long face_triangles = 0, vertex_lines = 0;
-    detail::obj_count(text, face_triangles, vertex_lines);
-    if (face_triangles > opt.max_triangles)
+    const detail::ObjScan scan = detail::obj_scan(text);
+    if (scan.triangles > opt.max_triangles)
         GPURT_THROW(InputError, path, 0,
                     "mesh has more than " + std::to_string(opt.max_triangles) + " triangles (its faces make " +
-                        std::to_string(face_triangles) + ")");
-    if ((vertex_lines + 2) / 3 > opt.max_triangles)  // more than 3 × max_triangles, without overflow
+                        std::to_string(scan.triangles) + ")");
+    if ((scan.vertices + 2) / 3 > opt.max_triangles)  // more than 3 × max_triangles, without overflow
         GPURT_THROW(InputError, path, 0,
-                    "mesh has " + std::to_string(vertex_lines) + " vertices, more than 3 per triangle of the limit of " +
+                    "mesh has " + std::to_string(scan.vertices) + " vertices, more than 3 per triangle of the limit of " +
                         std::to_string(opt.max_triangles) + " triangles");
+    if (scan.widest_face > k_max_face_vertices)
+        GPURT_THROW(InputError, path, static_cast<int>(std::min<unsigned long long>(scan.widest_face_line, 1u << 30)),
+                    "face has " + std::to_string(scan.widest_face) + " vertices, more than the limit of " +
+                        std::to_string(k_max_face_vertices));
 
     const std::size_t slash = path.find_last_of('/');
     detail::ObjMaterialReader material_reader(slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1));
