@@ -64,6 +64,7 @@ if(GPURT_SANITIZE)
 endif()
 
 # ---- the header-only library -----------------------------------------------------------
+include(GNUInstallDirs)  # before the target: its INSTALL_INTERFACE names CMAKE_INSTALL_INCLUDEDIR
 add_library(gpurt INTERFACE)
 add_library(gpurt::gpurt ALIAS gpurt)
 target_include_directories(gpurt INTERFACE
@@ -84,7 +85,6 @@ target_compile_options(gpurt_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CUDA>:-Xcompiler=-Wall,-Wextra>)
 
 # ---- install and package ---------------------------------------------------------------
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS gpurt EXPORT gpurtTargets)
 install(DIRECTORY include/gpurt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
