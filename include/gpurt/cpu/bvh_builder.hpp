@@ -11,6 +11,7 @@
 #include <chrono>
 #include <memory>
 #include <new>
+#include <system_error>
 #include <utility>
 #include <thread>
 #include <vector>
@@ -93,8 +94,14 @@ inline void parallel_chunks(std::size_t count, int threads, Body&& body) {
     }
     std::vector<std::thread> pool;
     const std::size_t step = (count + parts - 1) / parts;
-    for (std::size_t p = 1; p < parts; ++p)
-        pool.emplace_back([&, p] { body(p * step, std::min(count, (p + 1) * step)); });
+    for (std::size_t p = 1; p < parts; ++p) {
+        auto chunk = [&, p] { body(p * step, std::min(count, (p + 1) * step)); };
+        try {
+            pool.emplace_back(chunk);
+        } catch (const std::system_error&) {
+            chunk();  // no thread to be had (a memory or process limit): do it here
+        }
+    }
     body(std::size_t(0), std::min(count, step));
     for (std::thread& t : pool) t.join();
 }
@@ -242,7 +249,12 @@ private:
         const std::uint32_t step = (r.count() + parts - 1) / parts;
         for (int p = 0; p < parts; ++p) {
             const std::uint32_t b = r.begin + p * step, e = std::min(r.end, b + step);
-            pool.emplace_back([&, b, e, p, n] { bin_range(b, e, r.centroid_box, n, partial[p]); });
+            auto part = [&, b, e, p, n] { bin_range(b, e, r.centroid_box, n, partial[p]); };
+            try {
+                pool.emplace_back(part);
+            } catch (const std::system_error&) {
+                part();  // no thread to be had: bin this part here
+            }
         }
         for (std::thread& t : pool) t.join();
         bins = partial[0];
@@ -339,14 +351,19 @@ private:
     /// Fills `node` with the children made from `l` and `r`.
     void split_into(std::int32_t node, const Range& l, const Range& r, int depth) {
         ChildRef left, right;
+        std::thread t;
         if (l.count() + r.count() >= k_parallel_min_prims && take_thread()) {
-            std::thread t([&] { left = make_child(l, depth); });
-            right = make_child(r, depth);
+            try {
+                t = std::thread([&] { left = make_child(l, depth); });
+            } catch (const std::system_error&) {
+                spare_threads_.fetch_add(1);  // no thread to be had: build both sides here
+            }
+        }
+        if (!t.joinable()) left = make_child(l, depth);
+        right = make_child(r, depth);
+        if (t.joinable()) {
             t.join();
             spare_threads_.fetch_add(1);
-        } else {
-            left = make_child(l, depth);
-            right = make_child(r, depth);
         }
         set_child(out_.nodes[node], 0, left);
         set_child(out_.nodes[node], 1, right);
