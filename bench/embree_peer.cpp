@@ -64,7 +64,8 @@ RTCRay to_embree(const Ray& r) {
 
 int main(int argc, char** argv) try {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: embree_peer MESH.obj [--threads N] [--frames N] [--quality high|medium] [--csv FILE]\n");
+        std::fprintf(stderr,
+                     "usage: embree_peer MESH.obj [--threads N] [--frames N] [--quality high|medium] [--csv FILE]\n");
         return 2;
     }
     const std::string mesh_path = argv[1];
@@ -77,7 +78,10 @@ int main(int argc, char** argv) try {
         else if (a == "--frames") frames = std::atoi(next().c_str());
         else if (a == "--quality") quality = next();
         else if (a == "--csv") csv = next();
-        else { std::fprintf(stderr, "embree_peer: unknown option %s\n", a.c_str()); return 2; }
+        else {
+            std::fprintf(stderr, "embree_peer: unknown option %s\n", a.c_str());
+            return 2;
+        }
     }
     Scene scene;
     scene.triangles = load_obj(mesh_path);
@@ -111,7 +115,8 @@ int main(int argc, char** argv) try {
 
     std::printf("embree %s on %s: %zu triangles, build %.1f ms (median of 3), %d threads, median of %d frames\n",
                 quality.c_str(), mesh_path.c_str(), scene.triangles.size(), build_ms, threads, frames);
-    std::printf("%-11s %10s %10s %10s %12s %12s %12s\n", "kind", "rays", "hits", "ms", "Mrays/s", "hit_differs", "t_differs");
+    std::printf("%-11s %10s %10s %10s %12s %12s %12s\n", "kind", "rays", "hits", "ms", "Mrays/s", "hit_differs",
+                "t_differs");
     FILE* out = csv.empty() ? nullptr : std::fopen(csv.c_str(), "a");
     const std::vector<Ray>* sets[3] = {&primary, &shadow, &reflection};
     const char* names[3] = {"primary", "shadow", "reflection"};
@@ -155,8 +160,7 @@ int main(int argc, char** argv) try {
                 hits += prim[i] != k_no_hit;
                 if (h.found() != (prim[i] != k_no_hit)) {
                     ++hit_differs;
-                } else if (h.found() && h.prim != prim[i] &&
-                           std::fabs(h.t - tfar[i]) > 1e-4f * std::fabs(tfar[i])) {
+                } else if (h.found() && h.prim != prim[i] && std::fabs(h.t - tfar[i]) > 1e-4f * std::fabs(tfar[i])) {
                     ++t_differs;  // a different triangle at a different distance
                 }
             }
@@ -164,9 +168,9 @@ int main(int argc, char** argv) try {
         std::printf("%-11s %10zu %10zu %10.2f %12.1f %12zu %12zu\n", names[k], rays.size(), hits, ms,
                     rays.size() / (ms * 1e3), hit_differs, t_differs);
         if (out)
-            std::fprintf(out, "embree-%s,%s,%zu,%s,%zu,%zu,%.3f,%.1f,%zu,%zu,%.1f,%d\n", quality.c_str(), mesh_path.c_str(),
-                         scene.triangles.size(), names[k], rays.size(), hits, ms, rays.size() / (ms * 1e3), hit_differs,
-                         t_differs, build_ms, threads);
+            std::fprintf(out, "embree-%s,%s,%zu,%s,%zu,%zu,%.3f,%.1f,%zu,%zu,%.1f,%d\n", quality.c_str(),
+                         mesh_path.c_str(), scene.triangles.size(), names[k], rays.size(), hits, ms,
+                         rays.size() / (ms * 1e3), hit_differs, t_differs, build_ms, threads);
     }
     if (out) std::fclose(out);
     rtcReleaseScene(sc);

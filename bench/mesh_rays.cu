@@ -56,7 +56,8 @@ double gpu_median_ms(int runs, const std::function<void()>& launch) {
 
 int main(int argc, char** argv) try {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: mesh_rays MESH.obj [--runs N] [--cpu-frames N] [--threads N] [--csv FILE] [--no-cpu]\n");
+        std::fprintf(stderr,
+                     "usage: mesh_rays MESH.obj [--runs N] [--cpu-frames N] [--threads N] [--csv FILE] [--no-cpu]\n");
         return 2;
     }
     const std::string mesh_path = argv[1];
@@ -71,7 +72,10 @@ int main(int argc, char** argv) try {
         else if (a == "--threads") threads = std::atoi(next().c_str());
         else if (a == "--csv") csv = next();
         else if (a == "--no-cpu") run_cpu = false;
-        else { std::fprintf(stderr, "mesh_rays: unknown option %s\n", a.c_str()); return 2; }
+        else {
+            std::fprintf(stderr, "mesh_rays: unknown option %s\n", a.c_str());
+            return 2;
+        }
     }
 
     Scene scene;
@@ -159,19 +163,24 @@ int main(int argc, char** argv) try {
         }
     }
 
-    std::printf("mesh-rays on %s: %zu triangles, load %.0f ms, BVH build %.1f ms (%d threads, median of 5), %zu nodes, depth %d\n",
-                mesh_path.c_str(), scene.triangles.size(), load_ms, build_ms, threads, scene.bvh.nodes.size(), scene.bvh.depth);
+    std::printf(
+        "mesh-rays on %s: %zu triangles, load %.0f ms, BVH build %.1f ms (%d threads, median of 5), %zu nodes, depth "
+        "%d\n",
+        mesh_path.c_str(), scene.triangles.size(), load_ms, build_ms, threads, scene.bvh.nodes.size(), scene.bvh.depth);
     std::printf("GPU: %s, %d SMs; GPU median of %d launches after 3 warm-up, CPU median of %d frames on %d threads\n",
                 prop.name, prop.multiProcessorCount, runs, cpu_frames, threads);
-    std::printf("%-11s %10s %10s %10s %12s %12s %10s\n", "kind", "rays", "hits", "gpu_ms", "gpu_Mrays/s", "cpu_Mrays/s", "mismatch");
+    std::printf("%-11s %10s %10s %10s %12s %12s %10s\n", "kind", "rays", "hits", "gpu_ms", "gpu_Mrays/s", "cpu_Mrays/s",
+                "mismatch");
     FILE* out = csv.empty() ? nullptr : std::fopen(csv.c_str(), "a");
     for (const KindResult& r : results) {
         const double g = r.gpu_ms > 0 ? r.rays / (r.gpu_ms * 1e3) : 0.0;
         const double c = r.cpu_ms > 0 ? r.rays / (r.cpu_ms * 1e3) : 0.0;
-        std::printf("%-11s %10zu %10zu %10.3f %12.1f %12.1f %10zu\n", r.kind, r.rays, r.hits, r.gpu_ms, g, c, r.mismatches);
+        std::printf("%-11s %10zu %10zu %10.3f %12.1f %12.1f %10zu\n", r.kind, r.rays, r.hits, r.gpu_ms, g, c,
+                    r.mismatches);
         if (out)
-            std::fprintf(out, "%s,%zu,%s,%zu,%zu,%.4f,%.1f,%.4f,%.1f,%zu,%.2f\n", mesh_path.c_str(), scene.triangles.size(),
-                         r.kind, r.rays, r.hits, r.gpu_ms, g, r.cpu_ms, c, r.mismatches, build_ms);
+            std::fprintf(out, "%s,%zu,%s,%zu,%zu,%.4f,%.1f,%.4f,%.1f,%zu,%.2f\n", mesh_path.c_str(),
+                         scene.triangles.size(), r.kind, r.rays, r.hits, r.gpu_ms, g, r.cpu_ms, c, r.mismatches,
+                         build_ms);
     }
     if (out) std::fclose(out);
     return 0;

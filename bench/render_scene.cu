@@ -21,7 +21,9 @@ using namespace gpurt::bench;
 
 int main(int argc, char** argv) try {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: render_scene SCENE.txt [--runs N] [--accel bvh|none] [--size WxH] [--png OUT] [--no-cpu]\n");
+        std::fprintf(
+            stderr,
+            "usage: render_scene SCENE.txt [--runs N] [--accel bvh|none] [--size WxH] [--png OUT] [--no-cpu]\n");
         return 2;
     }
     const std::string path = argv[1];
@@ -39,7 +41,10 @@ int main(int argc, char** argv) try {
             const std::string s = next();
             width = std::atoi(s.c_str());
             height = std::atoi(s.substr(s.find('x') + 1).c_str());
-        } else { std::fprintf(stderr, "render_scene: unknown option %s\n", a.c_str()); return 2; }
+        } else {
+            std::fprintf(stderr, "render_scene: unknown option %s\n", a.c_str());
+            return 2;
+        }
     }
     double t0 = now_ms();
     Scene scene = read_scene_file(path);
@@ -74,9 +79,11 @@ int main(int argc, char** argv) try {
     }
     const double k_ms = median(kernel), t_ms = median(total);
     const double rays = static_cast<double>(counts.total());
-    std::printf("render_scene %s on %s: %dx%d depth %d, %zu spheres, %zu triangles, %zu lights, accel %s (build %.1f ms median of 3, read %.0f ms)\n",
-                path.c_str(), prop.name, scene.camera.width, scene.camera.height, scene.depth, scene.spheres.size(),
-                scene.triangles.size(), scene.lights.size(), accel.c_str(), build_ms, read_ms);
+    std::printf(
+        "render_scene %s on %s: %dx%d depth %d, %zu spheres, %zu triangles, %zu lights, accel %s (build %.1f ms median "
+        "of 3, read %.0f ms)\n",
+        path.c_str(), prop.name, scene.camera.width, scene.camera.height, scene.depth, scene.spheres.size(),
+        scene.triangles.size(), scene.lights.size(), accel.c_str(), build_ms, read_ms);
     std::printf("rays: primary %llu shadow %llu reflection %llu refraction %llu total %llu (%.2f per pixel)\n",
                 static_cast<unsigned long long>(counts.primary), static_cast<unsigned long long>(counts.shadow),
                 static_cast<unsigned long long>(counts.reflection), static_cast<unsigned long long>(counts.refraction),
@@ -100,10 +107,12 @@ int main(int argc, char** argv) try {
             off += d > 1;
             max_diff = std::max(max_diff, d);
         }
-        std::printf("cpu: %.1f ms on %d threads (%.3g rays/s, %llu rays); gpu/cpu speed-up %.0fx; pixels off by > 1/255: %zu of %zu (%.4f %%), largest %zu\n",
-                    c_ms, hardware_threads(), static_cast<double>(r.counts.total()) / (c_ms * 1e-3),
-                    static_cast<unsigned long long>(r.counts.total()), c_ms / k_ms, off, cpu_image.rgb.size() / 3,
-                    100.0 * off / (cpu_image.rgb.size() / 3), max_diff);
+        std::printf(
+            "cpu: %.1f ms on %d threads (%.3g rays/s, %llu rays); gpu/cpu speed-up %.0fx; pixels off by > 1/255: %zu "
+            "of %zu (%.4f %%), largest %zu\n",
+            c_ms, hardware_threads(), static_cast<double>(r.counts.total()) / (c_ms * 1e-3),
+            static_cast<unsigned long long>(r.counts.total()), c_ms / k_ms, off, cpu_image.rgb.size() / 3,
+            100.0 * off / (cpu_image.rgb.size() / 3), max_diff);
     }
     return 0;
 } catch (const std::exception& e) {

@@ -33,10 +33,10 @@ struct GpuBenchResult {
     RayCounts counts{};             ///< rays of one frame
     Image image;                    ///< the last frame
     std::string device_name;
-    std::size_t device_bytes = 0;   ///< device memory the render took (cudaMemGetInfo before/after)
-    int registers = 0;              ///< per thread, of the kernel used
-    std::size_t local_bytes = 0;    ///< stack frame per thread, of the kernel used
-    int stack_capacity = 0;         ///< pending-ray entries of the kernel used
+    std::size_t device_bytes = 0;  ///< device memory the render took (cudaMemGetInfo before/after)
+    int registers = 0;             ///< per thread, of the kernel used
+    std::size_t local_bytes = 0;   ///< stack frame per thread, of the kernel used
+    int stack_capacity = 0;        ///< pending-ray entries of the kernel used
 };
 
 /// Kernel variants `gpurt bench` can compare (docs/gpu.md); the defaults are the renderer's.

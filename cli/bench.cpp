@@ -32,10 +32,11 @@ namespace {
 // ---- the thesis's figures (SPEC §7), seconds ----------------------------------------------
 
 const int k_t62_objects[] = {20, 40, 60, 80, 100, 111, 222};
-const double k_t62_gpu[5][7] = {
-    {0.566, 1.032, 1.489, 2.163, 2.461, 2.644, 5.260},  {0.992, 1.762, 2.446, 3.453, 3.742, 4.011, 8.148},
-    {1.393, 2.347, 3.207, 4.434, 4.797, 5.100, 10.567}, {1.911, 3.025, 4.016, 5.412, 5.852, 6.206, 12.809},
-    {2.749, 3.992, 5.119, 6.689, 7.233, 7.646, 15.305}};
+const double k_t62_gpu[5][7] = {{0.566, 1.032, 1.489, 2.163, 2.461, 2.644, 5.260},
+                                {0.992, 1.762, 2.446, 3.453, 3.742, 4.011, 8.148},
+                                {1.393, 2.347, 3.207, 4.434, 4.797, 5.100, 10.567},
+                                {1.911, 3.025, 4.016, 5.412, 5.852, 6.206, 12.809},
+                                {2.749, 3.992, 5.119, 6.689, 7.233, 7.646, 15.305}};
 const int k_t63_objects[] = {20, 30, 40, 50};
 const double k_t63_cpu[4][5] = {{6.00, 10.10, 10.80, 11.00, 11.00},
                                 {8.00, 12.40, 13.80, 13.90, 14.00},
@@ -60,7 +61,7 @@ struct BenchOptions {
     bool quick = false;
     bool no_gpu = false;
     bool stack_compare = false;
-    bool bvh = true;                ///< also time every row through its BVH (GPU)
+    bool bvh = true;                 ///< also time every row through its BVH (GPU)
     bool occupancy_compare = false;  ///< time the depth-4 rows with __launch_bounds__(128, 6 / 8)
     int max_depth = 4;
     std::string csv = "bench.csv";
@@ -226,7 +227,8 @@ void measure(Row& r, const BenchOptions& opt, bool gpu, bool cpu) {
         if (opt.bvh) {
             Scene with_bvh = scene;
             build_scene_bvh(with_bvh);
-            const GpuBenchResult b = bench_gpu(with_bvh, with_bvh.camera, std::max(1, opt.warmup), std::max(1, opt.runs));
+            const GpuBenchResult b =
+                bench_gpu(with_bvh, with_bvh.camera, std::max(1, opt.warmup), std::max(1, opt.runs));
             r.gpu_bvh_ms = median(b.frame_ms);
             r.bvh_match_fraction = match_fraction(b.image, gpu_image);
         }
@@ -278,10 +280,10 @@ void print_row_table(const std::vector<Row>& rows, const std::string& table, con
         std::printf("%-5d %-6d %-5d | %10s %10s %9s | %8s | %10s %8s | %9s %9s | %9s %10s %7s\n", r.objects, r.lights,
                     r.depth, fmt("%.3f", r.gpu_ms).c_str(), fmt("%.3f", r.gpu_kernel_ms).c_str(),
                     fmt("%.2f", rays / (r.gpu_ms * 1e6)).c_str(), fmt("%.3f", r.gpu_bvh_ms).c_str(),
-                    fmt("%.1f", r.cpu_ms).c_str(),
-                    fmt("%.1f", rays / (r.cpu_ms * 1e3)).c_str(), fmt("%.1f", r.cpu_ms / r.gpu_ms).c_str(),
-                    fmt("%.2f", rays / pixels(opt)).c_str(), fmt("%.3f", r.thesis_gpu_s).c_str(),
-                    fmt("%.0f", speedup_thesis).c_str(), fmt("%.3f", 100.0 * r.match_fraction).c_str());
+                    fmt("%.1f", r.cpu_ms).c_str(), fmt("%.1f", rays / (r.cpu_ms * 1e3)).c_str(),
+                    fmt("%.1f", r.cpu_ms / r.gpu_ms).c_str(), fmt("%.2f", rays / pixels(opt)).c_str(),
+                    fmt("%.3f", r.thesis_gpu_s).c_str(), fmt("%.0f", speedup_thesis).c_str(),
+                    fmt("%.3f", 100.0 * r.match_fraction).c_str());
     }
 }
 
@@ -312,21 +314,25 @@ void print_table_63(const std::vector<Row>& rows, const BenchOptions& opt) {
 void write_csv(const std::vector<Row>& rows, const BenchOptions& opt, const std::string& device) {
     std::FILE* f = std::fopen(opt.csv.c_str(), "w");
     if (!f) GPURT_THROW(IoError, "cannot write " + opt.csv);
-    std::fprintf(f,
-                 "table,objects,lights,depth,spheres_only,width,height,gpu_frame_ms,gpu_kernel_ms,gpu_min_ms,gpu_max_ms,"
-                 "gpu_runs,gpu_full_stack_ms,cpu_ms,cpu_runs,cpu_threads,rays,primary,shadow,reflection,refraction,"
-                 "rays_per_pixel,gpu_rays_per_s,cpu_rays_per_s,thesis_gpu_s,thesis_cpu_s,speedup_vs_thesis_gpu,"
-                 "gpu_over_cpu,match_fraction,lit_fraction,registers,local_bytes,stack_capacity,device_bytes,gpu_bvh_ms,"
-                 "bvh_match_fraction,gpu_minblocks6_ms,gpu_minblocks8_ms,gpu_one_block_per_tile_ms,device\n");
+    std::fprintf(
+        f,
+        "table,objects,lights,depth,spheres_only,width,height,gpu_frame_ms,gpu_kernel_ms,gpu_min_ms,gpu_max_ms,"
+        "gpu_runs,gpu_full_stack_ms,cpu_ms,cpu_runs,cpu_threads,rays,primary,shadow,reflection,refraction,"
+        "rays_per_pixel,gpu_rays_per_s,cpu_rays_per_s,thesis_gpu_s,thesis_cpu_s,speedup_vs_thesis_gpu,"
+        "gpu_over_cpu,match_fraction,lit_fraction,registers,local_bytes,stack_capacity,device_bytes,gpu_bvh_ms,"
+        "bvh_match_fraction,gpu_minblocks6_ms,gpu_minblocks8_ms,gpu_one_block_per_tile_ms,device\n");
     const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
     for (const Row& r : rows) {
         const double rays = double(r.counts.total());
-        std::fprintf(f, "%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%d,%s,%s,%d,%d,%.0f,%llu,%llu,%llu,%llu,%s,%s,%s,%s,%s,%s,%s,%s,%s,%d,%zu,%d,%zu,%s,%s,%s,%s,%s,\"%s\"\n",
+        std::fprintf(f,
+                     "%s,%d,%d,%d,%d,%d,%d,%s,%s,%s,%s,%d,%s,%s,%d,%d,%.0f,%llu,%llu,%llu,%llu,%s,%s,%s,%s,%s,%s,%s,%s,"
+                     "%s,%d,%zu,%d,%zu,%s,%s,%s,%s,%s,\"%s\"\n",
                      r.table.c_str(), r.objects, r.lights, r.depth, r.spheres_only ? 1 : 0, opt.size, opt.size,
-                     fmt("%.5f", r.gpu_ms).c_str(), fmt("%.5f", r.gpu_kernel_ms).c_str(), fmt("%.5f", r.gpu_min_ms).c_str(),
-                     fmt("%.5f", r.gpu_max_ms).c_str(), r.has_gpu ? opt.runs : 0, fmt("%.5f", r.gpu_full_stack_ms).c_str(),
-                     fmt("%.3f", r.cpu_ms).c_str(), r.has_cpu ? opt.cpu_runs : 0, threads, rays,
-                     static_cast<unsigned long long>(r.counts.primary), static_cast<unsigned long long>(r.counts.shadow),
+                     fmt("%.5f", r.gpu_ms).c_str(), fmt("%.5f", r.gpu_kernel_ms).c_str(),
+                     fmt("%.5f", r.gpu_min_ms).c_str(), fmt("%.5f", r.gpu_max_ms).c_str(), r.has_gpu ? opt.runs : 0,
+                     fmt("%.5f", r.gpu_full_stack_ms).c_str(), fmt("%.3f", r.cpu_ms).c_str(),
+                     r.has_cpu ? opt.cpu_runs : 0, threads, rays, static_cast<unsigned long long>(r.counts.primary),
+                     static_cast<unsigned long long>(r.counts.shadow),
                      static_cast<unsigned long long>(r.counts.reflection),
                      static_cast<unsigned long long>(r.counts.refraction), fmt("%.4f", rays / pixels(opt)).c_str(),
                      fmt("%.4g", rays / (r.gpu_ms * 1e-3)).c_str(), fmt("%.4g", rays / (r.cpu_ms * 1e-3)).c_str(),
@@ -352,9 +358,15 @@ void write_svg(const std::vector<Row>& rows, const BenchOptions& opt, const std:
     if (!f) GPURT_THROW(IoError, "cannot write " + opt.svg);
     const int W = 1000, H = 460, pw = 400, ph = 320, top = 60, left0 = 70, left1 = 570;
     const char* colors[5] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"};
-    std::fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"sans-serif\" font-size=\"12\">\n", W, H);
+    std::fprintf(f,
+                 "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" font-family=\"sans-serif\" "
+                 "font-size=\"12\">\n",
+                 W, H);
     std::fprintf(f, "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
-    std::fprintf(f, "<text x=\"%d\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">Render time against objects, one line per depth (Table 6.2: %dx%d, 1 light)</text>\n", W / 2, opt.size, opt.size);
+    std::fprintf(f,
+                 "<text x=\"%d\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">Render time against objects, one "
+                 "line per depth (Table 6.2: %dx%d, 1 light)</text>\n",
+                 W / 2, opt.size, opt.size);
     auto panel = [&](int left, const char* title, const char* unit, bool ours) {
         double ymax = 0.0;
         for (const Row* r : t62) ymax = std::max(ymax, ours ? (ours_gpu ? r->gpu_ms : r->cpu_ms) : r->thesis_gpu_s);
@@ -370,19 +382,25 @@ void write_svg(const std::vector<Row>& rows, const BenchOptions& opt, const std:
         const double xmax = 240.0;
         auto X = [&](double objects) { return left + objects / xmax * pw; };
         auto Y = [&](double v) { return top + ph - v / top_value * ph; };
-        std::fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"13\" text-anchor=\"middle\">%s</text>\n", left + pw / 2, top - 12, title);
-        std::fprintf(f, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"black\"/>\n", left, top, pw, ph);
+        std::fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"13\" text-anchor=\"middle\">%s</text>\n", left + pw / 2,
+                     top - 12, title);
+        std::fprintf(f, "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"black\"/>\n", left,
+                     top, pw, ph);
         for (int k = 0; k <= 5; ++k) {
             const double v = top_value * k / 5.0;
-            std::fprintf(f, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", left, Y(v), left + pw, Y(v));
+            std::fprintf(f, "<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", left, Y(v),
+                         left + pw, Y(v));
             std::fprintf(f, "<text x=\"%d\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n", left - 5, Y(v) + 4, v);
         }
         for (int o : {0, 40, 80, 120, 160, 200, 240}) {
-            std::fprintf(f, "<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\" stroke=\"black\"/>\n", X(o), top + ph, X(o), top + ph + 5);
+            std::fprintf(f, "<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\" stroke=\"black\"/>\n", X(o), top + ph,
+                         X(o), top + ph + 5);
             std::fprintf(f, "<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\">%d</text>\n", X(o), top + ph + 18, o);
         }
-        std::fprintf(f, "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">objects</text>\n", left + pw / 2, top + ph + 36);
-        std::fprintf(f, "<text transform=\"translate(%d,%d) rotate(-90)\" text-anchor=\"middle\">time [%s]</text>\n", left - 48, top + ph / 2, unit);
+        std::fprintf(f, "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">objects</text>\n", left + pw / 2,
+                     top + ph + 36);
+        std::fprintf(f, "<text transform=\"translate(%d,%d) rotate(-90)\" text-anchor=\"middle\">time [%s]</text>\n",
+                     left - 48, top + ph / 2, unit);
         for (int d = 0; d <= 4; ++d) {
             std::string pts;
             for (const Row* r : t62) {
@@ -392,21 +410,27 @@ void write_svg(const std::vector<Row>& rows, const BenchOptions& opt, const std:
                 char buf[48];
                 std::snprintf(buf, sizeof buf, "%.1f,%.1f ", X(r->objects), Y(v));
                 pts += buf;
-                std::fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"%s\"/>\n", X(r->objects), Y(v), colors[d]);
+                std::fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"%s\"/>\n", X(r->objects), Y(v),
+                             colors[d]);
             }
             if (!pts.empty())
-                std::fprintf(f, "<polyline points=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\"/>\n", pts.c_str(), colors[d]);
+                std::fprintf(f, "<polyline points=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\"/>\n",
+                             pts.c_str(), colors[d]);
         }
         for (int d = 0; d <= 4; ++d) {  // legend
             const int ly = top + 14 + 16 * d;
-            std::fprintf(f, "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"%s\" stroke-width=\"2\"/>\n", left + 10, ly, left + 30, ly, colors[d]);
+            std::fprintf(f, "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" stroke=\"%s\" stroke-width=\"2\"/>\n",
+                         left + 10, ly, left + 30, ly, colors[d]);
             std::fprintf(f, "<text x=\"%d\" y=\"%d\">depth %d</text>\n", left + 35, ly + 4, d);
         }
     };
     const std::string ours_title = std::string(ours_gpu ? "gpurt GPU: " : "gpurt CPU: ") + device;
     panel(left0, ours_title.c_str(), "ms", true);
     panel(left1, "thesis GPU: GeForce 8600M GT (2010)", "s", false);
-    std::fprintf(f, "<text x=\"%d\" y=\"%d\" font-size=\"11\" fill=\"#555\">medians of %d frames after warm-up; frame time = kernel + copy of the frame to the host (CUDA events), as the thesis timed it</text>\n", left0, H - 12, opt.runs);
+    std::fprintf(f,
+                 "<text x=\"%d\" y=\"%d\" font-size=\"11\" fill=\"#555\">medians of %d frames after warm-up; frame "
+                 "time = kernel + copy of the frame to the host (CUDA events), as the thesis timed it</text>\n",
+                 left0, H - 12, opt.runs);
     std::fprintf(f, "</svg>\n");
     std::fclose(f);
 }
@@ -430,7 +454,8 @@ int run_bench(const BenchOptions& opt) {
 
     std::string why;
     const bool gpu = !opt.no_gpu && gpu_available(why);
-    if (!opt.no_gpu && !gpu) std::fprintf(stderr, "gpurt bench: no usable GPU (%s); timing the CPU only\n", why.c_str());
+    if (!opt.no_gpu && !gpu)
+        std::fprintf(stderr, "gpurt bench: no usable GPU (%s); timing the CPU only\n", why.c_str());
     const std::string cpu_tables = opt.cpu_tables.empty() ? opt.tables : opt.cpu_tables;
     std::string device = "CPU only";
     const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
@@ -450,52 +475,64 @@ int run_bench(const BenchOptions& opt) {
     std::time_t now = std::time(nullptr);
     char date[32];
     std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-    std::printf("gpurt bench, %s; GPU: %s; CPU: %d threads; %dx%d; seed %llu; GPU median of %d frames after %d warm-up; CPU median of %d after 1\n",
-                date, gpu ? device.c_str() : "none", threads, opt.size, opt.size,
-                static_cast<unsigned long long>(opt.seed), opt.runs, opt.warmup, opt.cpu_runs);
-    std::printf("gpu ms = kernel + copy of the frame back (CUDA events, as thesis §6.2); rays = primary + shadow + reflection + refraction;\n"
-                "x thesis = thesis GPU time / our GPU time; match%% = GPU pixels within 1/255 of the CPU image\n");
+    std::printf(
+        "gpurt bench, %s; GPU: %s; CPU: %d threads; %dx%d; seed %llu; GPU median of %d frames after %d warm-up; CPU "
+        "median of %d after 1\n",
+        date, gpu ? device.c_str() : "none", threads, opt.size, opt.size, static_cast<unsigned long long>(opt.seed),
+        opt.runs, opt.warmup, opt.cpu_runs);
+    std::printf(
+        "gpu ms = kernel + copy of the frame back (CUDA events, as thesis §6.2); rays = primary + shadow + reflection "
+        "+ refraction;\n"
+        "x thesis = thesis GPU time / our GPU time; match%% = GPU pixels within 1/255 of the CPU image\n");
     print_row_table(rows, "6.2", opt, "Table 6.2 (1 light, mixed spheres and triangles): time by objects and depth");
-    print_row_table(rows, "lights", opt, "Fig. 6.3 (111 objects): time by lights and depth; thesis s only for sceneTime (5 lights, d4)");
+    print_row_table(rows, "lights", opt,
+                    "Fig. 6.3 (111 objects): time by lights and depth; thesis s only for sceneTime (5 lights, d4)");
     print_row_table(rows, "6.3", opt, "Table 6.3 (spheres only, 3 lights): GPU and CPU");
     print_table_63(rows, opt);
 
     // The issue's targets.
     std::printf("\nTargets (issue 3):\n");
     for (const Row& r : rows)
-        if (r.table == "lights" && r.lights == 5 && r.depth == 4 && r.has_gpu)
-        {
-            std::printf("  111 objects, 5 lights, depth 4, %dx%d, brute force (the thesis's algorithm): %.3f ms GPU "
-                        "(target <= 2 ms: %s); thesis 18.512 s -> %.0fx\n",
-                        opt.size, opt.size, r.gpu_ms, r.gpu_ms <= 2.0 ? "met" : "MISSED", k_scene_time_s * 1000.0 / r.gpu_ms);
+        if (r.table == "lights" && r.lights == 5 && r.depth == 4 && r.has_gpu) {
+            std::printf(
+                "  111 objects, 5 lights, depth 4, %dx%d, brute force (the thesis's algorithm): %.3f ms GPU "
+                "(target <= 2 ms: %s); thesis 18.512 s -> %.0fx\n",
+                opt.size, opt.size, r.gpu_ms, r.gpu_ms <= 2.0 ? "met" : "MISSED", k_scene_time_s * 1000.0 / r.gpu_ms);
             if (!std::isnan(r.gpu_bvh_ms))
-                std::printf("  111 objects, 5 lights, depth 4, %dx%d, through the BVH: %.3f ms GPU (target <= 2 ms: %s); "
-                            "image %.4f %% within 1/255 of brute force\n",
-                            opt.size, opt.size, r.gpu_bvh_ms, r.gpu_bvh_ms <= 2.0 ? "met" : "MISSED",
-                            100.0 * r.bvh_match_fraction);
+                std::printf(
+                    "  111 objects, 5 lights, depth 4, %dx%d, through the BVH: %.3f ms GPU (target <= 2 ms: %s); "
+                    "image %.4f %% within 1/255 of brute force\n",
+                    opt.size, opt.size, r.gpu_bvh_ms, r.gpu_bvh_ms <= 2.0 ? "met" : "MISSED",
+                    100.0 * r.bvh_match_fraction);
         }
     double worst = INFINITY;
     for (const Row& r : rows)
         if (r.table == "6.3" && r.objects == 50 && r.has_gpu && r.has_cpu) {
             worst = std::min(worst, r.cpu_ms / r.gpu_ms);
-            std::printf("  Table 6.3, 50 spheres, depth %d: GPU %.3f ms, CPU %.1f ms (%d threads): %.0fx\n", r.depth, r.gpu_ms,
-                        r.cpu_ms, threads, r.cpu_ms / r.gpu_ms);
+            std::printf("  Table 6.3, 50 spheres, depth %d: GPU %.3f ms, CPU %.1f ms (%d threads): %.0fx\n", r.depth,
+                        r.gpu_ms, r.cpu_ms, threads, r.cpu_ms / r.gpu_ms);
         }
-    if (std::isfinite(worst)) std::printf("  GPU over CPU on the 50-sphere row, smallest: %.0fx (target >= 50x: %s)\n", worst, worst >= 50.0 ? "met" : "MISSED");
+    if (std::isfinite(worst))
+        std::printf("  GPU over CPU on the 50-sphere row, smallest: %.0fx (target >= 50x: %s)\n", worst,
+                    worst >= 50.0 ? "met" : "MISSED");
     if (opt.stack_compare) {
         std::printf("\nStack sized depth+1 against the full 17-entry stack (same image), GPU ms:\n");
         for (const Row& r : rows)
             if (r.has_gpu && !std::isnan(r.gpu_full_stack_ms) && r.table == "lights" && r.lights == 5)
-                std::printf("  111 objects, 5 lights, depth %d: %d entries, %zu B frame, %d regs: %.3f ms; 17 entries: %.3f ms\n", r.depth,
-                            r.stack_capacity, r.local_bytes, r.registers, r.gpu_ms, r.gpu_full_stack_ms);
+                std::printf(
+                    "  111 objects, 5 lights, depth %d: %d entries, %zu B frame, %d regs: %.3f ms; 17 entries: %.3f "
+                    "ms\n",
+                    r.depth, r.stack_capacity, r.local_bytes, r.registers, r.gpu_ms, r.gpu_full_stack_ms);
     }
     if (opt.occupancy_compare) {
-        std::printf("\nKernel variants, depth-4 rows, GPU ms: default (persistent warps) | one block per 8x16 pixels |"
-                    " __launch_bounds__(128,6) | (128,8):\n");
+        std::printf(
+            "\nKernel variants, depth-4 rows, GPU ms: default (persistent warps) | one block per 8x16 pixels |"
+            " __launch_bounds__(128,6) | (128,8):\n");
         for (const Row& r : rows)
             if (r.has_gpu && !std::isnan(r.gpu_mb6_ms))
-                std::printf("  %-28s %d regs %.3f | %.3f | %d regs %.3f | %d regs %.3f\n", row_name(r).c_str(), r.registers,
-                            r.gpu_ms, r.gpu_blocks_ms, r.mb6_registers, r.gpu_mb6_ms, r.mb8_registers, r.gpu_mb8_ms);
+                std::printf("  %-28s %d regs %.3f | %.3f | %d regs %.3f | %d regs %.3f\n", row_name(r).c_str(),
+                            r.registers, r.gpu_ms, r.gpu_blocks_ms, r.mb6_registers, r.gpu_mb6_ms, r.mb8_registers,
+                            r.gpu_mb8_ms);
     }
     write_csv(rows, opt, gpu ? device : "cpu");
     write_svg(rows, opt, gpu ? device : "cpu");
@@ -507,7 +544,8 @@ int run_bench(const BenchOptions& opt) {
 
 void add_bench_command(CLI::App& app) {
     auto opt = std::make_shared<BenchOptions>();
-    CLI::App* cmd = app.add_subcommand("bench", "Re-run the thesis's experiments (Tables 6.2, 6.3, Fig. 6.3) on generated scenes");
+    CLI::App* cmd =
+        app.add_subcommand("bench", "Re-run the thesis's experiments (Tables 6.2, 6.3, Fig. 6.3) on generated scenes");
     cmd->add_option("--tables", opt->tables, "Comma-separated: 6.2, lights (Fig. 6.3), 6.3 (default: all)");
     cmd->add_option("--runs", opt->runs, "Timed GPU frames per row; the median is reported (default 7)");
     cmd->add_option("--warmup", opt->warmup, "Untimed GPU frames per row before timing (default 2)");

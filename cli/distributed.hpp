@@ -54,13 +54,9 @@ inline int exit_status_of(std::exception_ptr error) {
     if (!error) return k_exit_ok;
     try {
         std::rethrow_exception(error);
-    } catch (const InputError&) {
+    } catch (const InputError&) { return k_exit_usage; } catch (const UsageError&) {
         return k_exit_usage;
-    } catch (const UsageError&) {
-        return k_exit_usage;
-    } catch (...) {
-        return k_exit_failure;
-    }
+    } catch (...) { return k_exit_failure; }
 }
 
 }  // namespace gpurt::cli

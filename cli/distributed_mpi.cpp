@@ -48,13 +48,9 @@ void check_mpi(int rc, const char* call) {
 std::string message_of(std::exception_ptr error) {
     try {
         std::rethrow_exception(error);
-    } catch (const std::bad_alloc&) {
-        return "out of memory";
-    } catch (const Error& e) {
+    } catch (const std::bad_alloc&) { return "out of memory"; } catch (const Error& e) {
         return e.what();
-    } catch (const std::exception& e) {
-        return std::string("internal error: ") + e.what();
-    } catch (...) {
+    } catch (const std::exception& e) { return std::string("internal error: ") + e.what(); } catch (...) {
         return "internal error: unknown exception";
     }
 }
@@ -63,17 +59,11 @@ std::string message_of(std::exception_ptr error) {
 int kind_of(std::exception_ptr error) {
     try {
         std::rethrow_exception(error);
-    } catch (const InputError&) {
+    } catch (const InputError&) { return 0; } catch (const UsageError&) {
         return 0;
-    } catch (const UsageError&) {
-        return 0;
-    } catch (const IoError&) {
-        return 1;
-    } catch (const CudaError&) {
+    } catch (const IoError&) { return 1; } catch (const CudaError&) {
         return 2;
-    } catch (...) {
-        return 3;
-    }
+    } catch (...) { return 3; }
 }
 
 /// The source of a rank other than 0: asks rank 0 for each tile.
@@ -168,14 +158,14 @@ public:
         }
     }
 
-    void broadcast(int* values, int n) override {
-        GPURT_MPI(MPI_Bcast(values, n, MPI_INT, 0, MPI_COMM_WORLD));
-    }
+    void broadcast(int* values, int n) override { GPURT_MPI(MPI_Bcast(values, n, MPI_INT, 0, MPI_COMM_WORLD)); }
 
     std::exception_ptr render(TileWorkers& local, const TileGrid& grid, Image& out,
                               const std::function<bool(int, int)>& progress, const std::function<bool()>& keep_going,
                               RayCounts& counts, std::vector<int>& tiles_per_rank) override {
-        const auto render_tile = [&local](int w, int, const TileRect& r, std::uint8_t* rgb) { local.render(w, r, rgb); };
+        const auto render_tile = [&local](int w, int, const TileRect& r, std::uint8_t* rgb) {
+            local.render(w, r, rgb);
+        };
         if (rank_ != 0) return render_remote(local, grid, keep_going, render_tile);
         return render_root(local, grid, out, progress, keep_going, counts, tiles_per_rank, render_tile);
     }
@@ -187,9 +177,7 @@ private:
         std::exception_ptr error;
         try {
             run_tile_workers(tiles, grid, local.count(), render_tile);
-        } catch (...) {
-            error = std::current_exception();
-        }
+        } catch (...) { error = std::current_exception(); }
         Bye bye{error ? 1 : tiles.interrupted() ? 2 : 0, {0, 0, 0, 0}};
         try {
             const RayCounts c = local.counts();
@@ -217,9 +205,7 @@ private:
         std::thread workers([&] {
             try {
                 run_tile_workers(tiles, grid, local_workers, render_tile);
-            } catch (...) {
-                local_error = std::current_exception();
-            }
+            } catch (...) { local_error = std::current_exception(); }
         });
         RayCounts remote{0, 0, 0, 0};
         std::vector<std::uint8_t> message(sizeof(int) + grid.max_tile_bytes());
@@ -239,7 +225,8 @@ private:
                 if (n < 0 || (st.MPI_TAG != k_tag_tile && st.MPI_TAG != k_tag_bye)) {
                     throw std::runtime_error("unexpected MPI message from rank " + std::to_string(st.MPI_SOURCE));
                 }
-                if (static_cast<std::size_t>(n) > message.size()) message.resize(static_cast<std::size_t>(n));  // refused below
+                if (static_cast<std::size_t>(n) > message.size())
+                    message.resize(static_cast<std::size_t>(n));  // refused below
                 GPURT_MPI(MPI_Recv(message.data(), n, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD,
                                    MPI_STATUS_IGNORE));
                 if (st.MPI_TAG == k_tag_bye) {
@@ -283,9 +270,7 @@ private:
                 const RayCounts c = local.counts();
                 counts = RayCounts{c.primary + remote.primary, c.shadow + remote.shadow,
                                    c.reflection + remote.reflection, c.refraction + remote.refraction};
-            } catch (...) {
-                error = std::current_exception();
-            }
+            } catch (...) { error = std::current_exception(); }
         }
         const std::vector<int>& per = tiles.tiles_per_worker();
         tiles_per_rank.assign(static_cast<std::size_t>(size_), 0);

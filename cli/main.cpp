@@ -33,8 +33,8 @@ void print_error(const std::string& message) {
 }
 
 std::string version_text() {
-    return std::string("gpurt ") + GPURT_VERSION_STRING + "\nCUDA renderer: " +
-           (GPURT_CLI_HAS_CUDA ? "built in" : "not built in (CPU only)");
+    return std::string("gpurt ") + GPURT_VERSION_STRING +
+           "\nCUDA renderer: " + (GPURT_CLI_HAS_CUDA ? "built in" : "not built in (CPU only)");
 }
 
 }  // namespace

@@ -35,9 +35,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 constexpr int k_tile = 16;
 constexpr int k_max_threads = 4096;
@@ -175,8 +173,11 @@ ImageSize parse_size(const std::string& text) {
 }
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
-    CLI::App* cmd = app.add_subcommand("render", "Render a scene file (format v1.0 or v1.1) or an OBJ model to a PNG image");
-    cmd->add_option("SCENE", opt.scene_path, "Scene file to render (docs/scene-format.md), or an .obj model: a quick look with a default camera, light and floor")
+    CLI::App* cmd =
+        app.add_subcommand("render", "Render a scene file (format v1.0 or v1.1) or an OBJ model to a PNG image");
+    cmd->add_option("SCENE", opt.scene_path,
+                    "Scene file to render (docs/scene-format.md), or an .obj model: a quick look with a default "
+                    "camera, light and floor")
         ->required()
         ->type_name("FILE");
     cmd->add_option("-o,--output", opt.output_path,
@@ -191,7 +192,8 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
         ->type_name("DEVICE");
     cmd->add_option("--devices", opt.devices,
                     "GPUs to share the frame: 'all' or device numbers, e.g. 0,1 (implies --device gpu). "
-                    "Tiles of " + std::to_string(k_gpu_tile_w) + "x" + std::to_string(k_gpu_tile_h) +
+                    "Tiles of " +
+                        std::to_string(k_gpu_tile_w) + "x" + std::to_string(k_gpu_tile_h) +
                         " pixels are handed out to a host thread per device (two per listed entry), so a "
                         "faster GPU takes more; the image is the same (default: device 0 alone, whole frame)")
         ->type_name("LIST");
@@ -271,7 +273,8 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
 
     const Clock::time_point t_read = Clock::now();
     std::vector<std::string> warnings;
-    p.scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path) : read_scene_file(opt.scene_path, &warnings);
+    p.scene =
+        is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path) : read_scene_file(opt.scene_path, &warnings);
     p.read_ms = ms_since(t_read);
     // The reader words its warnings "FILE:LINE: warning: ...", like a compiler.
     for (const std::string& w : warnings) {
@@ -316,9 +319,7 @@ int run_render_world(const RenderOptions& opt, World& world) {
     std::exception_ptr error;
     try {
         sig = prepare(opt, root, p);
-    } catch (...) {
-        error = std::current_exception();
-    }
+    } catch (...) { error = std::current_exception(); }
     if (const int code = world.agree(error, sig, &any_sig)) return code;
     if (any_sig) return root ? report_interrupt(any_sig, "no image written") : exit_for_signal(any_sig);
 
@@ -342,13 +343,12 @@ int run_render_world(const RenderOptions& opt, World& world) {
                 const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_RANK");
                 devices.push_back(local ? std::atoi(local) % count : 0);
             }
-            workers = make_gpu_tile_workers(p.scene, cam, devices, TileGrid(cam.width, cam.height, shared[0], shared[1]).max_tile_bytes());
+            workers = make_gpu_tile_workers(p.scene, cam, devices,
+                                            TileGrid(cam.width, cam.height, shared[0], shared[1]).max_tile_bytes());
         } else {
             workers = make_cpu_tile_workers(p.scene, cam, opt.threads);
         }
-    } catch (...) {
-        error = std::current_exception();
-    }
+    } catch (...) { error = std::current_exception(); }
     if (const int code = world.agree(error, 0, nullptr)) return code;
 
     const TileGrid grid(cam.width, cam.height, shared[0], shared[1]);
@@ -379,7 +379,8 @@ int run_render_world(const RenderOptions& opt, World& world) {
                                  join_ints(tiles_per_rank, " ") + "; rank 0: " + workers->describe();
         print_stats(opt, p.scene, text, p.read_ms, p.accel_ms, render_ms, write_ms, counts);
     }
-    if (const int s = interrupt_signal()) return report_interrupt(s, ("the image was written to " + opt.output_path).c_str());
+    if (const int s = interrupt_signal())
+        return report_interrupt(s, ("the image was written to " + opt.output_path).c_str());
     return k_exit_ok;
 }
 
@@ -406,12 +407,13 @@ int run_render(const RenderOptions& opt) {
             scene, scene.camera, p.devices,
             TileGrid(scene.camera.width, scene.camera.height, k_gpu_tile_w, k_gpu_tile_h).max_tile_bytes());
         std::vector<int> per_worker;
-        render_frame_tiles(*workers, scene.camera, k_gpu_tile_w, k_gpu_tile_h, image,
-                           [&progress](int done, int total) {
-                               progress.update(done, total);
-                               return interrupt_signal() == 0;
-                           },
-                           &per_worker);
+        render_frame_tiles(
+            *workers, scene.camera, k_gpu_tile_w, k_gpu_tile_h, image,
+            [&progress](int done, int total) {
+                progress.update(done, total);
+                return interrupt_signal() == 0;
+            },
+            &per_worker);
         progress.finish();
         counts = workers->counts();
         device_text = workers->describe() + ", tiles " + std::to_string(k_gpu_tile_w) + "x" +

@@ -14,7 +14,8 @@ namespace {
 class CpuTileWorkers final : public TileWorkers {
 public:
     CpuTileWorkers(const Scene& scene, const Camera& camera, int threads)
-        : view_(make_view(scene)), camera_(camera),
+        : view_(make_view(scene)),
+          camera_(camera),
           per_worker_(static_cast<std::size_t>(threads), RayCounts{0, 0, 0, 0}) {}
     int count() const override { return static_cast<int>(per_worker_.size()); }
     void render(int worker, const TileRect& rect, std::uint8_t* rgb) override {

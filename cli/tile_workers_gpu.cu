@@ -14,7 +14,8 @@ namespace {
 
 class GpuTileWorkers final : public TileWorkers {
 public:
-    GpuTileWorkers(const Scene& scene, const Camera& camera, const std::vector<int>& devices, std::size_t max_tile_bytes)
+    GpuTileWorkers(const Scene& scene, const Camera& camera, const std::vector<int>& devices,
+                   std::size_t max_tile_bytes)
         : pool_(scene, camera, devices, max_tile_bytes), devices_(devices) {}
     int count() const override { return pool_.workers(); }
     void render(int worker, const TileRect& rect, std::uint8_t* rgb) override { pool_.render(worker, rect, rgb); }

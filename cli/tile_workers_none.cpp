@@ -10,8 +10,7 @@ int cuda_device_count(std::string& why) {
     return 0;
 }
 
-std::unique_ptr<TileWorkers> make_gpu_tile_workers(const Scene&, const Camera&, const std::vector<int>&,
-                                                   std::size_t) {
+std::unique_ptr<TileWorkers> make_gpu_tile_workers(const Scene&, const Camera&, const std::vector<int>&, std::size_t) {
     GPURT_THROW(CudaError, "the GPU renderer is not available: this gpurt was built without CUDA");
 }
 

@@ -55,8 +55,8 @@ GPURT_HD GPURT_INLINE RayInv make_ray_inv(const Ray& ray) {
 /// edges). The exit distance is then scaled up by 1 + 4·2⁻²³, which covers the rounding of
 /// both steps, so no primitive lying on a box face is lost (Ize, "Robust BVH Ray
 /// Traversal", JCGT 2013): the BVH is as watertight as the triangle test.
-GPURT_HD GPURT_INLINE bool intersect_aabb(const RayInv& r, const Vec3& lo, const Vec3& hi, float t_min,
-                                          float t_max, float& t_enter) {
+GPURT_HD GPURT_INLINE bool intersect_aabb(const RayInv& r, const Vec3& lo, const Vec3& hi, float t_min, float t_max,
+                                          float& t_enter) {
     const float tx0 = (lo.x - r.origin.x) * r.inv_dir.x, tx1 = (hi.x - r.origin.x) * r.inv_dir.x;
     const float ty0 = (lo.y - r.origin.y) * r.inv_dir.y, ty1 = (hi.y - r.origin.y) * r.inv_dir.y;
     const float tz0 = (lo.z - r.origin.z) * r.inv_dir.z, tz1 = (hi.z - r.origin.z) * r.inv_dir.z;

@@ -23,10 +23,9 @@ private:
 /// (or "FILE: message" when no single line is to blame).
 class InputError : public Error {
 public:
-    InputError(const std::string& file, int line, const std::string& message, const char* src_file,
-               int src_line)
-        : Error(line > 0 ? file + ":" + std::to_string(line) + ": " + message : file + ": " + message,
-                src_file, src_line),
+    InputError(const std::string& file, int line, const std::string& message, const char* src_file, int src_line)
+        : Error(line > 0 ? file + ":" + std::to_string(line) + ": " + message : file + ": " + message, src_file,
+                src_line),
           file_(file),
           line_(line) {}
     const std::string& file() const { return file_; }

@@ -29,9 +29,7 @@ GPURT_HD GPURT_INLINE Vec3 max_v(const Vec3& a, const Vec3& b) {
 }
 
 /// Component `axis` (0, 1, 2) of v, with a run-time index that stays in registers.
-GPURT_HD GPURT_INLINE float component(const Vec3& v, int axis) {
-    return axis == 0 ? v.x : (axis == 1 ? v.y : v.z);
-}
+GPURT_HD GPURT_INLINE float component(const Vec3& v, int axis) { return axis == 0 ? v.x : (axis == 1 ? v.y : v.z); }
 
 /// Index (0, 1, 2) of the component of largest magnitude; ties go to the lower axis.
 GPURT_HD GPURT_INLINE int max_abs_axis(const Vec3& v) {

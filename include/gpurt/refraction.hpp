@@ -11,9 +11,7 @@ GPURT_HD GPURT_INLINE Vec3 facing_normal(const Vec3& geometric_normal, const Vec
 }
 
 /// Mirror direction R = D − 2(n·D)n of unit direction D about unit normal n (§2.3.1).
-GPURT_HD GPURT_INLINE Vec3 reflect_dir(const Vec3& d, const Vec3& n) {
-    return d - (2.0f * glm::dot(n, d)) * n;
-}
+GPURT_HD GPURT_INLINE Vec3 reflect_dir(const Vec3& d, const Vec3& n) { return d - (2.0f * glm::dot(n, d)) * n; }
 
 /// Snell refraction of unit D through a surface with unit facing normal n (n·D ≤ 0),
 /// η = n1/n2 (§2.3.2): T = η·D + (η·c − sqrt(1 − η²(1 − c²)))·n, c = −n·D.

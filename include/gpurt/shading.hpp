@@ -20,9 +20,9 @@ struct RayCounts {
 /// `p` is the hit point, `n` the facing unit normal, `r` the mirror direction of the view
 /// ray, `origin` the offset point P + ε·n where shadow rays start. A light with n·L ≤ 0
 /// adds nothing and costs no shadow ray. `shadow_rays` is incremented per shadow ray.
-GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const Vec3& p, const Vec3& origin,
-                                       const Vec3& n, const Vec3& r, const Vec3& color,
-                                       const Material& m, std::uint64_t& shadow_rays) {
+GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const Vec3& p, const Vec3& origin, const Vec3& n,
+                                       const Vec3& r, const Vec3& color, const Material& m,
+                                       std::uint64_t& shadow_rays) {
     Vec3 sum(0.0f);
     for (std::uint32_t i = 0; i < scene.light_count; ++i) {
         const PointLight light = scene.lights[i];

@@ -26,8 +26,7 @@ static_assert(sizeof(Sphere) == 32, "Sphere crosses to the device as 32 bytes");
 /// wholly behind the ray, or one the ray misses (t_h² < 0), is a miss. A tangent ray
 /// (t_h² = 0) hits once. NaN in any input gives a miss (all comparisons fail).
 /// `dir` must be unit length.
-GPURT_HD GPURT_INLINE bool intersect_sphere(const Ray& ray, const Vec3& center, float radius,
-                                            float& t_out) {
+GPURT_HD GPURT_INLINE bool intersect_sphere(const Ray& ray, const Vec3& center, float radius, float& t_out) {
     const Vec3 v = center - ray.origin;
     const float t_c = glm::dot(v, ray.dir);
     const Vec3 off = v - t_c * ray.dir;
@@ -48,8 +47,6 @@ GPURT_HD GPURT_INLINE bool intersect_sphere(const Ray& ray, const Vec3& center, 
 /// the mirror and refracted rays built from it are then not unit either, the next sphere
 /// test (which assumes |D| = 1) misses the surface by more than ε and the ray hits its own
 /// sphere again (found by the golden tests' independent tracer in scenes/many.txt).
-GPURT_HD GPURT_INLINE Vec3 sphere_normal(const Sphere& s, const Vec3& p) {
-    return glm::normalize(p - s.center);
-}
+GPURT_HD GPURT_INLINE Vec3 sphere_normal(const Sphere& s, const Vec3& p) { return glm::normalize(p - s.center); }
 
 }  // namespace gpurt

@@ -76,8 +76,8 @@ GPURT_HD GPURT_INLINE Vec3 trace_tree(const SceneView& scene, const Ray& primary
             stack[top++] = PendingRay{t_ray, node.weight * m.transparency, next, RayKind::refraction};
         }
         if (m.reflection > 0.0f) {
-            stack[top++] = PendingRay{Ray{above, 0.0f, r, infinity_f()}, node.weight * m.reflection, next,
-                                      RayKind::reflection};
+            stack[top++] =
+                PendingRay{Ray{above, 0.0f, r, infinity_f()}, node.weight * m.reflection, next, RayKind::reflection};
         }
     }
     return color;

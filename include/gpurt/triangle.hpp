@@ -65,8 +65,8 @@ GPURT_HD GPURT_INLINE float diff_of_products(float a, float b, float c, float d)
 /// (surfaces are two-sided); false otherwise, t_out untouched. A ray exactly through a
 /// shared edge or vertex hits at least one of the triangles there. A degenerate triangle
 /// (zero area) and a ray in its plane are misses. NaN input is a miss.
-GPURT_HD GPURT_INLINE bool intersect_triangle(const Ray& ray, const WatertightRay& w, const Vec3& a,
-                                              const Vec3& b, const Vec3& c, float& t_out) {
+GPURT_HD GPURT_INLINE bool intersect_triangle(const Ray& ray, const WatertightRay& w, const Vec3& a, const Vec3& b,
+                                              const Vec3& c, float& t_out) {
     const Vec3 pa = a - ray.origin;
     const Vec3 pb = b - ray.origin;
     const Vec3 pc = c - ray.origin;

@@ -91,8 +91,7 @@ protected:
     }
     independent::World world() const {
         const golden::Case& c = GetParam();
-        return independent::resized(independent::load_world(golden::scene_path(k_source_dir, c)), c.width,
-                                    c.height);
+        return independent::resized(independent::load_world(golden::scene_path(k_source_dir, c)), c.width, c.height);
     }
 };
 
@@ -146,9 +145,10 @@ void expect_matches_reference(const golden::Case& c, const Png& ref, bool bvh) {
         }
     }
     const long long total = static_cast<long long>(image.width) * image.height;
-    std::printf("[golden] %s%s: %dx%d, %lld of %lld pixels differ from the reference, %lld by more than 1/255 "
-                "(largest %d/255)\n",
-                c.name, bvh ? " (BVH)" : "", image.width, image.height, differing, total, over_one, worst);
+    std::printf(
+        "[golden] %s%s: %dx%d, %lld of %lld pixels differ from the reference, %lld by more than 1/255 "
+        "(largest %d/255)\n",
+        c.name, bvh ? " (BVH)" : "", image.width, image.height, differing, total, over_one, worst);
     EXPECT_LE(over_one * 1000, total) << over_one << " pixels differ by more than 1/255" << k_regen_hint;
 }
 
@@ -195,12 +195,13 @@ TEST_P(Golden, chosen_pixels_match_independent_tracer) {
         if (d > 1) {
             ++mismatches;
             ADD_FAILURE() << c.name << " pixel (" << ij.first << ", " << ij.second << ") "
-                          << independent::kind_name(p.kind) << ": reference " << int(r[0]) << " " << int(r[1])
-                          << " " << int(r[2]) << ", independent " << p.rgb[0] << " " << p.rgb[1] << " " << p.rgb[2];
+                          << independent::kind_name(p.kind) << ": reference " << int(r[0]) << " " << int(r[1]) << " "
+                          << int(r[2]) << ", independent " << p.rgb[0] << " " << p.rgb[1] << " " << p.rgb[2];
         }
     }
     std::string mix;
-    for (const auto& kv : checked) mix += " " + std::string(independent::kind_name(kv.first)) + "=" + std::to_string(kv.second);
+    for (const auto& kv : checked)
+        mix += " " + std::string(independent::kind_name(kv.first)) + "=" + std::to_string(kv.second);
     std::printf("[golden] %s: %zu chosen pixels checked (%s ), %d off by more than 1/255\n", c.name, chosen.size(),
                 mix.c_str(), mismatches);
     // A scene of objects on black must be checked on objects, not only on the background.
@@ -252,10 +253,10 @@ TEST_P(Golden, whole_image_matches_independent_tracer) {
         all.stable_off_at.insert(all.stable_off_at.end(), t.stable_off_at.begin(), t.stable_off_at.end());
     }
     const long long total = all.stable + all.unstable;
-    std::printf("[golden] %s vs independent tracer: %lld stable pixels, %lld of them off by more than 1/255; "
-                "%lld pixels on edges, %lld of them off; %lld of %lld off in all\n",
-                c.name, all.stable, all.stable_off, all.unstable, all.unstable_off,
-                all.stable_off + all.unstable_off, total);
+    std::printf(
+        "[golden] %s vs independent tracer: %lld stable pixels, %lld of them off by more than 1/255; "
+        "%lld pixels on edges, %lld of them off; %lld of %lld off in all\n",
+        c.name, all.stable, all.stable_off, all.unstable, all.unstable_off, all.stable_off + all.unstable_off, total);
     for (const auto& xy : all.stable_off_at) {
         const std::uint8_t* r = ref.pixel(xy.first, xy.second);
         const Probe p = probe(tracer, xy.first, xy.second);

@@ -100,12 +100,12 @@ TEST(GpuSphere, TWindowAndNaN) {
     GPURT_REQUIRE_GPU();
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const std::vector<SphereQuery> q = {
-        {ray({0, 0, -10}, {0, 0, 1}, 9.0f), Vec3(0.0f), 2.0f},            // far root 12
-        {ray({0, 0, -10}, {0, 0, 1}, 12.0f), Vec3(0.0f), 2.0f},           // open interval: miss
-        {ray({0, 0, -10}, {0, 0, 1}, 8.0f), Vec3(0.0f), 2.0f},            // t_min = near root: far root
-        {ray({0, 0, -10}, {0, 0, 1}, 0.0f, 8.0f), Vec3(0.0f), 2.0f},      // t_max = near root: miss
-        {ray({0, 0, -10}, {0, 0, 1}, 0.0f, 8.5f), Vec3(0.0f), 2.0f},      // 8
-        {ray({0, 0, -10}, {0, 0, 1}, 9.0f, 11.0f), Vec3(0.0f), 2.0f},     // both roots outside: miss
+        {ray({0, 0, -10}, {0, 0, 1}, 9.0f), Vec3(0.0f), 2.0f},         // far root 12
+        {ray({0, 0, -10}, {0, 0, 1}, 12.0f), Vec3(0.0f), 2.0f},        // open interval: miss
+        {ray({0, 0, -10}, {0, 0, 1}, 8.0f), Vec3(0.0f), 2.0f},         // t_min = near root: far root
+        {ray({0, 0, -10}, {0, 0, 1}, 0.0f, 8.0f), Vec3(0.0f), 2.0f},   // t_max = near root: miss
+        {ray({0, 0, -10}, {0, 0, 1}, 0.0f, 8.5f), Vec3(0.0f), 2.0f},   // 8
+        {ray({0, 0, -10}, {0, 0, 1}, 9.0f, 11.0f), Vec3(0.0f), 2.0f},  // both roots outside: miss
         {Ray{Vec3(nan, 0, -10), 0.0f, Vec3(0, 0, 1), infinity_f()}, Vec3(0.0f), 2.0f},
         {ray({0, 0, -10}, {0, 0, 1}), Vec3(0.0f), nan},
     };
@@ -244,9 +244,10 @@ TEST(GpuTriangle, SharedEdgeIsWatertightAndAgreesWithHost) {
     // off for t up to 20: the rays 1e-6 beside the diagonal are as knife-edged as those on
     // it. Either answer is watertight, so host/device differences are counted, not failed;
     // the assertion above (no ray through neither triangle) is the test.
-    std::printf("TRIANGLE shared-edge: %d rays beside the edge, %d host/device decisions differ; "
-                "%zu rays exactly on it, %d differ; none slipped through on the GPU\n",
-                off_edge, host_differs, q1.size() - off_edge, on_edge_differs);
+    std::printf(
+        "TRIANGLE shared-edge: %d rays beside the edge, %d host/device decisions differ; "
+        "%zu rays exactly on it, %d differ; none slipped through on the GPU\n",
+        off_edge, host_differs, q1.size() - off_edge, on_edge_differs);
     RecordProperty("host_device_decisions_differing", host_differs + on_edge_differs);
 }
 

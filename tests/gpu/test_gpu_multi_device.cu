@@ -53,10 +53,10 @@ TEST(GpuMultiDevice, TiledFrameOnListedDevicesEqualsTheWholeFrame) {
     };
     const Case cases[] = {
         {"whitted.txt", false, {0}, cuda::k_device_tile_w, cuda::k_device_tile_h},
-        {"whitted.txt", false, {0, 0}, 37, 23},   // tiles not a multiple of the 8 x 4 warp tile
+        {"whitted.txt", false, {0, 0}, 37, 23},  // tiles not a multiple of the 8 x 4 warp tile
         {"whitted.txt", true, {0, 0, 0}, 64, 64},
         {"many.txt", true, {0, 0}, 100, 30},
-        {"many.txt", false, {0}, 1000, 1000},     // one tile larger than the frame
+        {"many.txt", false, {0}, 1000, 1000},  // one tile larger than the frame
     };
     for (const Case& c : cases) {
         const Scene s = small_scene(c.scene, 403, 219, c.bvh);
@@ -71,8 +71,7 @@ TEST(GpuMultiDevice, TiledFrameOnListedDevicesEqualsTheWholeFrame) {
         for (int d : c.devices) what += " " + std::to_string(d);
         what += ", tile " + std::to_string(c.tile_w) + "x" + std::to_string(c.tile_h);
         Image tiled;
-        const cuda::MultiDeviceResult r =
-            cuda::render_frame_devices(s, s.camera, c.devices, tiled, c.tile_w, c.tile_h);
+        const cuda::MultiDeviceResult r = cuda::render_frame_devices(s, s.camera, c.devices, tiled, c.tile_w, c.tile_h);
         ASSERT_EQ(tiled.width, 403) << what;
         ASSERT_EQ(tiled.height, 219) << what;
         EXPECT_EQ(differing_bytes(tiled, whole), 0) << what;
@@ -128,8 +127,9 @@ TEST(GpuMultiDevice, RectOutsideTheFrameIsRefused) {
     cuda::DeviceScene d_scene(s);
     cuda::DeviceBuffer<std::uint8_t> frame(64 * 48 * 3);
     cuda::DeviceBuffer<unsigned long long> counts(cuda::k_device_counter_count);
-    EXPECT_THROW(cuda::launch_render_rect(d_scene.view(), s.camera, TileRect{0, 0, 65, 48}, frame.data(), counts.data()),
-                 UsageError);
+    EXPECT_THROW(
+        cuda::launch_render_rect(d_scene.view(), s.camera, TileRect{0, 0, 65, 48}, frame.data(), counts.data()),
+        UsageError);
     EXPECT_THROW(cuda::launch_render_rect(d_scene.view(), s.camera, TileRect{5, 5, 5, 9}, frame.data(), counts.data()),
                  UsageError);
 }

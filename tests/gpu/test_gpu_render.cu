@@ -57,9 +57,10 @@ ImageDiff compare(const Image& a, const Image& b) {
 
 /// One summary line per comparison, grep-able by tools/gpu-suite.sh ("IMAGE name ...").
 void report(const std::string& name, const ImageDiff& d, const RayCounts& cpu, const RayCounts& gpu, float gpu_ms) {
-    std::printf("IMAGE %-26s pixels %8zu exact %8zu within1/255 %8zu (%.4f %%) max %3d  rays cpu %llu gpu %llu  gpu %.3f ms\n",
-                name.c_str(), d.pixels, d.exact, d.within1, 100.0 * d.fraction_within1(), d.max_diff,
-                static_cast<unsigned long long>(cpu.total()), static_cast<unsigned long long>(gpu.total()), gpu_ms);
+    std::printf(
+        "IMAGE %-26s pixels %8zu exact %8zu within1/255 %8zu (%.4f %%) max %3d  rays cpu %llu gpu %llu  gpu %.3f ms\n",
+        name.c_str(), d.pixels, d.exact, d.within1, 100.0 * d.fraction_within1(), d.max_diff,
+        static_cast<unsigned long long>(cpu.total()), static_cast<unsigned long long>(gpu.total()), gpu_ms);
     std::fflush(stdout);
 }
 
@@ -80,7 +81,8 @@ ImageDiff gpu_against_cpu(const std::string& name, const Scene& scene, Image* gp
     const ImageDiff d = compare(cpu, gpu);
     report(name, d, rc.counts, gc, t.total_ms);
     EXPECT_EQ(d.pixels, static_cast<std::size_t>(scene.camera.width) * scene.camera.height);
-    EXPECT_GE(d.fraction_within1(), 0.999) << name << ": " << d.pixels - d.within1 << " pixels differ by more than 1/255";
+    EXPECT_GE(d.fraction_within1(), 0.999)
+        << name << ": " << d.pixels - d.within1 << " pixels differ by more than 1/255";
     EXPECT_EQ(rc.counts.primary, gc.primary) << name;
     // A grazing hit decided the other way changes a subtree; the totals stay within 0.1 %.
     EXPECT_NEAR(double(gc.total()), double(rc.counts.total()), 1e-3 * double(rc.counts.total()) + 8) << name;
@@ -191,8 +193,8 @@ TEST(GpuRender, GeneratedBenchScenesMatchTheCpu) {
         int objects, lights, depth;
         bool spheres_only;
     };
-    const Row rows[] = {{111, 5, 4, false}, {222, 1, 4, false}, {20, 1, 0, false}, {50, 3, 4, true}, {20, 3, 2, true},
-                        {111, 8, 7, false}, {40, 2, 12, false}};
+    const Row rows[] = {{111, 5, 4, false}, {222, 1, 4, false}, {20, 1, 0, false}, {50, 3, 4, true},
+                        {20, 3, 2, true},   {111, 8, 7, false}, {40, 2, 12, false}};
     for (const Row& r : rows) {
         GeneratorOptions o;
         o.objects = r.objects;

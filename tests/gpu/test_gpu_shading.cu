@@ -26,7 +26,8 @@ double angle_between(const Vec3& a, const Vec3& b) {
     const double cx = double(a.y) * b.z - double(a.z) * b.y;
     const double cy = double(a.z) * b.x - double(a.x) * b.z;
     const double cz = double(a.x) * b.y - double(a.y) * b.x;
-    return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z);
+    return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz),
+                      double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z);
 }
 
 struct RefractQuery {
@@ -59,7 +60,8 @@ TEST(GpuRefraction, SnellsLawAndTotalInternalReflectionOnRandomFrames) {
         if (glm::length(side) < 0.1f) continue;
         side = glm::normalize(side);
         const double theta1 = rng.unit() * (k_pi / 2.0 - 1e-3);
-        const Vec3 d = glm::normalize(static_cast<float>(std::sin(theta1)) * side - static_cast<float>(std::cos(theta1)) * n);
+        const Vec3 d =
+            glm::normalize(static_cast<float>(std::sin(theta1)) * side - static_cast<float>(std::cos(theta1)) * n);
         const double n1 = rng.chance(0.5) ? 1.0 : 1.0 + 1.5 * rng.unit();
         const double n2 = rng.chance(0.5) ? 1.0 : 1.0 + 1.5 * rng.unit();
         q.push_back({d, n, static_cast<float>(n1 / n2)});
@@ -125,8 +127,8 @@ struct ShadeFn {
         const Vec3 p(0.0f, 1.0f, 0.0f), n(0.0f, 1.0f, 0.0f);
         const Vec3 r = reflect_dir(q.view_dir, n);
         std::uint64_t shadow = 0;
-        const Vec3 c = local_color(scene, p, p + scene.epsilon * n, n, r, scene.spheres[0].color,
-                                   scene.materials[0], shadow);
+        const Vec3 c =
+            local_color(scene, p, p + scene.epsilon * n, n, r, scene.spheres[0].color, scene.materials[0], shadow);
         return ShadeOut{c, 0u, shadow};
     }
 };
@@ -241,8 +243,7 @@ TEST(GpuTrace, RayTreeMatchesHostOnRandomScenesAtEveryDepth) {
             const Vec3 c = trace_tree(host, primaries[i], hc);
             ++rays;
             const bool same_bytes = to_byte(c.x) == to_byte(dev[i].color.x) &&
-                                    to_byte(c.y) == to_byte(dev[i].color.y) &&
-                                    to_byte(c.z) == to_byte(dev[i].color.z);
+                                    to_byte(c.y) == to_byte(dev[i].color.y) && to_byte(c.z) == to_byte(dev[i].color.z);
             const float diff = glm::length(c - dev[i].color);
             color_differs += !same_bytes && diff > 2.0f / 255.0f;
             count_differs += hc.total() != dev[i].counts.total();

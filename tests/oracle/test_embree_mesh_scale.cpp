@@ -204,10 +204,10 @@ Hit exact_closest(const std::vector<Triangle>& tris, const Ray& r, double& t_bes
 
 struct Tally {
     std::uint64_t rays = 0, both_miss = 0, same_hit = 0, ties = 0;
-    std::uint64_t hit_miss = 0;       ///< one hits, the other misses
-    std::uint64_t t_differs = 0;      ///< both hit, t not within 1e-4 relative
-    std::uint64_t unexplained = 0;    ///< disagreements the judge does not explain
-    std::uint64_t unjudged = 0;       ///< disagreements past k_max_judged
+    std::uint64_t hit_miss = 0;     ///< one hits, the other misses
+    std::uint64_t t_differs = 0;    ///< both hit, t not within 1e-4 relative
+    std::uint64_t unexplained = 0;  ///< disagreements the judge does not explain
+    std::uint64_t unjudged = 0;     ///< disagreements past k_max_judged
     std::uint64_t gpurt_hits = 0;
     std::uint64_t any_hit_rays = 0, any_hit_disagree = 0;  ///< occluded(): gpurt vs Embree
     std::uint64_t any_hit_inconsistent = 0;                ///< gpurt occluded() != closest_hit().found()
@@ -241,8 +241,8 @@ struct Judged {
 
 /// Compares one ray (closest hit; and any-hit when `any_hit`), adding to `t`. Writes gpurt's
 /// hit to `*gpurt_hit` when not null.
-void compare_ray(const std::vector<Triangle>& tris, const SceneView& v, const EmbreeMesh& e, const Ray& r,
-                 bool any_hit, const char* kind, Judged& judged, Tally& t, Hit* gpurt_hit) {
+void compare_ray(const std::vector<Triangle>& tris, const SceneView& v, const EmbreeMesh& e, const Ray& r, bool any_hit,
+                 const char* kind, Judged& judged, Tally& t, Hit* gpurt_hit) {
     ++t.rays;
     const Hit g = closest_hit(v, r);
     const Hit h = e.closest(r);
@@ -284,19 +284,20 @@ void compare_ray(const std::vector<Triangle>& tris, const SceneView& v, const Em
     if (g.found()) margin = std::min(margin, triangle_margin(tris[g.prim], r, tg));
     if (h.found()) margin = std::min(margin, triangle_margin(tris[h.prim], r, th));
     const Hit x = exact_closest(tris, r, tx);
-    const bool gpurt_exact = (!x.found() && !g.found()) ||
-                             (x.found() && g.found() && (x.prim == g.prim || t_close(g.t, tx)) &&
-                              std::fabs(g.t - tx) <= k_rel_tol * tx + 1e-6);
+    const bool gpurt_exact =
+        (!x.found() && !g.found()) || (x.found() && g.found() && (x.prim == g.prim || t_close(g.t, tx)) &&
+                                       std::fabs(g.t - tx) <= k_rel_tol * tx + 1e-6);
     const bool knife_edge = margin < 1e-4;
     if (!gpurt_exact && !knife_edge) ++t.unexplained;
     std::lock_guard<std::mutex> lock(judged.mutex);
     if (judged.printed++ < 5) {
-        std::printf("[ oracle ] %s disagreement (%s): o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g): gpurt %s tri %u t %.9g, "
-                    "embree %s tri %u t %.9g; exact %s tri %u t %.9g; margin %.3g\n",
-                    kind, gpurt_exact ? "gpurt matches double precision" : (knife_edge ? "knife edge" : "UNEXPLAINED"),
-                    r.origin.x, r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, g.found() ? "hit" : "miss",
-                    g.found() ? g.prim : 0u, g.t, h.found() ? "hit" : "miss", h.found() ? h.prim : 0u, h.t,
-                    x.found() ? "hit" : "miss", x.found() ? x.prim : 0u, tx, margin);
+        std::printf(
+            "[ oracle ] %s disagreement (%s): o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g): gpurt %s tri %u t %.9g, "
+            "embree %s tri %u t %.9g; exact %s tri %u t %.9g; margin %.3g\n",
+            kind, gpurt_exact ? "gpurt matches double precision" : (knife_edge ? "knife edge" : "UNEXPLAINED"),
+            r.origin.x, r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, g.found() ? "hit" : "miss",
+            g.found() ? g.prim : 0u, g.t, h.found() ? "hit" : "miss", h.found() ? h.prim : 0u, h.t,
+            x.found() ? "hit" : "miss", x.found() ? x.prim : 0u, tx, margin);
     }
 }
 
@@ -327,8 +328,9 @@ std::vector<Ray> random_rays(const bench::MeshRaysSetup& s, std::size_t n, std::
         for (std::size_t i = first; i < last; ++i) {
             test::Rng rng(seed * 0x100000000ull + i);
             const Vec3 on_sphere = c + s.radius * rng.unit_vector();
-            const Vec3 in_box = s.box.lo + Vec3(rng.uniform(0.0f, 1.0f), rng.uniform(0.0f, 1.0f),
-                                                rng.uniform(0.0f, 1.0f)) * s.box.extent();
+            const Vec3 in_box =
+                s.box.lo +
+                Vec3(rng.uniform(0.0f, 1.0f), rng.uniform(0.0f, 1.0f), rng.uniform(0.0f, 1.0f)) * s.box.extent();
             Vec3 o, d;
             switch (i % 3) {
                 case 0:
@@ -351,15 +353,16 @@ std::vector<Ray> random_rays(const bench::MeshRaysSetup& s, std::size_t n, std::
 }
 
 void print(const char* mesh, const char* kind, const Tally& t) {
-    std::printf("[ oracle ] %s %s: %llu rays, %llu gpurt hits: %llu both miss, %llu same triangle (max rel dt %.2e), "
-                "%llu ties; %llu hit/miss disagree, %llu t differs, %llu unexplained, %llu unjudged",
-                mesh, kind, (unsigned long long)t.rays, (unsigned long long)t.gpurt_hits,
-                (unsigned long long)t.both_miss, (unsigned long long)t.same_hit, t.max_rel_t,
-                (unsigned long long)t.ties, (unsigned long long)t.hit_miss, (unsigned long long)t.t_differs,
-                (unsigned long long)t.unexplained, (unsigned long long)t.unjudged);
+    std::printf(
+        "[ oracle ] %s %s: %llu rays, %llu gpurt hits: %llu both miss, %llu same triangle (max rel dt %.2e), "
+        "%llu ties; %llu hit/miss disagree, %llu t differs, %llu unexplained, %llu unjudged",
+        mesh, kind, (unsigned long long)t.rays, (unsigned long long)t.gpurt_hits, (unsigned long long)t.both_miss,
+        (unsigned long long)t.same_hit, t.max_rel_t, (unsigned long long)t.ties, (unsigned long long)t.hit_miss,
+        (unsigned long long)t.t_differs, (unsigned long long)t.unexplained, (unsigned long long)t.unjudged);
     if (t.any_hit_rays)
-        std::printf("; any-hit: %llu rays, %llu disagree, %llu gpurt occluded != closest", (unsigned long long)t.any_hit_rays,
-                    (unsigned long long)t.any_hit_disagree, (unsigned long long)t.any_hit_inconsistent);
+        std::printf("; any-hit: %llu rays, %llu disagree, %llu gpurt occluded != closest",
+                    (unsigned long long)t.any_hit_rays, (unsigned long long)t.any_hit_disagree,
+                    (unsigned long long)t.any_hit_inconsistent);
     std::printf("\n");
     std::fflush(stdout);
 }
@@ -418,9 +421,10 @@ void oracle_at_scale(const char* file_name, std::size_t expect_triangles, std::u
     Tally all;
     for (const Tally* t : {&tp, &ts, &tr, &tx}) all.add(*t);
     print(file_name, "all", all);
-    std::printf("[ oracle ] %s: %zu triangles; load %.2f s, gpurt BVH build %.2f s, Embree build %.2f s, "
-                "both tracing + checks %.2f s on %u threads\n",
-                file_name, s.triangles.size(), t_load, t_bvh, t_embree, t_trace, thread_count());
+    std::printf(
+        "[ oracle ] %s: %zu triangles; load %.2f s, gpurt BVH build %.2f s, Embree build %.2f s, "
+        "both tracing + checks %.2f s on %u threads\n",
+        file_name, s.triangles.size(), t_load, t_bvh, t_embree, t_trace, thread_count());
     ::testing::Test::RecordProperty("rays", std::to_string(all.rays));
     ::testing::Test::RecordProperty("hit_miss_disagreements", std::to_string(all.hit_miss));
     ::testing::Test::RecordProperty("t_differs", std::to_string(all.t_differs));

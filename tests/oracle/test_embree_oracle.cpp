@@ -194,12 +194,12 @@ struct Tally {
     std::uint64_t sphere_hits = 0, triangle_hits = 0;
     double max_rel_t = 0.0;
     void print(const char* what) const {
-        std::printf("[ oracle ] %s: %llu rays: %llu both miss, %llu same hit (max rel dt %.2e), %llu ties, "
-                    "%llu disagree (%llu unexplained by double precision); hits on spheres %llu, triangles %llu\n",
-                    what, (unsigned long long)rays, (unsigned long long)both_miss, (unsigned long long)agree_hit,
-                    max_rel_t, (unsigned long long)ties, (unsigned long long)disagree,
-                    (unsigned long long)unexplained, (unsigned long long)sphere_hits,
-                    (unsigned long long)triangle_hits);
+        std::printf(
+            "[ oracle ] %s: %llu rays: %llu both miss, %llu same hit (max rel dt %.2e), %llu ties, "
+            "%llu disagree (%llu unexplained by double precision); hits on spheres %llu, triangles %llu\n",
+            what, (unsigned long long)rays, (unsigned long long)both_miss, (unsigned long long)agree_hit, max_rel_t,
+            (unsigned long long)ties, (unsigned long long)disagree, (unsigned long long)unexplained,
+            (unsigned long long)sphere_hits, (unsigned long long)triangle_hits);
     }
 };
 
@@ -207,8 +207,7 @@ bool t_close(double a, double b) { return std::fabs(a - b) <= k_rel_tol * std::m
 
 /// Compares one ray; on a disagreement asks the double-precision judge whether it is a
 /// knife-edge case (margin below 1e-4 for one of the primitives involved).
-void compare_ray(const Scene& s, const SceneView& v, const EmbreeScene& e, const Ray& r, Tally& tally,
-                 int& reported) {
+void compare_ray(const Scene& s, const SceneView& v, const EmbreeScene& e, const Ray& r, Tally& tally, int& reported) {
     ++tally.rays;
     const Hit g = closest_hit(v, r);
     const Hit h = e.closest(r);
@@ -241,11 +240,12 @@ void compare_ray(const Scene& s, const SceneView& v, const EmbreeScene& e, const
     const bool knife_edge = margin < 1e-4;
     if (!gpurt_exact && !knife_edge) ++tally.unexplained;
     if (reported++ < 10) {
-        std::printf("[ oracle ] disagreement (%s): o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g): gpurt %s prim %u t %.9g, "
-                    "embree %s prim %u t %.9g; exact %s prim %u t %.9g; margin %.3g\n",
-                    gpurt_exact ? "gpurt matches double precision" : (knife_edge ? "knife edge" : "UNEXPLAINED"),
-                    r.origin.x, r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, g.found() ? "hit" : "miss", g.prim,
-                    g.t, h.found() ? "hit" : "miss", h.prim, h.t, x.found() ? "hit" : "miss", x.prim, tx, margin);
+        std::printf(
+            "[ oracle ] disagreement (%s): o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g): gpurt %s prim %u t %.9g, "
+            "embree %s prim %u t %.9g; exact %s prim %u t %.9g; margin %.3g\n",
+            gpurt_exact ? "gpurt matches double precision" : (knife_edge ? "knife edge" : "UNEXPLAINED"), r.origin.x,
+            r.origin.y, r.origin.z, r.dir.x, r.dir.y, r.dir.z, g.found() ? "hit" : "miss", g.prim, g.t,
+            h.found() ? "hit" : "miss", h.prim, h.t, x.found() ? "hit" : "miss", x.prim, tx, margin);
     }
 }
 

@@ -29,8 +29,7 @@ void* tracked_alloc(std::size_t n) {
     if (g_tracking.load(std::memory_order_relaxed)) {
         g_total += n;
         std::size_t prev = g_largest.load();
-        while (n > prev && !g_largest.compare_exchange_weak(prev, n)) {
-        }
+        while (n > prev && !g_largest.compare_exchange_weak(prev, n)) {}
     }
     if (void* p = std::malloc(n ? n : 1)) return p;
     throw std::bad_alloc();
@@ -77,8 +76,8 @@ struct TempDir {
 };
 
 /// A complete 1.0 scene with one sphere; the header counts are given.
-std::string scene(const std::string& lights, const std::string& objects, const std::string& materials,
-                  int width = 64, int height = 48) {
+std::string scene(const std::string& lights, const std::string& objects, const std::string& materials, int width = 64,
+                  int height = 48) {
     return "scene file version 1.0\nNumber of lights: " + lights + "\nNumber of objects: " + objects +
            "\nNumber of materials: " + materials +
            "\n<Camera>\nposition: 0, 0, 0\ndirection: 0, 0, -1\nup direction: 0, 1, 0\nright direction: 1, 0, 0\n"
@@ -92,9 +91,7 @@ std::string scene(const std::string& lights, const std::string& objects, const s
 std::string error_of_scene(const std::string& text) {
     try {
         gpurt::parse_scene_text(text, "s.txt");
-    } catch (const gpurt::InputError& e) {
-        return e.what();
-    }
+    } catch (const gpurt::InputError& e) { return e.what(); }
     return "";
 }
 
@@ -103,9 +100,7 @@ std::string error_of_obj(const std::string& path, std::size_t max_triangles = 1u
     opt.max_triangles = max_triangles;
     try {
         gpurt::load_obj(path, opt);
-    } catch (const gpurt::InputError& e) {
-        return e.what();
-    }
+    } catch (const gpurt::InputError& e) { return e.what(); }
     return "";
 }
 
@@ -169,7 +164,8 @@ TEST(Limits, MeshWithMoreFacesThanTheLimitIsRefusedBeforeParsing) {
 TEST(Limits, PolygonsCountAsTheirFanTriangles) {
     TempDir dir;
     // One hexagon = 4 triangles: over a limit of 3, within a limit of 4.
-    const std::string path = dir.write("hex.obj", "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 2 2 0\nv 0 2 0\nv -1 1 0\n f\t1 2 3 4 5 6\r\n");
+    const std::string path =
+        dir.write("hex.obj", "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 2 2 0\nv 0 2 0\nv -1 1 0\n f\t1 2 3 4 5 6\r\n");
     EXPECT_EQ(error_of_obj(path, 3), path + ": mesh has more than 3 triangles (its faces make 4)");
     EXPECT_EQ(error_of_obj(path, 4), "");
 }
@@ -218,9 +214,7 @@ TEST(Limits, SceneMeshesShareTheObjectLimit) {
     std::string what;
     try {
         gpurt::parse_scene_text(text, dir.path + "/s.txt");
-    } catch (const gpurt::InputError& e) {
-        what = e.what();
-    }
+    } catch (const gpurt::InputError& e) { what = e.what(); }
     EXPECT_TRUE(starts_with(what, dir.path + "/s.txt:35: cannot load mesh 'fan.obj': " + obj + ": mesh has more than "))
         << what;
     EXPECT_NE(what.find("triangles (its faces make 16777217)"), std::string::npos) << what;
@@ -293,7 +287,8 @@ TEST(Faults, MeshThatIsAFifoOrADeviceIsRefusedWithoutBlocking) {
     EXPECT_EQ(error_of_obj(fifo), fifo + ": cannot open mesh: not a regular file");
     EXPECT_EQ(error_of_obj("/dev/zero"), "/dev/zero: cannot open mesh: not a regular file");
     EXPECT_EQ(error_of_obj(dir.path), dir.path + ": cannot open mesh: is a directory");
-    EXPECT_EQ(error_of_obj(dir.path + "/none.obj"), dir.path + "/none.obj: cannot open mesh: No such file or directory");
+    EXPECT_EQ(error_of_obj(dir.path + "/none.obj"),
+              dir.path + "/none.obj: cannot open mesh: No such file or directory");
 }
 
 TEST(Faults, MaterialLibraryThatIsAFifoADeviceOrAFolderIsAnError) {

@@ -123,8 +123,8 @@ inline World parse_world(const std::string& text) {
                                static_cast<int>(get("material").at(0)) - 1});
         } else if (tag == "<Triangle>") {
             const auto p = get("vertices");
-            w.tris.push_back({v3(p, 0), v3(p, 3), v3(p, 6), v3(get("color")),
-                              static_cast<int>(get("material").at(0)) - 1});
+            w.tris.push_back(
+                {v3(p, 0), v3(p, 3), v3(p, 6), v3(get("color")), static_cast<int>(get("material").at(0)) - 1});
         }
         kv.clear();
     };
@@ -329,10 +329,10 @@ private:
                     (m.specular * std::pow(std::max(0.0, dot(refl, l)), m.shininess)) * lamp.color;
         }
         if (kind) {
-            *kind = m.transparency > 0 ? Kind::glass
+            *kind = m.transparency > 0    ? Kind::glass
                     : m.reflection >= 0.5 ? Kind::mirror
-                    : any_shadow ? Kind::shadow
-                                  : Kind::lit;
+                    : any_shadow          ? Kind::shadow
+                                          : Kind::lit;
         }
         if (level >= w_.depth) return local;
         V3 sum = local;

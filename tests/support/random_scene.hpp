@@ -45,8 +45,8 @@ private:
 };
 
 /// An orthonormal camera at `position` looking at `target`, with right = d × u (SPEC §1).
-inline Camera look_at_camera(const Vec3& position, const Vec3& target, const Vec3& up_hint, int width,
-                             int height, float zoom) {
+inline Camera look_at_camera(const Vec3& position, const Vec3& target, const Vec3& up_hint, int width, int height,
+                             float zoom) {
     Camera c{};
     c.position = position;
     c.dir = glm::normalize(target - position);

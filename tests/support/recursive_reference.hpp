@@ -50,8 +50,8 @@ inline bool snell(const Vec3& D, const Vec3& n, float n1, float n2, Vec3& T) {
 
 /// color(ray, level) of SPEC §5, counting each ray traced by kind (shadow rays through
 /// local_color).
-inline Vec3 reference_color(const SceneView& scene, const Ray& ray, int level, ReferenceKind kind,
-                            RayCounts& counts, const ReferenceOptions& opt = {}) {
+inline Vec3 reference_color(const SceneView& scene, const Ray& ray, int level, ReferenceKind kind, RayCounts& counts,
+                            const ReferenceOptions& opt = {}) {
     detail::count_ray(counts, kind);
     const Hit hit = closest_hit(scene, ray);
     if (!hit.found()) return Vec3(0.0f);  // black background
@@ -61,7 +61,7 @@ inline Vec3 reference_color(const SceneView& scene, const Ray& ray, int level, R
     const Vec3 D = ray.dir;
     const Vec3 N = sp.normal;
     const bool ray_inside = glm::dot(N, D) > 0.0f;  // SPEC §2
-    const Vec3 n = ray_inside ? -N : N;               // facing normal
+    const Vec3 n = ray_inside ? -N : N;             // facing normal
     const Vec3 R = detail::mirror(D, n);
     const Vec3 outside_point = sp.position + scene.epsilon * n;
     const Vec3 inside_point = sp.position - scene.epsilon * n;

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, bvh) {
-    EXPECT_EQ(gpurt::BvhView{}.node_count, 0u);
-}
+TEST(HeaderAlone, bvh) { EXPECT_EQ(gpurt::BvhView{}.node_count, 0u); }

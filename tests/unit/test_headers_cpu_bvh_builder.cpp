@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, cpu_bvh_builder) {
-    EXPECT_EQ(gpurt::build_bvh(gpurt::SceneView{}).view().prim_count, 0u);
-}
+TEST(HeaderAlone, cpu_bvh_builder) { EXPECT_EQ(gpurt::build_bvh(gpurt::SceneView{}).view().prim_count, 0u); }

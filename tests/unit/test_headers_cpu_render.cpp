@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, cpu_render) {
-    EXPECT_EQ(gpurt::CpuRenderOptions{}.threads, 0);
-}
+TEST(HeaderAlone, cpu_render) { EXPECT_EQ(gpurt::CpuRenderOptions{}.threads, 0); }

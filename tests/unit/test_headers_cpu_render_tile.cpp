@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, cpu_render_tile) {
-    EXPECT_EQ((gpurt::TileRect{0, 0, 2, 3}.bytes()), 18u);
-}
+TEST(HeaderAlone, cpu_render_tile) { EXPECT_EQ((gpurt::TileRect{0, 0, 2, 3}.bytes()), 18u); }

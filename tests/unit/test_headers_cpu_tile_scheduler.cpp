@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, cpu_tile_scheduler) {
-    EXPECT_EQ(gpurt::TileGrid(10, 10, 4, 4).count(), 9);
-}
+TEST(HeaderAlone, cpu_tile_scheduler) { EXPECT_EQ(gpurt::TileGrid(10, 10, 4, 4).count(), 9); }

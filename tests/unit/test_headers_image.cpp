@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, image) {
-    EXPECT_EQ(gpurt::Image(2, 3).rgb.size(), 18u);
-}
+TEST(HeaderAlone, image) { EXPECT_EQ(gpurt::Image(2, 3).rgb.size(), 18u); }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, io_obj) {
-    EXPECT_EQ(sizeof(gpurt::ObjLoadOptions) > 0, true);
-}
+TEST(HeaderAlone, io_obj) { EXPECT_EQ(sizeof(gpurt::ObjLoadOptions) > 0, true); }

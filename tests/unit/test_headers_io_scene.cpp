@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, io_scene) {
-    EXPECT_EQ(gpurt::make_view(gpurt::Scene{}).sphere_count, 0u);
-}
+TEST(HeaderAlone, io_scene) { EXPECT_EQ(gpurt::make_view(gpurt::Scene{}).sphere_count, 0u); }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, io_scene_file) {
-    SUCCEED();
-}
+TEST(HeaderAlone, io_scene_file) { SUCCEED(); }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, io_scene_writer) {
-    SUCCEED();
-}
+TEST(HeaderAlone, io_scene_writer) { SUCCEED(); }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, light) {
-    EXPECT_EQ(sizeof(gpurt::PointLight), 24u);
-}
+TEST(HeaderAlone, light) { EXPECT_EQ(sizeof(gpurt::PointLight), 24u); }

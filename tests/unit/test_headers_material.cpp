@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, material) {
-    EXPECT_EQ(sizeof(gpurt::Material), 20u);
-}
+TEST(HeaderAlone, material) { EXPECT_EQ(sizeof(gpurt::Material), 20u); }

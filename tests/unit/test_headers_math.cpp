@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, math) {
-    EXPECT_EQ(gpurt::max_f(1.0f, 2.0f), 2.0f);
-}
+TEST(HeaderAlone, math) { EXPECT_EQ(gpurt::max_f(1.0f, 2.0f), 2.0f); }

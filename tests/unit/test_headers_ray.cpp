@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, ray) {
-    EXPECT_FALSE(gpurt::no_hit(1.0f).found());
-}
+TEST(HeaderAlone, ray) { EXPECT_FALSE(gpurt::no_hit(1.0f).found()); }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, scene_view) {
-    EXPECT_GE(gpurt::k_max_depth, 16);
-}
+TEST(HeaderAlone, scene_view) { EXPECT_GE(gpurt::k_max_depth, 16); }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, shading) {
-    EXPECT_EQ((gpurt::RayCounts{1, 1, 1, 1}).total(), 4u);
-}
+TEST(HeaderAlone, shading) { EXPECT_EQ((gpurt::RayCounts{1, 1, 1, 1}).total(), 4u); }

@@ -5,5 +5,6 @@
 
 TEST(HeaderAlone, sphere) {
     float t = 0.0f;
-    EXPECT_TRUE(gpurt::intersect_sphere(gpurt::Ray{gpurt::Vec3(0.0f), 0.0f, gpurt::Vec3(0, 0, 1), 10.0f}, gpurt::Vec3(0, 0, 5), 1.0f, t));
+    EXPECT_TRUE(gpurt::intersect_sphere(gpurt::Ray{gpurt::Vec3(0.0f), 0.0f, gpurt::Vec3(0, 0, 1), 10.0f},
+                                        gpurt::Vec3(0, 0, 5), 1.0f, t));
 }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, trace) {
-    EXPECT_EQ(gpurt::to_byte(1.0f), 255);
-}
+TEST(HeaderAlone, trace) { EXPECT_EQ(gpurt::to_byte(1.0f), 255); }

@@ -3,6 +3,4 @@
 
 #include <gtest/gtest.h>
 
-TEST(HeaderAlone, triangle) {
-    EXPECT_EQ(gpurt::make_watertight_ray(gpurt::Vec3(0, 0, 1)).kz, 2);
-}
+TEST(HeaderAlone, triangle) { EXPECT_EQ(gpurt::make_watertight_ray(gpurt::Vec3(0, 0, 1)).kz, 2); }

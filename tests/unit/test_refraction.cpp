@@ -107,9 +107,7 @@ TEST(Refraction, SnellsLawWithAnglesOnRandomFrames) {
         EXPECT_NEAR(glm::length(t), 1.0f, 1e-4f);
         // Coplanar with D and n, and it keeps going forward along the tangent and through the surface.
         const Vec3 plane_normal = glm::cross(d, n);
-        if (glm::length(plane_normal) > 1e-3f) {
-            EXPECT_NEAR(glm::dot(t, glm::normalize(plane_normal)), 0.0f, 1e-4f);
-        }
+        if (glm::length(plane_normal) > 1e-3f) { EXPECT_NEAR(glm::dot(t, glm::normalize(plane_normal)), 0.0f, 1e-4f); }
         EXPECT_LE(glm::dot(t, n), 0.0f);
         EXPECT_GE(glm::dot(t, side), -1e-5f);
     }

@@ -24,56 +24,56 @@ using gpurt::Scene;
 // The thesis example of SPEC §1 completed: camera, screen, 1 light, 2 materials, 3 objects.
 // Line numbers matter: the malformed cases below edit lines by number.
 const char* const k_valid =
-    "scene file version 1.0\n"                                   // 1
-    "Number of lights: 1\n"                                      // 2
-    "Number of objects: 3\n"                                     // 3
-    "Number of materials: 2\n"                                   // 4
-    "\n"                                                         // 5
-    "<Camera>\n"                                                 // 6
-    "position: 0, 0, 1000\n"                                     // 7
-    "direction: 0, 0, -1\n"                                      // 8
-    "up direction: 0, 1, 0\n"                                    // 9
-    "right direction: 1, 0, 0\n"                                 // 10
-    "zoom: 3400\n"                                               // 11
-    "<end>\n"                                                    // 12
-    "<Triangle>\n"                                               // 13
-    "vertices: 30, -100, -150; 100, -100, -100; 30, 0, -150\n"   // 14
-    "color: 0.12, 0.57, 0.87\n"                                  // 15
-    "material: 2\n"                                              // 16
-    "<next>\n"                                                   // 17
-    "vertices: 30, 0, -150; 100, -100, -100; 100, 0, -100\n"     // 18
-    "color: 0.24, 0.4, 0.5\n"                                    // 19
-    "material: 2\n"                                              // 20
-    "<end>\n"                                                    // 21
-    "<Screen>\n"                                                 // 22
-    "width: 700\n"                                               // 23
-    "height: 500\n"                                              // 24
-    "depth: 3\n"                                                 // 25
-    "<end>\n"                                                    // 26
-    "<Light>\n"                                                  // 27
-    "position: -200, 300, 1000\n"                                // 28
-    "color: 1, 0.9, 0.8\n"                                       // 29
-    "<end>\n"                                                    // 30
-    "<Material>\n"                                               // 31
-    "shininess: 50\n"                                            // 32
-    "specular: 1\n"                                              // 33
-    "reflection: 0.5\n"                                          // 34
-    "refraction: 1\n"                                            // 35
-    "transparency: 0\n"                                          // 36
-    "<end>\n"                                                    // 37
-    "<Material>\n"                                               // 38
-    "shininess: 20\n"                                            // 39
-    "specular: 0.5\n"                                            // 40
-    "reflection: 0.2\n"                                          // 41
-    "refraction: 1.5\n"                                          // 42
-    "transparency: 0.3\n"                                        // 43
-    "<end>\n"                                                    // 44
-    "<Sphere>\n"                                                 // 45
-    "position: -40, -50, -150\n"                                 // 46
-    "radius: 50\n"                                               // 47
-    "color: 0.9, 0.2, 0.1\n"                                     // 48
-    "material: 1\n"                                              // 49
-    "<end>\n";                                                   // 50
+    "scene file version 1.0\n"                                  // 1
+    "Number of lights: 1\n"                                     // 2
+    "Number of objects: 3\n"                                    // 3
+    "Number of materials: 2\n"                                  // 4
+    "\n"                                                        // 5
+    "<Camera>\n"                                                // 6
+    "position: 0, 0, 1000\n"                                    // 7
+    "direction: 0, 0, -1\n"                                     // 8
+    "up direction: 0, 1, 0\n"                                   // 9
+    "right direction: 1, 0, 0\n"                                // 10
+    "zoom: 3400\n"                                              // 11
+    "<end>\n"                                                   // 12
+    "<Triangle>\n"                                              // 13
+    "vertices: 30, -100, -150; 100, -100, -100; 30, 0, -150\n"  // 14
+    "color: 0.12, 0.57, 0.87\n"                                 // 15
+    "material: 2\n"                                             // 16
+    "<next>\n"                                                  // 17
+    "vertices: 30, 0, -150; 100, -100, -100; 100, 0, -100\n"    // 18
+    "color: 0.24, 0.4, 0.5\n"                                   // 19
+    "material: 2\n"                                             // 20
+    "<end>\n"                                                   // 21
+    "<Screen>\n"                                                // 22
+    "width: 700\n"                                              // 23
+    "height: 500\n"                                             // 24
+    "depth: 3\n"                                                // 25
+    "<end>\n"                                                   // 26
+    "<Light>\n"                                                 // 27
+    "position: -200, 300, 1000\n"                               // 28
+    "color: 1, 0.9, 0.8\n"                                      // 29
+    "<end>\n"                                                   // 30
+    "<Material>\n"                                              // 31
+    "shininess: 50\n"                                           // 32
+    "specular: 1\n"                                             // 33
+    "reflection: 0.5\n"                                         // 34
+    "refraction: 1\n"                                           // 35
+    "transparency: 0\n"                                         // 36
+    "<end>\n"                                                   // 37
+    "<Material>\n"                                              // 38
+    "shininess: 20\n"                                           // 39
+    "specular: 0.5\n"                                           // 40
+    "reflection: 0.2\n"                                         // 41
+    "refraction: 1.5\n"                                         // 42
+    "transparency: 0.3\n"                                       // 43
+    "<end>\n"                                                   // 44
+    "<Sphere>\n"                                                // 45
+    "position: -40, -50, -150\n"                                // 46
+    "radius: 50\n"                                              // 47
+    "color: 0.9, 0.2, 0.1\n"                                    // 48
+    "material: 1\n"                                             // 49
+    "<end>\n";                                                  // 50
 
 std::vector<std::string> split_lines(const std::string& text) {
     std::vector<std::string> lines;
@@ -185,9 +185,7 @@ TEST(SceneFile, ReadsTheCompletedThesisExample) {
     EXPECT_TRUE(warnings.empty());
 }
 
-TEST(SceneFile, AcceptsCrlfLineEnds) {
-    expect_valid_scene(parse(replace_all(k_valid, "\n", "\r\n")));
-}
+TEST(SceneFile, AcceptsCrlfLineEnds) { expect_valid_scene(parse(replace_all(k_valid, "\n", "\r\n"))); }
 
 TEST(SceneFile, AcceptsUtf8ByteOrderMark) {
     expect_valid_scene(parse(std::string("\xEF\xBB\xBF") + k_valid));
@@ -255,7 +253,8 @@ TEST(SceneFile, NextSeparatesObjectsOfOneBlockAndMaterialsCountAcrossBlocks) {
     // Triangles split into two blocks, spheres sharing one block with <next>.
     std::string u = replace_all(k_valid, "material: 2\n<next>\n", "material: 2\n<end>\n<Triangle>\n");
     u = replace_all(u, "Number of objects: 3", "Number of objects: 4");
-    u = replace_all(u, "material: 1\n<end>\n", "material: 1\n<next>\nposition: 1, 2, 3\nradius: 0.25\ncolor: 0, 0, 1\nmaterial: 2\n<end>\n");
+    u = replace_all(u, "material: 1\n<end>\n",
+                    "material: 1\n<next>\nposition: 1, 2, 3\nradius: 0.25\ncolor: 0, 0, 1\nmaterial: 2\n<end>\n");
     const Scene s = parse(u);
     ASSERT_EQ(s.triangles.size(), 2u);
     ASSERT_EQ(s.spheres.size(), 2u);
@@ -267,7 +266,9 @@ TEST(SceneFile, NextSeparatesObjectsOfOneBlockAndMaterialsCountAcrossBlocks) {
 TEST(SceneFile, AcceptsMaterialsDefinedAfterTheObjectsThatUseThem) {
     // k_valid's triangles (material 2) already precede both materials; a sphere at the top
     // referring to material 2 before any material block is fine too.
-    std::string t = replace_all(k_valid, "<Camera>\n", "<Sphere>\nposition: 0, 0, 0\nradius: 1\ncolor: 1, 1, 1\nmaterial: 2\n<end>\n<Camera>\n");
+    std::string t =
+        replace_all(k_valid, "<Camera>\n",
+                    "<Sphere>\nposition: 0, 0, 0\nradius: 1\ncolor: 1, 1, 1\nmaterial: 2\n<end>\n<Camera>\n");
     t = replace_all(t, "Number of objects: 3", "Number of objects: 4");
     const Scene s = parse(t);
     ASSERT_EQ(s.spheres.size(), 2u);
@@ -373,8 +374,10 @@ std::vector<BadScene> bad_scenes() {
         {"OldMacLineEnds", replace_all(k_valid, "\n", "\r"), 1,
          "scene.txt:1: expected the header line 'scene file version 1.0', got 'scene file version 1.0\\x0DNumber"},
         // counts
-        {"HeaderSaysMoreObjects", edit(3, "Number of objects: 4"), 0, "scene.txt: header says 4 objects, file defines 3"},
-        {"HeaderSaysFewerObjects", edit(3, "Number of objects: 2"), 0, "scene.txt: header says 2 objects, file defines 3"},
+        {"HeaderSaysMoreObjects", edit(3, "Number of objects: 4"), 0,
+         "scene.txt: header says 4 objects, file defines 3"},
+        {"HeaderSaysFewerObjects", edit(3, "Number of objects: 2"), 0,
+         "scene.txt: header says 2 objects, file defines 3"},
         {"HeaderSaysMoreLights", edit(2, "Number of lights: 2"), 0, "scene.txt: header says 2 lights, file defines 1"},
         {"HeaderSaysFewerMaterials", edit(4, "Number of materials: 1"), 0,
          "scene.txt: header says 1 material, file defines 2"},
@@ -395,11 +398,13 @@ std::vector<BadScene> bad_scenes() {
         {"TruncatedBlock", first_lines(49), 45,
          "scene.txt:45: <Sphere> is not closed: the file ends (line 49) before its <end>"},
         {"TruncatedAfterNext", first_lines(17), 13, "scene.txt:13: <Triangle> is not closed: the file ends (line 17)"},
-        {"KeyWithoutColon", edit(47, "radius 50"), 47, "scene.txt:47: expected 'key: value' in <Sphere>, got 'radius 50'"},
+        {"KeyWithoutColon", edit(47, "radius 50"), 47,
+         "scene.txt:47: expected 'key: value' in <Sphere>, got 'radius 50'"},
         {"UnknownKey", edit(48, "colour: 1, 0, 0"), 48, "scene.txt:48: unknown key 'colour' in <Sphere> " + sph},
         {"KeyOfAnotherBlock", edit(47, "zoom: 3"), 47, "scene.txt:47: unknown key 'zoom' in <Sphere> " + sph},
         {"CapitalizedKey", edit(47, "Radius: 50"), 47, "scene.txt:47: unknown key 'Radius' in <Sphere>"},
-        {"DuplicateKey", edit(48, "radius: 20"), 48, "scene.txt:48: duplicate key 'radius' in <Sphere> (first at line 47)"},
+        {"DuplicateKey", edit(48, "radius: 20"), 48,
+         "scene.txt:48: duplicate key 'radius' in <Sphere> (first at line 47)"},
         {"MissingKey", blank(47, 47), 45,
          "scene.txt:45: <Sphere> is missing key 'radius' (required: position, radius, color, material)"},
         {"MissingKeyAfterNext", blank(20, 20), 17,
@@ -418,20 +423,27 @@ std::vector<BadScene> bad_scenes() {
         {"ZeroRadius", edit(47, "radius: 0"), 47, "scene.txt:47: sphere radius must be > 0, got 0"},
         {"NaN", edit(47, "radius: nan"), 47,
          "scene.txt:47: sphere radius must be a finite number, got 'nan' (NaN and infinity are refused)"},
-        {"NegativeNaN", edit(34, "reflection: -NaN"), 34, "scene.txt:34: material reflection must be a finite number, got '-NaN'"},
+        {"NegativeNaN", edit(34, "reflection: -NaN"), 34,
+         "scene.txt:34: material reflection must be a finite number, got '-NaN'"},
         {"Infinity", edit(11, "zoom: inf"), 11, "scene.txt:11: camera zoom must be a finite number, got 'inf'"},
         {"InfinityInVector", edit(7, "position: 0, -Infinity, 1000"), 7,
          "scene.txt:7: camera position y must be a finite number, got '-Infinity'"},
         {"FloatOverflow", edit(47, "radius: 1e39"), 47,
          "scene.txt:47: sphere radius is out of the range of a float (about 3.4e38), got '1e39'"},
-        {"DoubleOverflow", edit(46, "position: 1e999999, 0, 0"), 46, "scene.txt:46: sphere position x is out of the range"},
+        {"DoubleOverflow", edit(46, "position: 1e999999, 0, 0"), 46,
+         "scene.txt:46: sphere position x is out of the range"},
         {"NotANumber", edit(47, "radius: abc"), 47,
          "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got 'abc'"},
-        {"HexNumber", edit(47, "radius: 0x10"), 47, "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '0x10'"},
-        {"DecimalComma", edit(34, "reflection: 0,5"), 34, "scene.txt:34: material reflection must be a decimal number (like -1.5e3), got '0,5'"},
-        {"ExponentWithoutDigits", edit(47, "radius: 1e"), 47, "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '1e'"},
-        {"LoneDot", edit(47, "radius: ."), 47, "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '.'"},
-        {"TwoNumbers", edit(47, "radius: 5 6"), 47, "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '5 6'"},
+        {"HexNumber", edit(47, "radius: 0x10"), 47,
+         "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '0x10'"},
+        {"DecimalComma", edit(34, "reflection: 0,5"), 34,
+         "scene.txt:34: material reflection must be a decimal number (like -1.5e3), got '0,5'"},
+        {"ExponentWithoutDigits", edit(47, "radius: 1e"), 47,
+         "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '1e'"},
+        {"LoneDot", edit(47, "radius: ."), 47,
+         "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '.'"},
+        {"TwoNumbers", edit(47, "radius: 5 6"), 47,
+         "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '5 6'"},
         {"ControlByteShownEscaped", edit(47, std::string("radius: 5\x01", 10)), 47,
          "scene.txt:47: sphere radius must be a decimal number (like -1.5e3), got '5\\x01'"},
         {"EmptyValue", edit(47, "radius:"), 47, "scene.txt:47: sphere radius must be a number, got nothing"},
@@ -439,8 +451,10 @@ std::vector<BadScene> bad_scenes() {
          "scene.txt:46: sphere position must be 3 numbers separated by commas (x, y, z), got 2 in '1, 2'"},
         {"FourComponents", edit(48, "color: 1, 0, 0, 1"), 48,
          "scene.txt:48: sphere color must be 3 numbers separated by commas (x, y, z), got 4"},
-        {"EmptyComponent", edit(46, "position: 1, , 3"), 46, "scene.txt:46: sphere position y must be a number, got nothing"},
-        {"TrailingComma", edit(46, "position: 1, 2, 3,"), 46, "scene.txt:46: sphere position must be 3 numbers separated by commas (x, y, z), got 4"},
+        {"EmptyComponent", edit(46, "position: 1, , 3"), 46,
+         "scene.txt:46: sphere position y must be a number, got nothing"},
+        {"TrailingComma", edit(46, "position: 1, 2, 3,"), 46,
+         "scene.txt:46: sphere position must be 3 numbers separated by commas (x, y, z), got 4"},
         {"TwoVertices", edit(14, "vertices: 30, -100, -150; 100, -100, -100"), 14,
          "scene.txt:14: triangle vertices must be 3 points separated by ';' (x, y, z; x, y, z; x, y, z), got 2"},
         {"BadVertexComponent", edit(14, "vertices: 30, -100, -150; 100, x, -100; 30, 0, -150"), 14,
@@ -449,11 +463,13 @@ std::vector<BadScene> bad_scenes() {
          "scene.txt:18: triangle vertex C must be 3 numbers separated by commas (x, y, z), got 2"},
         {"ZeroAreaTriangle", edit(14, "vertices: 0, 0, 0; 1, 1, 1; 2, 2, 2"), 14,
          "scene.txt:14: triangle has zero area (its vertices are collinear or coincide), so it has no normal"},
-        {"CoincidentVertices", edit(18, "vertices: 1, 2, 3; 1, 2, 3; 4, 5, 6"), 18, "scene.txt:18: triangle has zero area"},
+        {"CoincidentVertices", edit(18, "vertices: 1, 2, 3; 1, 2, 3; 4, 5, 6"), 18,
+         "scene.txt:18: triangle has zero area"},
         {"HugeTriangle", edit(14, "vertices: 0, 0, 0; 3e38, 0, 0; 0, 3e38, 0"), 14,
          "scene.txt:14: triangle is too large: its normal overflows a float"},
         // integers
-        {"FractionalMaterial", edit(49, "material: 1.5"), 49, "scene.txt:49: sphere material must be an integer, got '1.5'"},
+        {"FractionalMaterial", edit(49, "material: 1.5"), 49,
+         "scene.txt:49: sphere material must be an integer, got '1.5'"},
         {"MaterialZero", edit(49, "material: 0"), 49,
          "scene.txt:49: sphere material must be >= 1 (materials are numbered from 1), got 0"},
         {"MaterialOutOfRange", edit(49, "material: 3"), 49,
@@ -468,7 +484,8 @@ std::vector<BadScene> bad_scenes() {
         {"DepthNegative", edit(25, "depth: -1"), 25, "scene.txt:25: screen depth must be 0..16, got -1"},
         {"DepthTooLarge", edit(25, "depth: 17"), 25, "scene.txt:25: screen depth must be 0..16, got 17"},
         // ranges
-        {"ReflectionAboveOne", edit(34, "reflection: 1.5"), 34, "scene.txt:34: material reflection must be in [0, 1], got 1.5"},
+        {"ReflectionAboveOne", edit(34, "reflection: 1.5"), 34,
+         "scene.txt:34: material reflection must be in [0, 1], got 1.5"},
         {"TransparencyNegative", edit(43, "transparency: -0.1"), 43,
          "scene.txt:43: material transparency must be in [0, 1], got -0.1"},
         {"RefractionZero", edit(42, "refraction: 0"), 42,
@@ -477,13 +494,15 @@ std::vector<BadScene> bad_scenes() {
         {"SpecularNegative", edit(40, "specular: -0.5"), 40, "scene.txt:40: material specular must be >= 0, got -0.5"},
         {"LightColorNegative", edit(29, "color: 1, -0.5, 1"), 29,
          "scene.txt:29: light color components must be >= 0, got 1, -0.5, 1"},
-        {"SphereColorNegative", edit(48, "color: -1, 0, 0"), 48, "scene.txt:48: sphere color components must be >= 0, got -1, 0, 0"},
+        {"SphereColorNegative", edit(48, "color: -1, 0, 0"), 48,
+         "scene.txt:48: sphere color components must be >= 0, got -1, 0, 0"},
         {"TriangleColorNegative", edit(19, "color: 0.24, 0.4, -1e-3"), 19,
          "scene.txt:19: triangle color components must be >= 0, got 0.24, 0.4, -1e-3"},
         // camera
         {"ZoomZero", edit(11, "zoom: 0"), 11, "scene.txt:11: camera zoom must be > 0, got 0"},
         {"ZoomNegative", edit(11, "zoom: -3400"), 11, "scene.txt:11: camera zoom must be > 0, got -3400"},
-        {"ZeroDirection", edit(8, "direction: 0, 0, 0"), 8, "scene.txt:8: camera direction must be a non-zero vector, got 0, 0, 0"},
+        {"ZeroDirection", edit(8, "direction: 0, 0, 0"), 8,
+         "scene.txt:8: camera direction must be a non-zero vector, got 0, 0, 0"},
         {"ZeroUp", edit(9, "up direction: 0, 0.0, -0"), 9,
          "scene.txt:9: camera up direction must be a non-zero vector, got 0, 0.0, -0"},
         {"UpNotPerpendicular", edit(9, "up direction: 0, 1, 0.1"), 9,
@@ -547,9 +566,7 @@ template <class E>
 std::string expect_throws(const std::string& path) {
     try {
         gpurt::read_scene_file(path);
-    } catch (const E& e) {
-        return e.what();
-    } catch (const std::exception& e) {
+    } catch (const E& e) { return e.what(); } catch (const std::exception& e) {
         ADD_FAILURE() << "wrong exception type: " << e.what();
         return {};
     }
@@ -612,9 +629,7 @@ TEST(SceneFileRead, RefusesAFifoWithoutHanging) {
 TEST(SceneFileRead, RefusesAFileAboveTheSizeLimitBeforeReadingIt) {
     TempDir dir;
     const std::string big = dir.file("big.txt");
-    {
-        std::ofstream(big, std::ios::binary) << k_valid;
-    }
+    { std::ofstream(big, std::ios::binary) << k_valid; }
     // Sparse: no disk blocks are used, but stat reports limit + 1 bytes.
     ASSERT_EQ(::truncate(big.c_str(), static_cast<off_t>(gpurt::k_max_scene_file_bytes + 1)), 0);
     EXPECT_EQ(expect_throws<InputError>(big).rfind(big + ": file is larger than the limit of 1073741824 bytes", 0), 0u);

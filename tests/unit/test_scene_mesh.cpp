@@ -30,39 +30,41 @@ const std::string k_name = k_dir + "/scene.txt";
 std::string scene_with(const std::string& tail, int objects = 1, const char* version = "1.1") {
     return std::string("scene file version ") + version + "\n" +  // 1
            "Number of lights: 1\n"                                // 2
-           "Number of objects: " + std::to_string(objects) + "\n"  // 3
-           "Number of materials: 2\n"                             // 4
-           "<Camera>\n"                                           // 5
-           "position: 0, 0, 100\n"                                // 6
-           "direction: 0, 0, -1\n"                                // 7
-           "up direction: 0, 1, 0\n"                              // 8
-           "right direction: 1, 0, 0\n"                           // 9
-           "zoom: 500\n"                                          // 10
-           "<end>\n"                                              // 11
-           "<Screen>\n"                                           // 12
-           "width: 64\n"                                          // 13
-           "height: 48\n"                                         // 14
-           "depth: 1\n"                                           // 15
-           "<end>\n"                                              // 16
-           "<Light>\n"                                            // 17
-           "position: 0, 50, 50\n"                                // 18
-           "color: 1, 1, 1\n"                                     // 19
-           "<end>\n"                                              // 20
-           "<Material>\n"                                         // 21
-           "shininess: 10\n"                                      // 22
-           "specular: 0.5\n"                                      // 23
-           "reflection: 0\n"                                      // 24
-           "refraction: 1\n"                                      // 25
-           "transparency: 0\n"                                    // 26
-           "<end>\n"                                              // 27
-           "<Material>\n"                                         // 28
-           "shininess: 20\n"                                      // 29
-           "specular: 0.2\n"                                      // 30
-           "reflection: 0.3\n"                                    // 31
-           "refraction: 1\n"                                      // 32
-           "transparency: 0\n"                                    // 33
-           "<end>\n"                                              // 34
-           + tail;                                                // 35 ...
+           "Number of objects: " +
+           std::to_string(objects) +
+           "\n"                          // 3
+           "Number of materials: 2\n"    // 4
+           "<Camera>\n"                  // 5
+           "position: 0, 0, 100\n"       // 6
+           "direction: 0, 0, -1\n"       // 7
+           "up direction: 0, 1, 0\n"     // 8
+           "right direction: 1, 0, 0\n"  // 9
+           "zoom: 500\n"                 // 10
+           "<end>\n"                     // 11
+           "<Screen>\n"                  // 12
+           "width: 64\n"                 // 13
+           "height: 48\n"                // 14
+           "depth: 1\n"                  // 15
+           "<end>\n"                     // 16
+           "<Light>\n"                   // 17
+           "position: 0, 50, 50\n"       // 18
+           "color: 1, 1, 1\n"            // 19
+           "<end>\n"                     // 20
+           "<Material>\n"                // 21
+           "shininess: 10\n"             // 22
+           "specular: 0.5\n"             // 23
+           "reflection: 0\n"             // 24
+           "refraction: 1\n"             // 25
+           "transparency: 0\n"           // 26
+           "<end>\n"                     // 27
+           "<Material>\n"                // 28
+           "shininess: 20\n"             // 29
+           "specular: 0.2\n"             // 30
+           "reflection: 0.3\n"           // 31
+           "refraction: 1\n"             // 32
+           "transparency: 0\n"           // 33
+           "<end>\n"                     // 34
+           + tail;                       // 35 ...
 }
 
 Scene parse(const std::string& text) { return gpurt::parse_scene_text(text, k_name); }
@@ -71,9 +73,7 @@ Scene parse(const std::string& text) { return gpurt::parse_scene_text(text, k_na
 std::string error_of(const std::string& text) {
     try {
         parse(text);
-    } catch (const InputError& e) {
-        return e.what();
-    }
+    } catch (const InputError& e) { return e.what(); }
     return "";
 }
 
@@ -120,8 +120,9 @@ TEST(SceneMesh, ColorKeyOverridesMtlColours) {
 }
 
 TEST(SceneMesh, TransformScalesThenRotatesAboutXThenYThenZThenTranslates) {
-    const Scene s = parse(scene_with("<Mesh>\nfile: tetra.obj\nmaterial: 1\nposition: 10, 20, 30\n"
-                                     "scale: 2, 3, 4\nrotation: 90, 90, 90\n<end>\n"));
+    const Scene s =
+        parse(scene_with("<Mesh>\nfile: tetra.obj\nmaterial: 1\nposition: 10, 20, 30\n"
+                         "scale: 2, 3, 4\nrotation: 90, 90, 90\n<end>\n"));
     ASSERT_EQ(s.triangles.size(), 4u);
     // By hand: Rx(90°)(x, y, z) = (x, −z, y); Ry(90°)(x, y, z) = (z, y, −x); Rz(90°)(x, y, z) =
     // (−y, x, z); so Rz Ry Rx (x, y, z) = (z, y, −x). Corners scaled by (2, 3, 4):
@@ -151,8 +152,8 @@ TEST(SceneMesh, RotationIsRightHandedAboutEachAxis) {
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.rotation);
-        const Scene s = parse(scene_with(std::string("<Mesh>\nfile: tetra.obj\nmaterial: 1\nrotation: ") + c.rotation +
-                                         "\n<end>\n"));
+        const Scene s = parse(
+            scene_with(std::string("<Mesh>\nfile: tetra.obj\nmaterial: 1\nrotation: ") + c.rotation + "\n<end>\n"));
         ASSERT_EQ(s.triangles.size(), 4u);
         expect_near(s.triangles[0].b, c.y_axis_to.x, c.y_axis_to.y, c.y_axis_to.z);
         expect_near(s.triangles[0].c, c.x_axis_to.x, c.x_axis_to.y, c.x_axis_to.z);
@@ -186,7 +187,7 @@ TEST(SceneMesh, PolygonsTriangulatedAndZeroAreaFacesDropped) {
 TEST(SceneMesh, EachMeshCountsAsOneObjectInTheHeader) {
     const std::string body =
         "<Mesh>\nfile: tetra.obj\nmaterial: 1\n<next>\nfile: sub/quad.obj\nmaterial: 2\n<end>\n"  // 35-41
-        "<Sphere>\nposition: 0, 0, 0\nradius: 1\ncolor: 1, 1, 1\nmaterial: 1\n<end>\n";          // 42-47
+        "<Sphere>\nposition: 0, 0, 0\nradius: 1\ncolor: 1, 1, 1\nmaterial: 1\n<end>\n";           // 42-47
     const Scene s = parse(scene_with(body, 3));
     EXPECT_EQ(s.triangles.size(), 6u);
     EXPECT_EQ(s.spheres.size(), 1u);
@@ -229,9 +230,7 @@ TEST(SceneMesh, PathsAreRelativeToTheSceneFilesFolder) {
     Scene r;
     try {
         r = gpurt::read_scene_file("data/meshes/tetra_scene.txt");
-    } catch (const std::exception& e) {
-        error = e.what();
-    }
+    } catch (const std::exception& e) { error = e.what(); }
     std::filesystem::current_path(cwd);
     EXPECT_EQ(error, "");
     EXPECT_EQ(r.triangles.size(), 6u);
@@ -245,8 +244,9 @@ TEST(SceneMesh, PathsAreRelativeToTheSceneFilesFolder) {
 
 TEST(SceneMesh, MeshInVersion10IsAnUnknownTag) {
     EXPECT_EQ(error_of(scene_with("<Mesh>\nfile: tetra.obj\nmaterial: 1\n<end>\n", 1, "1.0")),
-              k_name + ":35: unknown tag '<Mesh>' (expected one of: <Camera>, <Screen>, <Light>, <Material>, "
-                       "<Sphere>, <Triangle>); <Mesh> needs 'scene file version 1.1'");
+              k_name +
+                  ":35: unknown tag '<Mesh>' (expected one of: <Camera>, <Screen>, <Light>, <Material>, "
+                  "<Sphere>, <Triangle>); <Mesh> needs 'scene file version 1.1'");
 }
 
 TEST(SceneMesh, MissingMeshFileNamesTheFileKeyLine) {
@@ -264,7 +264,8 @@ TEST(SceneMesh, MalformedObj) {
     // bad_face.obj: "f 0 1 2" (OBJ indices start at 1). The reason after "cannot read mesh: "
     // is tinyobjloader's text.
     const std::string e = error_of(scene_with("<Mesh>\nfile: bad_face.obj\nmaterial: 1\n<end>\n"));
-    const std::string prefix = k_name + ":36: cannot load mesh 'bad_face.obj': " + k_dir + "/bad_face.obj: cannot read mesh: ";
+    const std::string prefix =
+        k_name + ":36: cannot load mesh 'bad_face.obj': " + k_dir + "/bad_face.obj: cannot read mesh: ";
     EXPECT_EQ(e.substr(0, prefix.size()), prefix) << e;
     EXPECT_GT(e.size(), prefix.size()) << "the reason is missing";
 }
@@ -287,16 +288,18 @@ TEST(SceneMesh, ScaleMustBePositive) {
 
 TEST(SceneMesh, UnknownKey) {
     EXPECT_EQ(error_of(scene_with("<Mesh>\nfile: tetra.obj\ncolour: 1, 0, 0\nmaterial: 1\n<end>\n")),
-              k_name + ":37: unknown key 'colour' in <Mesh> (expected one of: file, material, color, position, "
-                       "scale, rotation)");
+              k_name +
+                  ":37: unknown key 'colour' in <Mesh> (expected one of: file, material, color, position, "
+                  "scale, rotation)");
 }
 
 TEST(SceneMesh, MissingFileKeyNamesTheBlockTagLine) {
     EXPECT_EQ(error_of(scene_with("<Mesh>\nmaterial: 1\nscale: 2\n<end>\n")),
               k_name + ":35: <Mesh> is missing key 'file' (required: file, material)");
     // In the second object of a block, the <next> line (as for the other blocks).
-    EXPECT_EQ(error_of(scene_with("<Mesh>\nfile: tetra.obj\nmaterial: 1\n<next>\nmaterial: 1\n<end>\n", 2)),
-              k_name + ":38: <Mesh> (object 2 of the block at line 35) is missing key 'file' (required: file, material)");
+    EXPECT_EQ(
+        error_of(scene_with("<Mesh>\nfile: tetra.obj\nmaterial: 1\n<next>\nmaterial: 1\n<end>\n", 2)),
+        k_name + ":38: <Mesh> (object 2 of the block at line 35) is missing key 'file' (required: file, material)");
 }
 
 TEST(SceneMesh, DuplicateKey) {

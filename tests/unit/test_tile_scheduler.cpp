@@ -142,7 +142,8 @@ TEST(TileScheduler, AFailingDeviceStopsTheOthersAndTheErrorReachesTheCaller) {
     EXPECT_THROW(gpurt::run_tile_workers(tiles, g, 3,
                                          [&](int, int t, const TileRect& r, std::uint8_t* rgb) {
                                              if (tiles.cancelled()) ++after_cancel;
-                                             if (t == 5) throw std::runtime_error("the device of tile 5 fell off the bus");
+                                             if (t == 5)
+                                                 throw std::runtime_error("the device of tile 5 fell off the bus");
                                              fake_render(r, rgb);
                                          }),
                  std::runtime_error);

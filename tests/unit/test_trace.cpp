@@ -184,7 +184,7 @@ TEST(Trace, ToByteClampsAndRounds) {
     EXPECT_EQ(to_byte(7.5f), 255);
     EXPECT_EQ(to_byte(infinity_f()), 255);
     EXPECT_EQ(to_byte(std::nanf("")), 0);
-    EXPECT_EQ(to_byte(0.5f), 128);          // 127.5 rounds up
+    EXPECT_EQ(to_byte(0.5f), 128);  // 127.5 rounds up
     EXPECT_EQ(to_byte(1.0f / 255.0f), 1);
     EXPECT_EQ(to_byte(0.49f / 255.0f), 0);
     EXPECT_EQ(to_byte(0.51f / 255.0f), 1);

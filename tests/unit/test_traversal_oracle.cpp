@@ -49,9 +49,7 @@ int compare_scene(std::uint64_t seed, Totals& totals, bool stack_uses_bvh = fals
     const SceneView brute = make_view(scene);
     if (stack_uses_bvh) build_scene_bvh(scene);
     const SceneView view = make_view(scene);
-    if (stack_uses_bvh && scene.object_count() > 1) {
-        EXPECT_GT(view.bvh.node_count, 0u);
-    }
+    if (stack_uses_bvh && scene.object_count() > 1) { EXPECT_GT(view.bvh.node_count, 0u); }
     int bad = 0;
     for (int j = 0; j < scene.camera.height; ++j) {
         for (int i = 0; i < scene.camera.width; ++i) {
@@ -60,19 +58,17 @@ int compare_scene(std::uint64_t seed, Totals& totals, bool stack_uses_bvh = fals
             const Vec3 a = trace_tree(view, primary, stack_counts);
             const Vec3 b = test::reference_pixel(brute, primary, ref_counts);
             const bool colour_ok = close(a.x, b.x) && close(a.y, b.y) && close(a.z, b.z);
-            const bool counts_ok = stack_counts.primary == ref_counts.primary &&
-                                   stack_counts.shadow == ref_counts.shadow &&
-                                   stack_counts.reflection == ref_counts.reflection &&
-                                   stack_counts.refraction == ref_counts.refraction;
+            const bool counts_ok =
+                stack_counts.primary == ref_counts.primary && stack_counts.shadow == ref_counts.shadow &&
+                stack_counts.reflection == ref_counts.reflection && stack_counts.refraction == ref_counts.refraction;
             if (!colour_ok || !counts_ok) {
                 if (++bad <= 3) {
                     ADD_FAILURE() << "seed " << seed << " pixel (" << i << "," << j << ") depth " << scene.depth
-                                  << ": stack (" << a.x << "," << a.y << "," << a.z << ") rays "
-                                  << stack_counts.primary << "/" << stack_counts.shadow << "/"
-                                  << stack_counts.reflection << "/" << stack_counts.refraction << " vs recursive ("
-                                  << b.x << "," << b.y << "," << b.z << ") rays " << ref_counts.primary << "/"
-                                  << ref_counts.shadow << "/" << ref_counts.reflection << "/"
-                                  << ref_counts.refraction;
+                                  << ": stack (" << a.x << "," << a.y << "," << a.z << ") rays " << stack_counts.primary
+                                  << "/" << stack_counts.shadow << "/" << stack_counts.reflection << "/"
+                                  << stack_counts.refraction << " vs recursive (" << b.x << "," << b.y << "," << b.z
+                                  << ") rays " << ref_counts.primary << "/" << ref_counts.shadow << "/"
+                                  << ref_counts.reflection << "/" << ref_counts.refraction;
                 }
             }
             add(totals.counts, stack_counts);

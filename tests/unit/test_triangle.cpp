@@ -137,8 +137,8 @@ TEST(Triangle, SharedVertexFanIsWatertight) {
     Vec3 rim[8];
     for (int k = 0; k < 8; ++k) {
         const double ang = 2.0 * 3.14159265358979323846 * k / 8.0;
-        rim[k] = center + Vec3(static_cast<float>(std::cos(ang)), static_cast<float>(std::sin(ang)),
-                               (k % 2 ? 0.05f : -0.05f));
+        rim[k] = center +
+                 Vec3(static_cast<float>(std::cos(ang)), static_cast<float>(std::sin(ang)), (k % 2 ? 0.05f : -0.05f));
     }
     test::Rng rng(12);
     for (int i = 0; i < 20000; ++i) {
@@ -191,9 +191,9 @@ TEST(Triangle, ClosedBoxSeenFromInsideAlwaysHit) {
 
 TEST(Triangle, RayParallelToThePlaneMisses) {
     float t = k_sentinel;
-    EXPECT_FALSE(hit_tri(ray({-1.0f, 0.25f, 1.0f}, {1, 0, 0}), A, B, C, t));   // above the plane
-    EXPECT_FALSE(hit_tri(ray({-1.0f, 0.25f, 0.0f}, {1, 0, 0}), A, B, C, t));   // in the plane
-    EXPECT_FALSE(hit_tri(ray({-1.0f, -1.0f, 0.0f}, {1, 1, 0}), A, B, C, t));   // in the plane, diagonal
+    EXPECT_FALSE(hit_tri(ray({-1.0f, 0.25f, 1.0f}, {1, 0, 0}), A, B, C, t));  // above the plane
+    EXPECT_FALSE(hit_tri(ray({-1.0f, 0.25f, 0.0f}, {1, 0, 0}), A, B, C, t));  // in the plane
+    EXPECT_FALSE(hit_tri(ray({-1.0f, -1.0f, 0.0f}, {1, 1, 0}), A, B, C, t));  // in the plane, diagonal
     EXPECT_EQ(t, k_sentinel);
 }
 

@@ -54,9 +54,9 @@ struct BvhBuildTimes {
 };
 
 struct BvhBuildOptions {
-    int threads = 0;            ///< 0: std::thread::hardware_concurrency()
-    int max_leaf_size = 8;      ///< larger ranges are always split (unless inseparable)
-    float traversal_cost = 1.0f;  ///< SAH cost of one node visit, relative to one primitive test
+    int threads = 0;                 ///< 0: std::thread::hardware_concurrency()
+    int max_leaf_size = 8;           ///< larger ranges are always split (unless inseparable)
+    float traversal_cost = 1.0f;     ///< SAH cost of one node visit, relative to one primitive test
     BvhBuildTimes* times = nullptr;  ///< filled in when not null
 };
 
@@ -65,7 +65,7 @@ struct Bvh {
     PodVector<BvhNode> nodes;
     PodVector<std::uint32_t> prim_order;
     PodVector<LeafPrim> leaf_prims;  ///< the primitives in prim_order, for the traversal
-    int depth = 0;  ///< levels of inner nodes on the deepest path
+    int depth = 0;                   ///< levels of inner nodes on the deepest path
 
     BvhView view() const {
         return BvhView{nodes.data(), prim_order.data(), leaf_prims.data(), static_cast<std::uint32_t>(nodes.size()),
@@ -87,7 +87,8 @@ struct BuildRef {
 /// Calls body(begin, end) over [0, count) split into one contiguous chunk per thread.
 template <class Body>
 inline void parallel_chunks(std::size_t count, int threads, Body&& body) {
-    const std::size_t parts = std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), count / 16384));
+    const std::size_t parts =
+        std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), count / 16384));
     if (parts == 1) {
         body(std::size_t(0), count);
         return;
@@ -156,8 +157,7 @@ struct Range {
 
 class BvhBuilder {
 public:
-    BvhBuilder(PodVector<BuildRef>& refs, const BvhBuildOptions& opt, Bvh& out)
-        : refs_(refs), opt_(opt), out_(out) {
+    BvhBuilder(PodVector<BuildRef>& refs, const BvhBuildOptions& opt, Bvh& out) : refs_(refs), opt_(opt), out_(out) {
         threads_ = thread_count(opt);
         // Up to 4 tasks a core: subtrees differ in size, and the operating system's scheduler
         // then balances the load that a one-thread-a-core split cannot foresee.
@@ -238,7 +238,8 @@ private:
     /// One binning pass over the range, spread over threads when the range is large.
     void bin(const Range& r, Bins& bins) const {
         constexpr std::uint32_t k_chunk = 65536;
-        const int parts = static_cast<int>(std::min<std::uint32_t>(static_cast<std::uint32_t>(threads_), r.count() / k_chunk));
+        const int parts =
+            static_cast<int>(std::min<std::uint32_t>(static_cast<std::uint32_t>(threads_), r.count() / k_chunk));
         const int n = bins_for(r.count());
         if (parts <= 1) {
             bin_range(r.begin, r.end, r.centroid_box, n, bins);
@@ -375,9 +376,7 @@ private:
     /// tests catch). The cost is nil: boxes grow by about 1e-6 of their coordinates.
     static Aabb padded(const Aabb& b) {
         constexpr float k_rel = 1.0f / (1 << 20), k_abs = 1e-30f;
-        auto grow = [](float v, float sign) {
-            return v + sign * ((v < 0.0f ? -v : v) * k_rel + k_abs);
-        };
+        auto grow = [](float v, float sign) { return v + sign * ((v < 0.0f ? -v : v) * k_rel + k_abs); };
         return Aabb{Vec3(grow(b.lo.x, -1.0f), grow(b.lo.y, -1.0f), grow(b.lo.z, -1.0f)),
                     Vec3(grow(b.hi.x, 1.0f), grow(b.hi.y, 1.0f), grow(b.hi.z, 1.0f))};
     }
@@ -407,8 +406,7 @@ private:
 
     void note_depth(int depth) {
         int d = max_depth_.load();
-        while (depth > d && !max_depth_.compare_exchange_weak(d, depth)) {
-        }
+        while (depth > d && !max_depth_.compare_exchange_weak(d, depth)) {}
     }
 
     PodVector<BuildRef>& refs_;
@@ -458,11 +456,11 @@ inline Aabb primitive_box(const SceneView& scene, std::size_t i) {
 /// Builds a BVH over all primitives of `scene` (spheres, then triangles: Hit::prim order),
 /// with their geometry copied into leaf order.
 inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
-    Bvh bvh = detail::build_bvh_from(scene.sphere_count + scene.triangle_count, opt,
-                                     [&](std::size_t i, detail::BuildRef& r) {
-                                         const Aabb b = detail::primitive_box(scene, i);
-                                         r = detail::BuildRef{b, b.center(), static_cast<std::uint32_t>(i)};
-                                     });
+    Bvh bvh =
+        detail::build_bvh_from(scene.sphere_count + scene.triangle_count, opt, [&](std::size_t i, detail::BuildRef& r) {
+            const Aabb b = detail::primitive_box(scene, i);
+            r = detail::BuildRef{b, b.center(), static_cast<std::uint32_t>(i)};
+        });
     const auto t0 = std::chrono::steady_clock::now();
     bvh.leaf_prims.resize(bvh.prim_order.size());
     detail::parallel_chunks(bvh.prim_order.size(), detail::thread_count(opt), [&](std::size_t b, std::size_t e) {

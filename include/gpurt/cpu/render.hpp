@@ -71,9 +71,7 @@ inline CpuRenderResult render_cpu(const SceneView& scene, const Camera& camera, 
         // means fewer threads, not a crash: tiles are claimed dynamically, the image is the same.
         try {
             pool.emplace_back(worker, i);
-        } catch (const std::system_error&) {
-            break;
-        }
+        } catch (const std::system_error&) { break; }
     }
     worker(0);
     for (std::thread& th : pool) th.join();

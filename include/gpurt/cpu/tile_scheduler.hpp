@@ -85,7 +85,9 @@ class FrameTiles final : public TileSource {
 public:
     /// `image` is resized to the grid's frame; `workers` is the number of worker ids used.
     FrameTiles(const TileGrid& grid, Image& image, int workers)
-        : grid_(grid), image_(image), per_worker_(static_cast<std::size_t>(std::max(workers, 1)), 0),
+        : grid_(grid),
+          image_(image),
+          per_worker_(static_cast<std::size_t>(std::max(workers, 1)), 0),
           placed_(new std::atomic<int>[static_cast<std::size_t>(grid.count())]) {
         image_ = Image(grid.width, grid.height);
         for (int t = 0; t < grid.count(); ++t) placed_[t].store(0, std::memory_order_relaxed);

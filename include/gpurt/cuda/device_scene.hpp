@@ -21,7 +21,7 @@ public:
         d_bvh_nodes_.upload(scene.bvh.nodes.data(), scene.bvh.nodes.size());
         d_bvh_prims_.upload(scene.bvh.prim_order.data(), scene.bvh.prim_order.size());
         d_leaf_prims_.upload(scene.bvh.leaf_prims.data(), scene.bvh.leaf_prims.size());
-        view_ = make_view(scene);  // counts, epsilon and depth from the host scene ...
+        view_ = make_view(scene);           // counts, epsilon and depth from the host scene ...
         view_.spheres = d_spheres_.data();  // ... pointers to the device copies
         view_.triangles = d_triangles_.data();
         view_.materials = d_materials_.data();

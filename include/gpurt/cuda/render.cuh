@@ -36,9 +36,9 @@ enum CounterIndex : int {
     k_count_shadow,
     k_count_reflection,
     k_count_refraction,
-    k_counter_count,                ///< ray counters
+    k_counter_count,  ///< ray counters
     k_tile_counter = k_counter_count,
-    k_device_counter_count          ///< entries of the d_counts buffer
+    k_device_counter_count  ///< entries of the d_counts buffer
 };
 
 /// Which stack capacity a render uses.
@@ -137,7 +137,8 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
 template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
 __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     render_kernel_persistent(const SceneView scene, const Camera cam, const int x0, const int y0, const int x1,
-                             const int y1, std::uint8_t* __restrict__ d_rgb, unsigned long long* __restrict__ d_counts) {
+                             const int y1, std::uint8_t* __restrict__ d_rgb,
+                             unsigned long long* __restrict__ d_counts) {
     const int tid = static_cast<int>(threadIdx.x);
     const int lane = tid % 32;
     const unsigned tiles_x = static_cast<unsigned>((x1 - x0 + k_tile_x - 1) / k_tile_x);
@@ -265,9 +266,8 @@ struct AttributeReader {
 /// kernel adds the rays of each kind to [0..3] and uses [4] to hand out tiles. `scene` must
 /// be a view of device arrays (DeviceScene::view()) with depth in [0, k_max_depth].
 /// Throws CudaError if the launch is refused, UsageError for a bad depth, size or option.
-inline void launch_render(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb,
-                          unsigned long long* d_counts, cudaStream_t stream = nullptr,
-                          const KernelOptions& opt = {}) {
+inline void launch_render(const SceneView& scene, const Camera& cam, std::uint8_t* d_rgb, unsigned long long* d_counts,
+                          cudaStream_t stream = nullptr, const KernelOptions& opt = {}) {
     if (scene.depth < 0 || scene.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
     if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
     detail::with_kernel(scene.depth, scene.bvh.node_count > 0, opt,
@@ -331,8 +331,8 @@ public:
         launch_render(scene, cam, d_rgb_.data(), d_counts_.data(), stream_, opt);
         GPURT_CUDA_CHECK(cudaEventRecord(kernel_done_, stream_));
         GPURT_CUDA_CHECK(cudaMemcpyAsync(h_rgb_, d_rgb_.data(), bytes, cudaMemcpyDeviceToHost, stream_));
-        GPURT_CUDA_CHECK(cudaMemcpyAsync(h_counts_, d_counts_.data(), d_counts_.bytes(), cudaMemcpyDeviceToHost,
-                                         stream_));
+        GPURT_CUDA_CHECK(
+            cudaMemcpyAsync(h_counts_, d_counts_.data(), d_counts_.bytes(), cudaMemcpyDeviceToHost, stream_));
         GPURT_CUDA_CHECK(cudaEventRecord(copied_, stream_));
         GPURT_CUDA_CHECK(cudaEventSynchronize(copied_));  // a kernel fault surfaces here
         GPURT_CUDA_CHECK(cudaGetLastError());

@@ -88,9 +88,9 @@ public:
         launch_render_rect(scene, cam, rect, d_frame, d_counts_.data(), stream_);
         const std::size_t pitch = static_cast<std::size_t>(cam.width) * 3;
         const std::size_t row = static_cast<std::size_t>(rect.width()) * 3;
-        GPURT_CUDA_CHECK(cudaMemcpy2DAsync(h_tile_, row, d_frame + rect.y0 * pitch + static_cast<std::size_t>(rect.x0) * 3,
-                                           pitch, row, static_cast<std::size_t>(rect.height()), cudaMemcpyDeviceToHost,
-                                           stream_));
+        GPURT_CUDA_CHECK(
+            cudaMemcpy2DAsync(h_tile_, row, d_frame + rect.y0 * pitch + static_cast<std::size_t>(rect.x0) * 3, pitch,
+                              row, static_cast<std::size_t>(rect.height()), cudaMemcpyDeviceToHost, stream_));
         GPURT_CUDA_CHECK(cudaStreamSynchronize(stream_));  // a kernel fault surfaces here
         GPURT_CUDA_CHECK(cudaGetLastError());
         std::memcpy(rgb, h_tile_, rect.bytes());

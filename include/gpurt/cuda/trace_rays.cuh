@@ -46,8 +46,8 @@ inline void launch_closest_hit(const SceneView& scene, const Ray* d_rays, Hit* d
 }
 
 /// 1 for each of `count` device rays that meets any primitive in (t_min, t_max), else 0.
-inline void launch_occluded(const SceneView& scene, const Ray* d_rays, std::uint8_t* d_occluded,
-                            std::uint32_t count, cudaStream_t stream = nullptr) {
+inline void launch_occluded(const SceneView& scene, const Ray* d_rays, std::uint8_t* d_occluded, std::uint32_t count,
+                            cudaStream_t stream = nullptr) {
     if (count == 0) return;
     detail::occluded_kernel<<<(count + k_trace_block - 1) / k_trace_block, k_trace_block, 0, stream>>>(
         scene, d_rays, d_occluded, count);

@@ -83,9 +83,10 @@ inline std::string obj_read_file(const std::string& path, const char* what) {
         GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": " + std::strerror(err));
     }
     if (S_ISDIR(st.st_mode)) GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": is a directory");
-    if (!S_ISREG(st.st_mode)) GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": not a regular file");
-    const std::string too_big = std::string(what) + " file is larger than the limit of " +
-                                std::to_string(k_max_mesh_file_bytes) + " bytes";
+    if (!S_ISREG(st.st_mode))
+        GPURT_THROW(InputError, path, 0, std::string("cannot open ") + what + ": not a regular file");
+    const std::string too_big =
+        std::string(what) + " file is larger than the limit of " + std::to_string(k_max_mesh_file_bytes) + " bytes";
     if (static_cast<unsigned long long>(st.st_size) > k_max_mesh_file_bytes) GPURT_THROW(InputError, path, 0, too_big);
     std::string text;
     // At most limit + 1 bytes whatever stat said (a file may grow while it is read).
@@ -223,15 +224,17 @@ inline std::vector<Triangle> load_obj(const std::string& path, const ObjLoadOpti
                         std::to_string(scan.triangles) + ")");
     if ((scan.vertices + 2) / 3 > opt.max_triangles)  // more than 3 × max_triangles, without overflow
         GPURT_THROW(InputError, path, 0,
-                    "mesh has " + std::to_string(scan.vertices) + " vertices, more than 3 per triangle of the limit of " +
-                        std::to_string(opt.max_triangles) + " triangles");
+                    "mesh has " + std::to_string(scan.vertices) +
+                        " vertices, more than 3 per triangle of the limit of " + std::to_string(opt.max_triangles) +
+                        " triangles");
     if (scan.widest_face > k_max_face_vertices)
         GPURT_THROW(InputError, path, static_cast<int>(std::min<unsigned long long>(scan.widest_face_line, 1u << 30)),
                     "face has " + std::to_string(scan.widest_face) + " vertices, more than the limit of " +
                         std::to_string(k_max_face_vertices));
 
     const std::size_t slash = path.find_last_of('/');
-    detail::ObjMaterialReader material_reader(slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1));
+    detail::ObjMaterialReader material_reader(slash == std::string::npos ? std::string("./")
+                                                                         : path.substr(0, slash + 1));
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
@@ -266,10 +269,13 @@ inline std::vector<Triangle> load_obj(const std::string& path, const ObjLoadOpti
                         ok = false;
                         break;
                     }
-                    v[k] = opt.transform.apply(Vec3(attrib.vertices[3 * idx], attrib.vertices[3 * idx + 1],
-                                                    attrib.vertices[3 * idx + 2]));
+                    v[k] = opt.transform.apply(
+                        Vec3(attrib.vertices[3 * idx], attrib.vertices[3 * idx + 1], attrib.vertices[3 * idx + 2]));
                 }
-                if (!ok) GPURT_THROW(InputError, path, 0, "face " + std::to_string(f + 1) + " of shape '" + shape.name + "' has a vertex index out of range");
+                if (!ok)
+                    GPURT_THROW(InputError, path, 0,
+                                "face " + std::to_string(f + 1) + " of shape '" + shape.name +
+                                    "' has a vertex index out of range");
                 Vec3 color = opt.color;
                 const int mat = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
                 if (!opt.override_color && mat >= 0 && static_cast<std::size_t>(mat) < materials.size()) {
@@ -285,7 +291,8 @@ inline std::vector<Triangle> load_obj(const std::string& path, const ObjLoadOpti
                     t.material = opt.material;
                     out.push_back(t);
                     if (out.size() > opt.max_triangles)
-                        GPURT_THROW(InputError, path, 0, "mesh has more than " + std::to_string(opt.max_triangles) + " triangles");
+                        GPURT_THROW(InputError, path, 0,
+                                    "mesh has more than " + std::to_string(opt.max_triangles) + " triangles");
                 }
             }
             offset += fv;

@@ -42,8 +42,7 @@ inline void png_append(void* context, void* data, int size) {
 /// Encodes `img` as an 8-bit RGB PNG in memory.
 inline std::string encode_png(const Image& img) {
     std::string bytes;
-    if (!stbi_write_png_to_func(detail::png_append, &bytes, img.width, img.height, 3, img.rgb.data(),
-                                img.width * 3)) {
+    if (!stbi_write_png_to_func(detail::png_append, &bytes, img.width, img.height, 3, img.rgb.data(), img.width * 3)) {
         GPURT_THROW(IoError, "PNG encoding failed");
     }
     return bytes;

@@ -41,8 +41,8 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     const float half_fov = 20.0f * deg;
     const float fit = radius / std::sin(std::min(half_fov, std::atan(std::tan(half_fov) * aspect)));
     const float elev = 20.0f * deg, azim = 30.0f * deg;
-    const Vec3 d = glm::normalize(
-        Vec3(-std::sin(azim) * std::cos(elev), -std::sin(elev), -std::cos(azim) * std::cos(elev)));
+    const Vec3 d =
+        glm::normalize(Vec3(-std::sin(azim) * std::cos(elev), -std::sin(elev), -std::cos(azim) * std::cos(elev)));
     const Vec3 right = glm::normalize(glm::cross(d, Vec3(0.0f, 1.0f, 0.0f)));
     const Vec3 up = glm::cross(right, d);
     Camera& cam = scene.camera;

@@ -133,9 +133,7 @@ struct SceneCtx {
     int line;
     const std::string& what;  ///< "sphere radius", "camera up direction", ...
 
-    [[noreturn]] void fail(const std::string& message) const {
-        GPURT_THROW(InputError, file, line, message);
-    }
+    [[noreturn]] void fail(const std::string& message) const { GPURT_THROW(InputError, file, line, message); }
 };
 
 /// One finite float, or InputError naming `ctx.what`.
@@ -144,13 +142,11 @@ inline float scene_number(std::string_view token, const SceneCtx& ctx, const cha
     if (token.empty()) ctx.fail(what + " must be a number, got nothing");
     if (scene_is_nan_or_inf(token))
         ctx.fail(what + " must be a finite number, got " + scene_quote(token) + " (NaN and infinity are refused)");
-    if (!scene_is_decimal(token))
-        ctx.fail(what + " must be a decimal number (like -1.5e3), got " + scene_quote(token));
+    if (!scene_is_decimal(token)) ctx.fail(what + " must be a decimal number (like -1.5e3), got " + scene_quote(token));
     std::string_view digits = token;
     if (digits[0] == '+') digits.remove_prefix(1);  // from_chars takes '-' but not '+'
     double value = 0.0;
-    const auto res = std::from_chars(digits.data(), digits.data() + digits.size(), value,
-                                     std::chars_format::general);
+    const auto res = std::from_chars(digits.data(), digits.data() + digits.size(), value, std::chars_format::general);
     if (res.ec == std::errc::result_out_of_range || (res.ec == std::errc() && std::fabs(value) > FLT_MAX)) {
         // from_chars also reports underflow (1e-400) as out of range; either way the text
         // does not name a float we could keep.
@@ -195,8 +191,8 @@ inline Vec3 scene_vec3(std::string_view text, const SceneCtx& ctx) {
         start = comma + 1;
     }
     if (count != 3)
-        ctx.fail(ctx.what + " must be 3 numbers separated by commas (x, y, z), got " + std::to_string(count) +
-                 " in " + scene_quote(text));
+        ctx.fail(ctx.what + " must be 3 numbers separated by commas (x, y, z), got " + std::to_string(count) + " in " +
+                 scene_quote(text));
     const char* names[3] = {" x", " y", " z"};
     return Vec3(scene_number(parts[0], ctx, names[0]), scene_number(parts[1], ctx, names[1]),
                 scene_number(parts[2], ctx, names[2]));
@@ -226,29 +222,41 @@ struct SceneTagSpec {
 
 inline const SceneTagSpec& scene_tag_spec(int tag) {
     static const SceneTagSpec specs[tag_count] = {
-        {"<Camera>", "camera", 5,
+        {"<Camera>",
+         "camera",
+         5,
          {{"position", SceneKind::vec3},
           {"direction", SceneKind::vec3},
           {"up direction", SceneKind::vec3},
           {"right direction", SceneKind::vec3},
           {"zoom", SceneKind::number}}},
-        {"<Screen>", "screen", 3,
+        {"<Screen>",
+         "screen",
+         3,
          {{"width", SceneKind::integer}, {"height", SceneKind::integer}, {"depth", SceneKind::integer}}},
         {"<Light>", "light", 2, {{"position", SceneKind::vec3}, {"color", SceneKind::vec3}}},
-        {"<Material>", "material", 5,
+        {"<Material>",
+         "material",
+         5,
          {{"shininess", SceneKind::number},
           {"specular", SceneKind::number},
           {"reflection", SceneKind::number},
           {"refraction", SceneKind::number},
           {"transparency", SceneKind::number}}},
-        {"<Sphere>", "sphere", 4,
+        {"<Sphere>",
+         "sphere",
+         4,
          {{"position", SceneKind::vec3},
           {"radius", SceneKind::number},
           {"color", SceneKind::vec3},
           {"material", SceneKind::integer}}},
-        {"<Triangle>", "triangle", 3,
+        {"<Triangle>",
+         "triangle",
+         3,
          {{"vertices", SceneKind::vertices}, {"color", SceneKind::vec3}, {"material", SceneKind::integer}}},
-        {"<Mesh>", "mesh", 6,
+        {"<Mesh>",
+         "mesh",
+         6,
          {{"file", SceneKind::text},
           {"material", SceneKind::integer},
           {"color", SceneKind::vec3, true},
@@ -297,7 +305,8 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
     const std::string got = scene_show(f.text);
     auto nonneg3 = [&](const char* what) {
         const Vec3& c = f.v[0];
-        if (c.x < 0.0f || c.y < 0.0f || c.z < 0.0f) ctx.fail(std::string(what) + " components must be >= 0, got " + got);
+        if (c.x < 0.0f || c.y < 0.0f || c.z < 0.0f)
+            ctx.fail(std::string(what) + " components must be >= 0, got " + got);
     };
     switch (tag) {
         case tag_camera:
@@ -313,7 +322,8 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
             const long long lo = key == "depth" ? 0 : 1;
             const long long hi = key == "depth" ? k_max_depth : k_max_image_side;
             if (f.integer < lo || f.integer > hi)
-                ctx.fail("screen " + key + " must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + got);
+                ctx.fail("screen " + key + " must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                         got);
             break;
         }
         case tag_light:
@@ -351,7 +361,8 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
                 if (!std::isfinite(len2))
                     ctx.fail("triangle is too large: its normal overflows a float, vertices " + got);
                 if (!(len2 > 0.0f))
-                    ctx.fail("triangle has zero area (its vertices are collinear or coincide), so it has no normal: " + got);
+                    ctx.fail("triangle has zero area (its vertices are collinear or coincide), so it has no normal: " +
+                             got);
             }
             break;
         }
@@ -370,8 +381,8 @@ inline double scene_abs_cos(const Vec3& a, const Vec3& b) {
 }
 
 /// The header's fourth-line-style "Number of NOUN: N"; returns N.
-inline unsigned long long scene_header_count(std::string_view raw, int line, const char* noun,
-                                             unsigned long long limit, const std::string& file) {
+inline unsigned long long scene_header_count(std::string_view raw, int line, const char* noun, unsigned long long limit,
+                                             const std::string& file) {
     const std::string expected = std::string("'Number of ") + noun + ": N'";
     const std::size_t colon = raw.find(':');
     if (colon == std::string_view::npos || scene_squeeze(raw.substr(0, colon)) != std::string("Number of ") + noun)
@@ -385,11 +396,13 @@ inline unsigned long long scene_header_count(std::string_view raw, int line, con
         else if (n < (1ULL << 40)) n = n * 10 + static_cast<unsigned>(c - '0');
     }
     if (!ok)
-        GPURT_THROW(InputError, file, line,
-                    std::string("the number of ") + noun + " must be a decimal integer >= 0, got " + scene_quote(value));
+        GPURT_THROW(
+            InputError, file, line,
+            std::string("the number of ") + noun + " must be a decimal integer >= 0, got " + scene_quote(value));
     if (n > limit)
-        GPURT_THROW(InputError, file, line,
-                    "header says " + scene_show(value) + " " + noun + ", more than the limit of " + std::to_string(limit));
+        GPURT_THROW(
+            InputError, file, line,
+            "header says " + scene_show(value) + " " + noun + ", more than the limit of " + std::to_string(limit));
     return n;
 }
 
@@ -403,8 +416,7 @@ struct ScenePendingMaterial {
 
 }  // namespace detail
 
-inline Scene parse_scene_text(const std::string& text, const std::string& name,
-                              std::vector<std::string>* warnings) {
+inline Scene parse_scene_text(const std::string& text, const std::string& name, std::vector<std::string>* warnings) {
     using namespace detail;
     std::string_view all(text);
     if (all.size() >= 3 && all.compare(0, 3, "\xEF\xBB\xBF") == 0) all.remove_prefix(3);  // UTF-8 BOM
@@ -435,14 +447,15 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
     {
         const std::string words = scene_squeeze(l);
         const std::string prefix = "scene file version ";
-        if (words.rfind(prefix, 0) != 0 || words.size() == prefix.size() || words.find(' ', prefix.size()) != std::string::npos)
+        if (words.rfind(prefix, 0) != 0 || words.size() == prefix.size() ||
+            words.find(' ', prefix.size()) != std::string::npos)
             GPURT_THROW(InputError, name, line_no,
                         "expected the header line 'scene file version 1.0', got " + scene_quote(scene_trim(l)));
         const std::string version = words.substr(prefix.size());
         if (version != "1.0" && version != "1.1")
-            GPURT_THROW(InputError, name, line_no,
-                        "unsupported scene file version " + scene_quote(version) +
-                            ": this reader reads versions 1.0 and 1.1");
+            GPURT_THROW(
+                InputError, name, line_no,
+                "unsupported scene file version " + scene_quote(version) + ": this reader reads versions 1.0 and 1.1");
         v11 = version == "1.1";
     }
     const char* header_nouns[3] = {"lights", "objects", "materials"};
@@ -461,10 +474,10 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
     int camera_line = 0, screen_line = 0;
     std::vector<ScenePendingMaterial> pending;  // material indices above the count so far
 
-    int tag = -1;          // block being read, -1 outside blocks
-    int block_line = 0;    // line of its tag
-    int object_line = 0;   // line of the tag or <next> that opened the current object
-    int object_number = 0; // 1-based within the block
+    int tag = -1;           // block being read, -1 outside blocks
+    int block_line = 0;     // line of its tag
+    int object_line = 0;    // line of the tag or <next> that opened the current object
+    int object_number = 0;  // 1-based within the block
     SceneField fields[k_scene_max_keys];
 
     auto open_object = [&](int line) {
@@ -497,8 +510,9 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
             if (object_number > 1)
                 where += " (object " + std::to_string(object_number) + " of the block at line " +
                          std::to_string(block_line) + ")";
-            GPURT_THROW(InputError, name, object_line,
-                        where + " is missing key '" + spec.keys[k].name + "' (required: " + scene_key_list(spec, true) + ")");
+            GPURT_THROW(
+                InputError, name, object_line,
+                where + " is missing key '" + spec.keys[k].name + "' (required: " + scene_key_list(spec, true) + ")");
         }
         switch (tag) {
             case tag_camera: {
@@ -518,7 +532,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                 const Pair pairs[3] = {
                     {&cam.dir, &cam.up, fields[2].line, "camera up direction is not perpendicular to direction"},
                     {&cam.dir, &cam.right, fields[3].line, "camera right direction is not perpendicular to direction"},
-                    {&cam.up, &cam.right, fields[3].line, "camera right direction is not perpendicular to up direction"},
+                    {&cam.up, &cam.right, fields[3].line,
+                     "camera right direction is not perpendicular to up direction"},
                 };
                 for (const Pair& p : pairs) {
                     const double c = scene_abs_cos(*p.a, *p.b);
@@ -586,7 +601,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                     try {
                         tris = load_obj(path, opt);
                     } catch (const InputError& e) {
-                        GPURT_THROW(InputError, name, fields[0].line, "cannot load mesh " + scene_quote(file) + ": " + e.what());
+                        GPURT_THROW(InputError, name, fields[0].line,
+                                    "cannot load mesh " + scene_quote(file) + ": " + e.what());
                     }
                     scene.triangles.insert(scene.triangles.end(), tris.begin(), tris.end());
                 }
@@ -615,9 +631,10 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
             for (int k = 0; k < scene_tag_count(v11); ++k)
                 if (t == scene_tag_spec(k).tag) found = k;
             if (found < 0)
-                GPURT_THROW(InputError, name, line_no,
-                            "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(v11) + ")" +
-                                (t == "<Mesh>" ? std::string("; <Mesh> needs 'scene file version 1.1'") : std::string()));
+                GPURT_THROW(
+                    InputError, name, line_no,
+                    "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(v11) + ")" +
+                        (t == "<Mesh>" ? std::string("; <Mesh> needs 'scene file version 1.1'") : std::string()));
             if (tag >= 0)
                 GPURT_THROW(InputError, name, line_no,
                             std::string(scene_tag_spec(tag).tag) + " opened at line " + std::to_string(block_line) +
@@ -643,8 +660,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
             if (key == spec.keys[i].name) k = i;
         if (k < 0)
             GPURT_THROW(InputError, name, line_no,
-                        "unknown key " + scene_quote(key) + " in " + spec.tag + " (expected one of: " +
-                            scene_key_list(spec) + ")");
+                        "unknown key " + scene_quote(key) + " in " + spec.tag +
+                            " (expected one of: " + scene_key_list(spec) + ")");
         SceneField& f = fields[k];
         if (f.set)
             GPURT_THROW(InputError, name, line_no,
@@ -678,7 +695,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name,
                     const std::size_t semi = value.find(';', start);
                     const std::string vwhat = "triangle vertex " + std::string(1, static_cast<char>('A' + v));
                     const SceneCtx vctx{name, line_no, vwhat};
-                    f.v[v] = scene_vec3(value.substr(start, semi == std::string_view::npos ? semi : semi - start), vctx);
+                    f.v[v] =
+                        scene_vec3(value.substr(start, semi == std::string_view::npos ? semi : semi - start), vctx);
                     start = semi + 1;
                 }
                 break;
@@ -745,8 +763,10 @@ inline Scene read_scene_file(const std::string& path, std::vector<std::string>* 
         GPURT_THROW(IoError, "cannot stat scene file '" + path + "': " + std::strerror(err));
     }
     if (S_ISDIR(st.st_mode)) GPURT_THROW(IoError, "scene file '" + path + "' is a directory, not a regular file");
-    if (S_ISFIFO(st.st_mode)) GPURT_THROW(IoError, "scene file '" + path + "' is a FIFO (named pipe), not a regular file");
-    if (S_ISCHR(st.st_mode)) GPURT_THROW(IoError, "scene file '" + path + "' is a character device, not a regular file");
+    if (S_ISFIFO(st.st_mode))
+        GPURT_THROW(IoError, "scene file '" + path + "' is a FIFO (named pipe), not a regular file");
+    if (S_ISCHR(st.st_mode))
+        GPURT_THROW(IoError, "scene file '" + path + "' is a character device, not a regular file");
     if (!S_ISREG(st.st_mode)) GPURT_THROW(IoError, "scene file '" + path + "' is not a regular file");
     const std::string too_big = "file is larger than the limit of " + std::to_string(k_max_scene_file_bytes) + " bytes";
     if (static_cast<unsigned long long>(st.st_size) > k_max_scene_file_bytes)

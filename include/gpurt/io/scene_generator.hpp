@@ -16,10 +16,10 @@
 namespace gpurt {
 
 struct GeneratorOptions {
-    int objects = 111;         ///< spheres + triangles, the backdrop included (≥ 3)
-    int lights = 1;            ///< point lights (≥ 0)
-    int depth = 4;             ///< <Screen> depth
-    int width = 700;           ///< image size
+    int objects = 111;  ///< spheres + triangles, the backdrop included (≥ 3)
+    int lights = 1;     ///< point lights (≥ 0)
+    int depth = 4;      ///< <Screen> depth
+    int width = 700;    ///< image size
     int height = 700;
     bool spheres_only = false;  ///< Table 6.3: only spheres (the backdrop is a large sphere)
     std::uint64_t seed = 2010;  ///< geometry and materials; lights use a stream of their own
