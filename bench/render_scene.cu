@@ -1,7 +1,9 @@
 // render_scene: times whole frames of a scene file on the GPU (issue 4's full render:
 // rays per second over every kind of ray) and checks the frame against the CPU renderer.
 //
-//   render_scene SCENE.txt [--runs 10] [--accel bvh|none] [--size WxH] [--png OUT.png] [--no-cpu]
+//   render_scene SCENE.txt [--runs 10] [--accel bvh|none] [--size WxH] [--png OUT.png] [--no-cpu] [--sweep]
+// --sweep (depth 3 with a BVH): also times kernel variants the library does not pick by default,
+// __launch_bounds__(128, 5 or 6) and the L1/shared carveout at its largest L1, against the default.
 // GPU time: CUDA events around the render kernel (and with the copy of the frame back),
 // median of --runs frames after 2 warm-up frames. CPU: one frame on all cores.
 #include "gpurt/cpu/render.hpp"
@@ -19,6 +21,73 @@
 using namespace gpurt;
 using namespace gpurt::bench;
 
+namespace {
+
+/// Median kernel time of render_kernel_persistent<4, MinBlocks, true> (depth 3, BVH) over
+/// `runs` frames after 2 warm-ups, with the carveout set to `carveout` (-1: the driver's choice).
+template <int MinBlocks>
+double time_variant(const SceneView& view, const Camera& cam, int runs, int carveout, const Image& reference,
+                    std::size_t& differing) {
+    const auto kernel = cuda::detail::render_kernel_persistent<4, MinBlocks, true>;
+    GPURT_CUDA_CHECK(cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, carveout));
+    const std::size_t bytes = static_cast<std::size_t>(cam.width) * cam.height * 3;
+    cuda::DeviceBuffer<std::uint8_t> rgb(bytes);
+    cuda::DeviceBuffer<unsigned long long> counts(cuda::k_device_counter_count);
+    cudaEvent_t a, b;
+    GPURT_CUDA_CHECK(cudaEventCreate(&a));
+    GPURT_CUDA_CHECK(cudaEventCreate(&b));
+    std::vector<double> times;
+    for (int i = 0; i < runs + 2; ++i) {
+        GPURT_CUDA_CHECK(cudaMemset(counts.data(), 0, counts.bytes()));
+        GPURT_CUDA_CHECK(cudaEventRecord(a));
+        cuda::detail::launch_persistent<4, MinBlocks, true>(view, cam, 0, 0, cam.width, cam.height, rgb.data(),
+                                                             counts.data(), nullptr);
+        GPURT_CUDA_CHECK(cudaEventRecord(b));
+        GPURT_CUDA_CHECK(cudaEventSynchronize(b));
+        float ms = 0.0f;
+        GPURT_CUDA_CHECK(cudaEventElapsedTime(&ms, a, b));
+        if (i >= 2) times.push_back(ms);
+    }
+    std::vector<std::uint8_t> host(bytes);
+    rgb.download(host.data(), bytes);
+    differing = 0;
+    for (std::size_t i = 0; i < bytes; ++i) differing += host[i] != reference.rgb[i];
+    cudaEventDestroy(a);
+    cudaEventDestroy(b);
+    return median(times);
+}
+
+void sweep_variants(const SceneView& view, const Camera& cam, int runs, double rays, const Image& reference) {
+    cudaFuncAttributes attr{};
+    struct Row {
+        const char* name;
+        int min_blocks, carveout;
+    };
+    const Row rows[] = {{"default", 1, -1},         {"maxL1", 1, cudaSharedmemCarveoutMaxL1},
+                        {"minblocks5", 5, -1},      {"minblocks5 maxL1", 5, cudaSharedmemCarveoutMaxL1},
+                        {"minblocks6", 6, -1},      {"minblocks6 maxL1", 6, cudaSharedmemCarveoutMaxL1},
+                        {"default (again)", 1, -1}};
+    for (const Row& r : rows) {
+        std::size_t differing = 0;
+        double ms = 0.0;
+        if (r.min_blocks == 1) {
+            ms = time_variant<1>(view, cam, runs, r.carveout, reference, differing);
+            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 1, true>));
+        } else if (r.min_blocks == 5) {
+            ms = time_variant<5>(view, cam, runs, r.carveout, reference, differing);
+            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 5, true>));
+        } else {
+            ms = time_variant<6>(view, cam, runs, r.carveout, reference, differing);
+            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 6, true>));
+        }
+        std::printf("sweep %-18s %3d regs %5zu B local: kernel %.3f ms (%.3g rays/s), %zu bytes differ from the default\n",
+                    r.name, attr.numRegs, static_cast<std::size_t>(attr.localSizeBytes), ms, rays / (ms * 1e-3),
+                    differing);
+    }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) try {
     if (argc < 2) {
         std::fprintf(
@@ -29,7 +98,7 @@ int main(int argc, char** argv) try {
     const std::string path = argv[1];
     int runs = 10, width = 0, height = 0;
     std::string accel = "bvh", png;
-    bool cpu = true;
+    bool cpu = true, sweep = false;
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -37,6 +106,7 @@ int main(int argc, char** argv) try {
         else if (a == "--accel") accel = next();
         else if (a == "--png") png = next();
         else if (a == "--no-cpu") cpu = false;
+        else if (a == "--sweep") sweep = true;
         else if (a == "--size") {
             const std::string s = next();
             width = std::atoi(s.c_str());
@@ -92,6 +162,11 @@ int main(int argc, char** argv) try {
     std::printf("gpu: kernel %.3f ms (%.3g rays/s), with copy back %.3f ms (%.3g rays/s); median of %d\n", k_ms,
                 rays / (k_ms * 1e-3), t_ms, rays / (t_ms * 1e-3), runs);
     if (!png.empty()) write_png(gpu_image, png);
+    if (sweep && scene.depth == 3 && dscene.view().bvh.node_count > 0) {
+        sweep_variants(dscene.view(), scene.camera, runs, rays, gpu_image);
+    } else if (sweep) {
+        std::printf("sweep: needs depth 3 and a BVH; skipped\n");
+    }
     if (cpu) {
         Image cpu_image;
         t0 = now_ms();
