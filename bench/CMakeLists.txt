@@ -9,6 +9,8 @@ find_package(embree 3 QUIET)
 if(embree_FOUND)
   add_executable(gpurt_embree_peer embree_peer.cpp)
   target_link_libraries(gpurt_embree_peer PRIVATE gpurt::gpurt gpurt_warnings tinyobjloader::tinyobjloader embree)
+  # tests/support/embree_scene.hpp: the Embree scene building it shares with tests/oracle.
+  target_include_directories(gpurt_embree_peer PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()
 if(GPURT_HAS_CUDA)
   add_executable(gpurt_render_scene render_scene.cu)

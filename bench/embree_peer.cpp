@@ -7,6 +7,7 @@
 #include "gpurt/io/scene.hpp"
 
 #include "bench_util.hpp"
+#include "embree_scene.hpp"  // tests/support
 #include "mesh_rays_workload.hpp"
 
 #include <embree3/rtcore.h>
@@ -14,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 
 using namespace gpurt;
@@ -21,43 +23,11 @@ using namespace gpurt::bench;
 
 namespace {
 
-RTCScene build_embree(RTCDevice dev, const std::vector<Triangle>& tris, RTCBuildQuality q) {
-    RTCScene sc = rtcNewScene(dev);
-    rtcSetSceneBuildQuality(sc, q);
-    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetGeometryBuildQuality(g, q);
-    auto* v = static_cast<float*>(
-        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * tris.size()));
-    auto* idx = static_cast<unsigned*>(
-        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
-    for (std::size_t i = 0; i < tris.size(); ++i) {
-        const Vec3 p[3] = {tris[i].a, tris[i].b, tris[i].c};
-        for (int k = 0; k < 3; ++k) {
-            v[9 * i + 3 * k + 0] = p[k].x;
-            v[9 * i + 3 * k + 1] = p[k].y;
-            v[9 * i + 3 * k + 2] = p[k].z;
-            idx[3 * i + k] = static_cast<unsigned>(3 * i + k);
-        }
-    }
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(sc, g);
-    rtcReleaseGeometry(g);
-    rtcCommitScene(sc);
+test::EmbreeScene build_embree(RTCDevice dev, const std::vector<Triangle>& tris, RTCBuildQuality q) {
+    test::EmbreeScene sc(dev, RTC_SCENE_FLAG_NONE, q);
+    sc.attach_triangles(tris, q);
+    sc.commit();
     return sc;
-}
-
-RTCRay to_embree(const Ray& r) {
-    RTCRay e{};
-    e.org_x = r.origin.x;
-    e.org_y = r.origin.y;
-    e.org_z = r.origin.z;
-    e.dir_x = r.dir.x;
-    e.dir_y = r.dir.y;
-    e.dir_z = r.dir.z;
-    e.tnear = r.t_min;
-    e.tfar = r.t_max;
-    e.mask = 0xFFFFFFFFu;
-    return e;
 }
 
 }  // namespace
@@ -104,11 +74,11 @@ int main(int argc, char** argv) try {
     RTCDevice dev = rtcNewDevice(config.c_str());
     const RTCBuildQuality q = quality == "medium" ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH;
     std::vector<double> builds;
-    RTCScene sc = nullptr;
+    std::optional<test::EmbreeScene> sc;
     for (int i = 0; i < 3; ++i) {
-        if (sc) rtcReleaseScene(sc);
+        sc.reset();  // the previous build goes before the next one starts
         const double t0 = now_ms();
-        sc = build_embree(dev, scene.triangles, q);
+        sc.emplace(build_embree(dev, scene.triangles, q));
         builds.push_back(now_ms() - t0);
     }
     const double build_ms = median(builds);
@@ -132,16 +102,11 @@ int main(int argc, char** argv) try {
                 rtcInitIntersectContext(&ctx);
                 for (std::size_t i = b; i < e; ++i) {
                     if (k == 1) {
-                        RTCRay r = to_embree(rays[i]);
-                        rtcOccluded1(sc, &ctx, &r);
-                        prim[i] = r.tfar < 0.0f ? 1u : 0u;
+                        prim[i] = sc->occluded(rays[i], ctx) ? 1u : 0u;
                     } else {
-                        RTCRayHit rh{};
-                        rh.ray = to_embree(rays[i]);
-                        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                        rtcIntersect1(sc, &ctx, &rh);
-                        prim[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? k_no_hit : rh.hit.primID;
-                        tfar[i] = rh.ray.tfar;
+                        const Hit h = sc->closest(rays[i], ctx);
+                        prim[i] = h.prim;
+                        tfar[i] = h.t;
                     }
                 }
             });
@@ -173,7 +138,7 @@ int main(int argc, char** argv) try {
                          rays.size() / (ms * 1e3), hit_differs, t_differs, build_ms, threads);
     }
     if (out) std::fclose(out);
-    rtcReleaseScene(sc);
+    sc.reset();
     rtcReleaseDevice(dev);
     return 0;
 } catch (const std::exception& e) {

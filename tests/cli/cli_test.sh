@@ -7,20 +7,14 @@
 #   CONFIG_HPP  include/gpurt/config.hpp (the version is read from it, not from the binary)
 # Exit 0 pass, 1 fail, 77 skipped.
 set -euo pipefail
+# fail, skip, expect_rc, expect_one_error_line, expect_no_file, expect_no_temp_files:
+# shellcheck source-path=SCRIPTDIR source=../support/test_lib.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/../support/test_lib.sh"
 
 case_name=${1:?usage: cli_test.sh CASE}
 rm -rf "$WORK"
 mkdir -p "$WORK"
 cd "$WORK"
-
-fail() {
-    echo "FAIL [$case_name]: $*" >&2
-    if [[ -f stderr.txt ]]; then
-        echo "--- stderr of the last run:" >&2
-        cat stderr.txt >&2
-    fi
-    exit 1
-}
 
 # run ARGS...: runs gpurt, capturing stdout.txt, stderr.txt and $rc.
 run() {
@@ -28,18 +22,6 @@ run() {
     "$GPURT" "$@" >stdout.txt 2>stderr.txt </dev/null
     rc=$?
     set -e
-}
-
-expect_rc() {
-    [[ $rc == "$1" ]] || fail "expected exit status $1, got $rc (gpurt ${*:2})"
-}
-
-# The error contract: exactly one line on stderr, starting "gpurt: ".
-expect_one_error_line() {
-    local n
-    n=$(wc -l <stderr.txt)
-    [[ $n == 1 ]] || fail "expected exactly one line on stderr, got $n"
-    grep -q '^gpurt: ' stderr.txt || fail "stderr line does not start with 'gpurt: '"
 }
 
 expect_stderr_matches() {
@@ -51,17 +33,6 @@ expect_stdout_has() {
     for s in "$@"; do
         grep -Fq -- "$s" stdout.txt || fail "stdout does not mention '$s'"
     done
-}
-
-expect_no_file() {
-    [[ ! -e $1 ]] || fail "$1 was created"
-}
-
-# No temporary file of the atomic PNG writer may be left in folder $1.
-expect_no_temp_files() {
-    local left
-    left=$(find "$1" -maxdepth 1 -name '*.tmp-*' | head -n 5)
-    [[ -z $left ]] || fail "temporary files left behind: $left"
 }
 
 # Drops the one line a CUDA build without a usable GPU prints for --device auto.
@@ -491,10 +462,7 @@ progress_run() {
 }
 
 test_progress_line() {
-    command -v script >/dev/null || {
-        echo "no 'script' (util-linux) to make a terminal: skipped" >&2
-        exit 77
-    }
+    command -v script >/dev/null || skip "no 'script' (util-linux) to make a terminal"
     write_slow_scene slow.txt
     progress_run ""
     grep -Eq 'gpurt: rendering +[0-9]+% \([0-9]+/[0-9]+ tiles\)' tty.txt || {

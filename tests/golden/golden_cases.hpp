@@ -1,8 +1,9 @@
 #pragma once
 /// \file golden_cases.hpp
 /// The golden image cases: which scenes of scenes/ are compared with which committed PNG,
-/// at which (reduced) size. Shared by the test binary and the make_golden tool so that
-/// regenerated references always match what the test renders.
+/// at which (reduced) size. Shared by the test binary, the make_golden tool (so that
+/// regenerated references always match what the test renders) and the GPU test of the
+/// golden set (tests/gpu/test_gpu_render.cu).
 #include "gpurt/io/scene.hpp"
 
 #include <string>

@@ -9,6 +9,7 @@
 #include "gpurt/io/scene_file.hpp"
 #include "gpurt/io/scene_generator.hpp"
 
+#include "golden_cases.hpp"  // tests/golden
 #include "gpu_harness.cuh"
 
 #include <gtest/gtest.h>
@@ -62,12 +63,6 @@ void report(const std::string& name, const ImageDiff& d, const RayCounts& cpu, c
         name.c_str(), d.pixels, d.exact, d.within1, 100.0 * d.fraction_within1(), d.max_diff,
         static_cast<unsigned long long>(cpu.total()), static_cast<unsigned long long>(gpu.total()), gpu_ms);
     std::fflush(stdout);
-}
-
-void set_image_size(Scene& scene, int width, int height) {
-    scene.camera.zoom *= static_cast<float>(width) / static_cast<float>(scene.camera.width);
-    scene.camera.width = width;
-    scene.camera.height = height;
 }
 
 /// Renders `scene` on both sides and checks the 99.9 % criterion.
@@ -157,20 +152,14 @@ TEST(GpuRender, EverySceneThroughItsBvhMatchesTheBruteForceCpu) {
 
 TEST(GpuRender, GoldenSetMatchesCpuAndCommittedPngs) {
     GPURT_REQUIRE_GPU();
-    struct Case {
-        const char* name;
-        int width, height;
-    };
-    // tests/golden/golden_cases.hpp's cases (kept in step by hand: that header belongs to the
-    // golden tests; a missing reference skips its case).
-    const Case cases[] = {{"thesis", 400, 300}, {"whitted", 400, 300}, {"many", 350, 350}, {"refraction", 400, 250}};
+    // The golden tests' cases (tests/golden/golden_cases.hpp); a missing reference skips its case.
     int compared = 0;
-    for (const Case& c : cases) {
-        const std::string scene_path = gputest::source_dir() + "/scenes/" + c.name + ".txt";
-        const std::string ref_path = gputest::source_dir() + "/tests/golden/ref/" + c.name + ".png";
+    for (const golden::Case& c : golden::k_cases) {
+        const std::string scene_path = golden::scene_path(gputest::source_dir(), c);
+        const std::string ref_path = golden::ref_path(gputest::source_dir(), c);
         if (!std::filesystem::exists(scene_path) || !std::filesystem::exists(ref_path)) continue;
         Scene s = read_scene_file(scene_path);
-        set_image_size(s, c.width, c.height);
+        golden::set_image_size(s, c.width, c.height);
         Image gpu;
         gpu_against_cpu(std::string("golden/") + c.name, s, &gpu);
         int w = 0, h = 0, n = 0;

@@ -25,10 +25,10 @@
 #include "gpurt/io/obj.hpp"
 #include "gpurt/io/scene.hpp"
 
+#include "embree_scene.hpp"
 #include "mesh_rays_workload.hpp"
 #include "random_scene.hpp"
 
-#include <embree3/rtcore.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -77,84 +77,18 @@ void parallel_for(std::size_t n, Fn&& fn) {
 }
 
 RTCDevice mesh_device() {
-    static RTCDevice device = [] {
-        RTCDevice d = rtcNewDevice(nullptr);
-        if (!d) std::fprintf(stderr, "rtcNewDevice failed: %d\n", int(rtcGetDeviceError(nullptr)));
-        return d;
-    }();
+    static RTCDevice device = test::new_embree_device(nullptr);
     return device;
 }
 
 /// The triangles in one Embree triangle geometry (watertight: RTC_SCENE_FLAG_ROBUST),
 /// primitive i = triangle i.
-class EmbreeMesh {
-public:
-    explicit EmbreeMesh(const std::vector<Triangle>& tris) {
-        RTCDevice dev = mesh_device();
-        scene_ = rtcNewScene(dev);
-        rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-        rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
-        RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-        const std::size_t n = tris.size();
-        auto* v = static_cast<float*>(
-            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
-        auto* idx = static_cast<unsigned*>(
-            rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n));
-        for (std::size_t i = 0; i < n; ++i) {
-            const Vec3 p[3] = {tris[i].a, tris[i].b, tris[i].c};
-            for (int k = 0; k < 3; ++k) {
-                v[9 * i + 3 * k + 0] = p[k].x;
-                v[9 * i + 3 * k + 1] = p[k].y;
-                v[9 * i + 3 * k + 2] = p[k].z;
-                idx[3 * i + k] = static_cast<unsigned>(3 * i + k);
-            }
-        }
-        rtcCommitGeometry(g);
-        rtcAttachGeometry(scene_, g);
-        rtcReleaseGeometry(g);
-        rtcCommitScene(scene_);
-    }
-    ~EmbreeMesh() { rtcReleaseScene(scene_); }
-    EmbreeMesh(const EmbreeMesh&) = delete;
-    EmbreeMesh& operator=(const EmbreeMesh&) = delete;
-
-    static RTCRay embree_ray(const Ray& r) {
-        RTCRay e{};
-        e.org_x = r.origin.x;
-        e.org_y = r.origin.y;
-        e.org_z = r.origin.z;
-        e.dir_x = r.dir.x;
-        e.dir_y = r.dir.y;
-        e.dir_z = r.dir.z;
-        e.tnear = r.t_min;
-        e.tfar = r.t_max;
-        e.mask = 0xFFFFFFFFu;
-        return e;
-    }
-
-    Hit closest(const Ray& r) const {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        RTCRayHit rh{};
-        rh.ray = embree_ray(r);
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene_, &ctx, &rh);
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return no_hit(r.t_max);
-        return Hit{rh.ray.tfar, rh.hit.primID};
-    }
-
-    bool occluded(const Ray& r) const {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        RTCRay e = embree_ray(r);
-        rtcOccluded1(scene_, &ctx, &e);
-        return e.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
-    }
-
-private:
-    RTCScene scene_ = nullptr;
-};
+test::EmbreeScene embree_mesh(const std::vector<Triangle>& tris) {
+    test::EmbreeScene e(mesh_device(), RTC_SCENE_FLAG_ROBUST, RTC_BUILD_QUALITY_MEDIUM);
+    e.attach_triangles(tris);
+    e.commit();
+    return e;
+}
 
 // ---- double-precision judge -----------------------------------------------------------
 
@@ -241,8 +175,8 @@ struct Judged {
 
 /// Compares one ray (closest hit; and any-hit when `any_hit`), adding to `t`. Writes gpurt's
 /// hit to `*gpurt_hit` when not null.
-void compare_ray(const std::vector<Triangle>& tris, const SceneView& v, const EmbreeMesh& e, const Ray& r, bool any_hit,
-                 const char* kind, Judged& judged, Tally& t, Hit* gpurt_hit) {
+void compare_ray(const std::vector<Triangle>& tris, const SceneView& v, const test::EmbreeScene& e, const Ray& r,
+                 bool any_hit, const char* kind, Judged& judged, Tally& t, Hit* gpurt_hit) {
     ++t.rays;
     const Hit g = closest_hit(v, r);
     const Hit h = e.closest(r);
@@ -302,7 +236,7 @@ void compare_ray(const std::vector<Triangle>& tris, const SceneView& v, const Em
 }
 
 /// Traces `rays` with both on every core; gpurt's hits go to `*hits` when not null.
-Tally compare_rays(const std::vector<Triangle>& tris, const SceneView& v, const EmbreeMesh& e,
+Tally compare_rays(const std::vector<Triangle>& tris, const SceneView& v, const test::EmbreeScene& e,
                    const std::vector<Ray>& rays, bool any_hit, const char* kind, std::vector<Hit>* hits) {
     if (hits) hits->assign(rays.size(), no_hit(0.0f));
     Tally total;
@@ -399,7 +333,7 @@ void oracle_at_scale(const char* file_name, std::size_t expect_triangles, std::u
     const SceneView v = make_view(s);
     ASSERT_GT(v.bvh.node_count, 0u);
     t0 = std::chrono::steady_clock::now();
-    const EmbreeMesh e(s.triangles);
+    const test::EmbreeScene e = embree_mesh(s.triangles);
     const double t_embree = seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();

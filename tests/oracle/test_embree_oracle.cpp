@@ -19,9 +19,9 @@
 #include "gpurt/intersect.hpp"
 #include "gpurt/io/scene.hpp"
 
+#include "embree_scene.hpp"
 #include "random_scene.hpp"
 
-#include <embree3/rtcore.h>
 #include <gtest/gtest.h>
 #include <tiny_obj_loader.h>
 
@@ -41,92 +41,31 @@ constexpr double k_rel_tol = 1e-4;
 
 /// One Embree device for the whole binary.
 RTCDevice embree_device() {
-    static RTCDevice device = [] {
-        RTCDevice d = rtcNewDevice("threads=2");
-        if (!d) std::fprintf(stderr, "rtcNewDevice failed: %d\n", int(rtcGetDeviceError(nullptr)));
-        return d;
-    }();
+    static RTCDevice device = test::new_embree_device("threads=2");
     return device;
 }
 
-/// The scene's primitives in Embree: geometry 0 = spheres, 1 = triangles (when present).
-class EmbreeScene {
-public:
-    explicit EmbreeScene(const Scene& s) : sphere_count_(static_cast<std::uint32_t>(s.spheres.size())) {
-        RTCDevice dev = embree_device();
-        scene_ = rtcNewScene(dev);
-        rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-        rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
-        if (!s.spheres.empty()) {
-            RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
-                                                                  4 * sizeof(float), s.spheres.size()));
-            for (std::size_t i = 0; i < s.spheres.size(); ++i) {
-                v[4 * i + 0] = s.spheres[i].center.x;
-                v[4 * i + 1] = s.spheres[i].center.y;
-                v[4 * i + 2] = s.spheres[i].center.z;
-                v[4 * i + 3] = s.spheres[i].radius;
-            }
-            rtcCommitGeometry(g);
-            sphere_geom_ = rtcAttachGeometry(scene_, g);
-            rtcReleaseGeometry(g);
+/// The scene's primitives in Embree, numbered as in gpurt: geometry 0 = spheres (as
+/// RTC_GEOMETRY_TYPE_SPHERE_POINT), then the triangles (each when present).
+test::EmbreeScene embree_scene(const Scene& s) {
+    RTCDevice dev = embree_device();
+    test::EmbreeScene e(dev, RTC_SCENE_FLAG_ROBUST, RTC_BUILD_QUALITY_HIGH);
+    if (!s.spheres.empty()) {
+        RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+        auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                              4 * sizeof(float), s.spheres.size()));
+        for (std::size_t i = 0; i < s.spheres.size(); ++i) {
+            v[4 * i + 0] = s.spheres[i].center.x;
+            v[4 * i + 1] = s.spheres[i].center.y;
+            v[4 * i + 2] = s.spheres[i].center.z;
+            v[4 * i + 3] = s.spheres[i].radius;
         }
-        if (!s.triangles.empty()) {
-            RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-            const std::size_t n = s.triangles.size();
-            auto* v = static_cast<float*>(
-                rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
-            auto* idx = static_cast<unsigned*>(
-                rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), n));
-            for (std::size_t i = 0; i < n; ++i) {
-                const Vec3 p[3] = {s.triangles[i].a, s.triangles[i].b, s.triangles[i].c};
-                for (int k = 0; k < 3; ++k) {
-                    v[9 * i + 3 * k + 0] = p[k].x;
-                    v[9 * i + 3 * k + 1] = p[k].y;
-                    v[9 * i + 3 * k + 2] = p[k].z;
-                    idx[3 * i + k] = static_cast<unsigned>(3 * i + k);
-                }
-            }
-            rtcCommitGeometry(g);
-            triangle_geom_ = rtcAttachGeometry(scene_, g);
-            rtcReleaseGeometry(g);
-        }
-        rtcCommitScene(scene_);
+        e.attach(g, static_cast<std::uint32_t>(s.spheres.size()));
     }
-    ~EmbreeScene() { rtcReleaseScene(scene_); }
-    EmbreeScene(const EmbreeScene&) = delete;
-    EmbreeScene& operator=(const EmbreeScene&) = delete;
-
-    /// Nearest hit in gpurt's numbering (spheres, then triangles).
-    Hit closest(const Ray& r) const {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        RTCRayHit rh{};
-        rh.ray.org_x = r.origin.x;
-        rh.ray.org_y = r.origin.y;
-        rh.ray.org_z = r.origin.z;
-        rh.ray.dir_x = r.dir.x;
-        rh.ray.dir_y = r.dir.y;
-        rh.ray.dir_z = r.dir.z;
-        rh.ray.tnear = r.t_min;
-        rh.ray.tfar = r.t_max;
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.flags = 0;
-        rh.ray.time = 0.0f;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene_, &ctx, &rh);
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return no_hit(r.t_max);
-        if (rh.hit.geomID == sphere_geom_) return Hit{rh.ray.tfar, rh.hit.primID};
-        return Hit{rh.ray.tfar, sphere_count_ + rh.hit.primID};
-    }
-
-private:
-    RTCScene scene_ = nullptr;
-    std::uint32_t sphere_count_;
-    unsigned sphere_geom_ = RTC_INVALID_GEOMETRY_ID;
-    unsigned triangle_geom_ = RTC_INVALID_GEOMETRY_ID;
-};
+    if (!s.triangles.empty()) e.attach_triangles(s.triangles);
+    e.commit();
+    return e;
+}
 
 // ---- double-precision judge for the rays where the two disagree -------------------------
 
@@ -207,7 +146,8 @@ bool t_close(double a, double b) { return std::fabs(a - b) <= k_rel_tol * std::m
 
 /// Compares one ray; on a disagreement asks the double-precision judge whether it is a
 /// knife-edge case (margin below 1e-4 for one of the primitives involved).
-void compare_ray(const Scene& s, const SceneView& v, const EmbreeScene& e, const Ray& r, Tally& tally, int& reported) {
+void compare_ray(const Scene& s, const SceneView& v, const test::EmbreeScene& e, const Ray& r, Tally& tally,
+                 int& reported) {
     ++tally.rays;
     const Hit g = closest_hit(v, r);
     const Hit h = e.closest(r);
@@ -276,7 +216,7 @@ TEST(EmbreeOracle, RandomRaysAgainstRandomSpheresAndTriangles) {
         }
         s.materials.push_back(Material{1, 0, 0, 1, 0});
         const SceneView v = make_view(s);
-        const EmbreeScene e(s);
+        const test::EmbreeScene e = embree_scene(s);
         for (int i = 0; i < rays_per_scene; ++i) {
             // Origins in and around the scene; 3/4 of the rays aim at a primitive so that most
             // hit, some from inside spheres, the rest go anywhere.
@@ -359,7 +299,7 @@ Tally mesh_camera_rays(const std::string& file, int w, int h, std::size_t expect
     if (use_bvh) build_scene_bvh(s);
     const SceneView v = make_view(s);
     EXPECT_EQ(v.bvh.node_count > 0, use_bvh);
-    const EmbreeScene e(s);
+    const test::EmbreeScene e = embree_scene(s);
     int reported = 0;
     for (int j = 0; j < h; ++j) {
         for (int i = 0; i < w; ++i) compare_ray(s, v, e, camera_ray_pixel(cam, i, j), tally, reported);

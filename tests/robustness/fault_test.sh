@@ -8,6 +8,9 @@
 #   DATA       tests/cli/data        SANITIZED  1 in a -DGPURT_SANITIZE build, else 0
 # Exit 0 pass, 1 fail, 77 skipped (the reason is printed).
 set -euo pipefail
+# fail, skip, expect_rc, expect_one_error_line, expect_no_file, expect_no_temp_files:
+# shellcheck source-path=SCRIPTDIR source=../support/test_lib.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/../support/test_lib.sh"
 
 case_name=${1:?usage: fault_test.sh CASE}
 rm -rf "$WORK"
@@ -20,19 +23,6 @@ cleanup() {
     for m in "${MOUNTS[@]}"; do umount "$m" 2>/dev/null || true; done
 }
 trap cleanup EXIT
-
-fail() {
-    echo "FAIL [$case_name]: $*" >&2
-    if [[ -f stderr.txt ]]; then
-        echo "--- stderr of the last run:" >&2
-        cat stderr.txt >&2
-    fi
-    exit 1
-}
-skip() {
-    echo "SKIP [$case_name]: $*" >&2
-    exit 77
-}
 
 # run ARGS...: gpurt with a 60 s limit (a hang is a failure, not a stuck test), capturing
 # stdout.txt, stderr.txt and $rc. PREFIX (an array) goes before the binary (setpriv, prlimit).
@@ -47,25 +37,8 @@ run() {
     set -e
     [[ $rc != 137 ]] || fail "gpurt hung (killed after 60 s): gpurt $*"
 }
-expect_rc() {
-    [[ $rc == "$1" ]] || fail "expected exit status $1, got $rc"
-}
-expect_one_error_line() {
-    local n
-    n=$(wc -l <stderr.txt)
-    [[ $n == 1 ]] || fail "expected exactly one line on stderr, got $n"
-    grep -q '^gpurt: ' stderr.txt || fail "stderr line does not start with 'gpurt: '"
-}
 expect_stderr_has() {
     grep -Fq -- "$1" stderr.txt || fail "stderr does not say '$1'"
-}
-expect_no_file() {
-    [[ ! -e $1 ]] || fail "$1 was created"
-}
-expect_no_temp_files() {
-    local left
-    left=$(find "$1" -maxdepth 1 -name '*.tmp-*' 2>/dev/null | head -n 5)
-    [[ -z $left ]] || fail "temporary files left behind: $left"
 }
 # fails_cleanly STATUS TEXT ARGS...: gpurt ARGS ends with STATUS, one line saying TEXT, no out.png.
 fails_cleanly() {
