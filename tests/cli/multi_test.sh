@@ -5,6 +5,9 @@
 #   WORK      a fresh folder          MPIRUN  mpirun (MPI cases only)
 # Exit 0 pass, 1 fail, 77 skipped. Every mpirun runs under `timeout`: a hang is a failure.
 set -euo pipefail
+# fail, skip, expect_rc, expect_no_file and the rest (shared with cli_test.sh and fault_test.sh):
+# shellcheck source-path=SCRIPTDIR source=../support/test_lib.sh
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/../support/test_lib.sh"
 
 case_name=${1:?usage: multi_test.sh CASE}
 rm -rf "$WORK"
@@ -14,12 +17,6 @@ cd "$WORK"
 # Open MPI in containers: no single-copy (CMA needs ptrace rights), more ranks than cores.
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
 export OMPI_MCA_rmaps_base_oversubscribe=1
-
-fail() {
-    echo "FAIL [$case_name]: $*" >&2
-    [[ -f stderr.txt ]] && { echo "--- stderr of the last run:" >&2; cat stderr.txt >&2; }
-    exit 1
-}
 
 run() {  # run ARGS...: gpurt alone; stdout.txt, stderr.txt, $rc
     set +e
@@ -40,8 +37,6 @@ mpi() {
     [[ $rc != 124 && $rc != 137 ]] || fail "mpirun hung (killed after 90 s): $*"
 }
 
-expect_rc() { [[ $rc == "$1" ]] || fail "expected exit status $1, got $rc (${*:2})"; }
-expect_no_file() { [[ ! -e $1 ]] || fail "$1 was created"; }
 # gpurt's own lines on stderr (mpirun adds its banners around them).
 gpurt_lines() { grep -c '^gpurt: ' stderr.txt || true; }
 same_image() { cmp -s "$1" "$2" || fail "$1 and $2 differ (${*:3})"; }
@@ -81,7 +76,7 @@ test_devices_without_gpu() {
 # With one GPU: --device gpu (whole frame), --devices 0, --devices all and --devices 0,0
 # (the multi-device path on one card) give the same bytes, for each scene and accel.
 test_devices_identical() {
-    gpu_present || { echo "no usable GPU: skipped"; exit 77; }
+    gpu_present || skip "no usable GPU"
     local s name accel list n
     n=0
     for s in "$SCENES"/whitted.txt "$SCENES"/many.txt "$DATA"/mirrored.txt; do

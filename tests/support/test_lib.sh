@@ -1,9 +1,10 @@
 # shellcheck shell=bash disable=SC2154  # case_name and rc are the sourcing script's
-# Helpers shared by the black-box tests of the gpurt program: tests/cli/cli_test.sh and
-# tests/robustness/fault_test.sh source this file (by a path relative to their own, so it
-# resolves from the source folder wherever ctest runs them). Each script keeps its own
-# `run` (it differs: the fault tests add a time limit and a PREFIX); these helpers read what
-# a run leaves: $rc, stdout.txt and stderr.txt in the case's folder, and $case_name.
+# Helpers shared by the black-box tests of the gpurt program: tests/cli/cli_test.sh,
+# tests/cli/multi_test.sh and tests/robustness/fault_test.sh source this file (by a path
+# relative to their own, so it resolves from the source folder wherever ctest runs them).
+# Each script keeps its own `run` (they differ: the fault tests add a time limit and a
+# PREFIX, the MPI tests an mpirun); these helpers read what a run leaves: $rc, stdout.txt
+# and stderr.txt in the case's folder, and $case_name.
 # Exit statuses: 1 fail, 77 skipped.
 
 fail() {
