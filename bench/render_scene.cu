@@ -2,8 +2,9 @@
 // rays per second over every kind of ray) and checks the frame against the CPU renderer.
 //
 //   render_scene SCENE.txt [--runs 10] [--accel bvh|none] [--size WxH] [--png OUT.png] [--no-cpu] [--sweep]
-// --sweep (depth 3 with a BVH): also times kernel variants the library does not pick by default,
-// __launch_bounds__(128, 5 or 6) and the L1/shared carveout at its largest L1, against the default.
+// --sweep (depth 3 with a BVH): also times the BVH kernel under each register cap,
+// __launch_bounds__(128, 1 / 5 / 6 / 8) (6 is the library's default), and with the L1/shared
+// carveout at its largest L1; each frame is compared byte for byte with the default's.
 // GPU time: CUDA events around the render kernel (and with the copy of the frame back),
 // median of --runs frames after 2 warm-up frames. CPU: one frame on all cores.
 #include "gpurt/cpu/render.hpp"
@@ -41,7 +42,7 @@ double time_variant(const SceneView& view, const Camera& cam, int runs, int carv
         GPURT_CUDA_CHECK(cudaMemset(counts.data(), 0, counts.bytes()));
         GPURT_CUDA_CHECK(cudaEventRecord(a));
         cuda::detail::launch_persistent<4, MinBlocks, true>(view, cam, 0, 0, cam.width, cam.height, rgb.data(),
-                                                             counts.data(), nullptr);
+                                                            counts.data(), nullptr);
         GPURT_CUDA_CHECK(cudaEventRecord(b));
         GPURT_CUDA_CHECK(cudaEventSynchronize(b));
         float ms = 0.0f;
@@ -63,10 +64,9 @@ void sweep_variants(const SceneView& view, const Camera& cam, int runs, double r
         const char* name;
         int min_blocks, carveout;
     };
-    const Row rows[] = {{"default", 1, -1},         {"maxL1", 1, cudaSharedmemCarveoutMaxL1},
-                        {"minblocks5", 5, -1},      {"minblocks5 maxL1", 5, cudaSharedmemCarveoutMaxL1},
-                        {"minblocks6", 6, -1},      {"minblocks6 maxL1", 6, cudaSharedmemCarveoutMaxL1},
-                        {"default (again)", 1, -1}};
+    const Row rows[] = {{"no cap (ptxas)", 1, -1},       {"minblocks5", 5, -1},
+                        {"minblocks6 (default)", 6, -1}, {"minblocks6 maxL1", 6, cudaSharedmemCarveoutMaxL1},
+                        {"minblocks8", 8, -1},           {"no cap (again)", 1, -1}};
     for (const Row& r : rows) {
         std::size_t differing = 0;
         double ms = 0.0;
@@ -76,13 +76,17 @@ void sweep_variants(const SceneView& view, const Camera& cam, int runs, double r
         } else if (r.min_blocks == 5) {
             ms = time_variant<5>(view, cam, runs, r.carveout, reference, differing);
             GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 5, true>));
-        } else {
+        } else if (r.min_blocks == 6) {
             ms = time_variant<6>(view, cam, runs, r.carveout, reference, differing);
             GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 6, true>));
+        } else {
+            ms = time_variant<8>(view, cam, runs, r.carveout, reference, differing);
+            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 8, true>));
         }
-        std::printf("sweep %-18s %3d regs %5zu B local: kernel %.3f ms (%.3g rays/s), %zu bytes differ from the default\n",
-                    r.name, attr.numRegs, static_cast<std::size_t>(attr.localSizeBytes), ms, rays / (ms * 1e-3),
-                    differing);
+        std::printf(
+            "sweep %-20s %3d regs %5zu B local: kernel %.3f ms (%.3g rays/s), %zu bytes differ from the library "
+            "default\n",
+            r.name, attr.numRegs, static_cast<std::size_t>(attr.localSizeBytes), ms, rays / (ms * 1e-3), differing);
     }
 }
 

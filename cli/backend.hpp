@@ -43,7 +43,7 @@ struct GpuBenchResult {
 struct GpuVariant {
     bool full_stack = false;  ///< k_max_depth + 1 stack entries whatever the depth
     bool persistent = true;   ///< persistent warps taking tiles from a counter; false: one block per tile
-    int min_blocks = 0;       ///< 6 or 8 (depth 4 only): __launch_bounds__(128, min_blocks)
+    int min_blocks = 0;       ///< 0: the default; 1 (no cap), 6 or 8 (depth 4 only): __launch_bounds__(128, n)
 };
 
 /// Uploads `scene` (and its BVH, if built) once, renders `warmup` untimed and then `runs`

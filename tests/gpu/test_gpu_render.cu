@@ -219,7 +219,7 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
         variants[2].persistent = false;
         variants[2].stack = cuda::StackMode::full;
         if (depth == 4) {
-            for (int mb : {6, 8})
+            for (int mb : {1, 6, 8})
                 for (bool persistent : {true, false}) {
                     cuda::KernelOptions k;
                     k.min_blocks = mb;
@@ -234,6 +234,24 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
             EXPECT_EQ(img.rgb, base.rgb) << "depth " << depth << " variant " << v;
             EXPECT_EQ(c.total(), cb.total()) << "depth " << depth << " variant " << v;
             EXPECT_EQ(c.primary, static_cast<std::uint64_t>(o.width) * o.height);
+        }
+        if (depth == 4) {  // the BVH kernel, whose default caps registers (6 blocks), against 1 and 8
+            Scene sb = s;
+            build_scene_bvh(sb);
+            cuda::DeviceScene db(sb);
+            Image bvh_base;
+            RayCounts cbb{};
+            renderer.render(db.view(), sb.camera, bvh_base, cbb);
+            EXPECT_EQ(cbb.primary, static_cast<std::uint64_t>(o.width) * o.height);
+            for (int mb : {1, 6, 8}) {
+                cuda::KernelOptions k;
+                k.min_blocks = mb;
+                Image img;
+                RayCounts c{};
+                renderer.render(db.view(), sb.camera, img, c, k);
+                EXPECT_EQ(img.rgb, bvh_base.rgb) << "BVH, min_blocks " << mb;
+                EXPECT_EQ(c.total(), cbb.total()) << "BVH, min_blocks " << mb;
+            }
         }
     }
 }

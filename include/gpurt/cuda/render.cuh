@@ -55,7 +55,9 @@ struct KernelOptions {
     /// a global counter until none is left, so long-running tiles (glass, deep trees) do not
     /// leave SMs idle at the end. false: one thread per pixel, one block per 8 × 16 pixels.
     bool persistent = true;
-    /// 0: the compiler's register count; 6 or 8 (depth 4 only): __launch_bounds__(128, n).
+    /// Resident blocks per SM asked of ptxas (__launch_bounds__(128, n)), which caps the
+    /// registers. 0: the measured default, 6 (80 registers) for the BVH kernel, none (the
+    /// compiler's count) for the brute-force one. 1 (none), 6 or 8: that, for depth 4 only.
     int min_blocks = 0;
 };
 
@@ -210,23 +212,34 @@ inline int stack_capacity_for(int depth, StackMode mode = StackMode::by_depth) {
 
 namespace detail {
 
+/// Resident blocks per SM the kernels ask for by default (KernelOptions::min_blocks == 0).
+/// The BVH kernel waits on node and triangle fetches: capped at 80 registers (6 blocks of
+/// 128 threads an SM, 37.5 % occupancy instead of 25 %) it renders the 1920 × 1080 dragon
+/// 12 % faster despite ~0.3 KB of spills (docs/gpu.md). The brute-force kernel's long
+/// dependent chains need their registers: a cap slows it by 4–7 %.
+template <bool UseBvh>
+inline constexpr int k_default_min_blocks = UseBvh ? 6 : 1;
+
 template <bool UseBvh, class F>
 inline void with_capacity(int depth, const KernelOptions& opt, F&& f) {
+    constexpr int M = k_default_min_blocks<UseBvh>;
     if (opt.min_blocks != 0) {
-        if (depth != 4 || opt.stack != StackMode::by_depth || (opt.min_blocks != 6 && opt.min_blocks != 8))
-            GPURT_THROW(UsageError, "min_blocks 6 or 8 exists for depth 4 only");
-        if (opt.min_blocks == 6) f.template operator()<5, 6, UseBvh>();
+        if (depth != 4 || opt.stack != StackMode::by_depth ||
+            (opt.min_blocks != 1 && opt.min_blocks != 6 && opt.min_blocks != 8))
+            GPURT_THROW(UsageError, "min_blocks 1, 6 or 8 exists for depth 4 only");
+        if (opt.min_blocks == 1) f.template operator()<5, 1, UseBvh>();
+        else if (opt.min_blocks == 6) f.template operator()<5, 6, UseBvh>();
         else f.template operator()<5, 8, UseBvh>();
         return;
     }
     switch (stack_capacity_for(depth, opt.stack)) {
-        case 1: f.template operator()<1, 1, UseBvh>(); break;
-        case 2: f.template operator()<2, 1, UseBvh>(); break;
-        case 3: f.template operator()<3, 1, UseBvh>(); break;
-        case 4: f.template operator()<4, 1, UseBvh>(); break;
-        case 5: f.template operator()<5, 1, UseBvh>(); break;
-        case 8: f.template operator()<8, 1, UseBvh>(); break;
-        default: f.template operator()<k_max_depth + 1, 1, UseBvh>(); break;
+        case 1: f.template operator()<1, M, UseBvh>(); break;
+        case 2: f.template operator()<2, M, UseBvh>(); break;
+        case 3: f.template operator()<3, M, UseBvh>(); break;
+        case 4: f.template operator()<4, M, UseBvh>(); break;
+        case 5: f.template operator()<5, M, UseBvh>(); break;
+        case 8: f.template operator()<8, M, UseBvh>(); break;
+        default: f.template operator()<k_max_depth + 1, M, UseBvh>(); break;
     }
 }
 
