@@ -2,7 +2,7 @@
 // rays per second over every kind of ray) and checks the frame against the CPU renderer.
 //
 //   render_scene SCENE.txt [--runs 10] [--accel bvh|none] [--size WxH] [--png OUT.png] [--no-cpu] [--sweep]
-// --sweep (depth 3 with a BVH): also times the BVH kernel under each register cap,
+// --sweep (depth 3 or 4, with a BVH): also times the BVH kernel under each register cap,
 // __launch_bounds__(128, 1 / 5 / 6 / 8) (6 is the library's default), and with the L1/shared
 // carveout at its largest L1; each frame is compared byte for byte with the default's.
 // GPU time: CUDA events around the render kernel (and with the copy of the frame back),
@@ -24,13 +24,16 @@ using namespace gpurt::bench;
 
 namespace {
 
-/// Median kernel time of render_kernel_persistent<4, MinBlocks, true> (depth 3, BVH) over
-/// `runs` frames after 2 warm-ups, with the carveout set to `carveout` (-1: the driver's choice).
-template <int MinBlocks>
+/// Median kernel time of render_kernel_persistent<Capacity, MinBlocks, true> (BVH) over
+/// `runs` frames after 2 warm-ups, with the carveout set to `carveout` (-1: the driver's
+/// choice); `attr` receives the kernel's attributes, `differing` the bytes of its frame that
+/// differ from `reference`.
+template <int Capacity, int MinBlocks>
 double time_variant(const SceneView& view, const Camera& cam, int runs, int carveout, const Image& reference,
-                    std::size_t& differing) {
-    const auto kernel = cuda::detail::render_kernel_persistent<4, MinBlocks, true>;
+                    cudaFuncAttributes& attr, std::size_t& differing) {
+    const auto kernel = cuda::detail::render_kernel_persistent<Capacity, MinBlocks, true>;
     GPURT_CUDA_CHECK(cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, carveout));
+    GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, kernel));
     const std::size_t bytes = static_cast<std::size_t>(cam.width) * cam.height * 3;
     cuda::DeviceBuffer<std::uint8_t> rgb(bytes);
     cuda::DeviceBuffer<unsigned long long> counts(cuda::k_device_counter_count);
@@ -41,8 +44,8 @@ double time_variant(const SceneView& view, const Camera& cam, int runs, int carv
     for (int i = 0; i < runs + 2; ++i) {
         GPURT_CUDA_CHECK(cudaMemset(counts.data(), 0, counts.bytes()));
         GPURT_CUDA_CHECK(cudaEventRecord(a));
-        cuda::detail::launch_persistent<4, MinBlocks, true>(view, cam, 0, 0, cam.width, cam.height, rgb.data(),
-                                                            counts.data(), nullptr);
+        cuda::detail::launch_persistent<Capacity, MinBlocks, true>(view, cam, 0, 0, cam.width, cam.height, rgb.data(),
+                                                                   counts.data(), nullptr);
         GPURT_CUDA_CHECK(cudaEventRecord(b));
         GPURT_CUDA_CHECK(cudaEventSynchronize(b));
         float ms = 0.0f;
@@ -58,8 +61,9 @@ double time_variant(const SceneView& view, const Camera& cam, int runs, int carv
     return median(times);
 }
 
+/// The sweep of --sweep for stack capacity `Capacity` (depth Capacity − 1).
+template <int Capacity>
 void sweep_variants(const SceneView& view, const Camera& cam, int runs, double rays, const Image& reference) {
-    cudaFuncAttributes attr{};
     struct Row {
         const char* name;
         int min_blocks, carveout;
@@ -68,35 +72,32 @@ void sweep_variants(const SceneView& view, const Camera& cam, int runs, double r
                         {"minblocks6 (default)", 6, -1}, {"minblocks6 maxL1", 6, cudaSharedmemCarveoutMaxL1},
                         {"minblocks8", 8, -1},           {"no cap (again)", 1, -1}};
     for (const Row& r : rows) {
+        cudaFuncAttributes attr{};
         std::size_t differing = 0;
         double ms = 0.0;
-        if (r.min_blocks == 1) {
-            ms = time_variant<1>(view, cam, runs, r.carveout, reference, differing);
-            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 1, true>));
-        } else if (r.min_blocks == 5) {
-            ms = time_variant<5>(view, cam, runs, r.carveout, reference, differing);
-            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 5, true>));
-        } else if (r.min_blocks == 6) {
-            ms = time_variant<6>(view, cam, runs, r.carveout, reference, differing);
-            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 6, true>));
-        } else {
-            ms = time_variant<8>(view, cam, runs, r.carveout, reference, differing);
-            GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, cuda::detail::render_kernel_persistent<4, 8, true>));
-        }
+        if (r.min_blocks == 1) ms = time_variant<Capacity, 1>(view, cam, runs, r.carveout, reference, attr, differing);
+        else if (r.min_blocks == 5)
+            ms = time_variant<Capacity, 5>(view, cam, runs, r.carveout, reference, attr, differing);
+        else if (r.min_blocks == 6)
+            ms = time_variant<Capacity, 6>(view, cam, runs, r.carveout, reference, attr, differing);
+        else ms = time_variant<Capacity, 8>(view, cam, runs, r.carveout, reference, attr, differing);
         std::printf(
             "sweep %-20s %3d regs %5zu B local: kernel %.3f ms (%.3g rays/s), %zu bytes differ from the library "
             "default\n",
             r.name, attr.numRegs, static_cast<std::size_t>(attr.localSizeBytes), ms, rays / (ms * 1e-3), differing);
     }
+    // The carveout stays with the kernel: give the library's default back its driver choice.
+    GPURT_CUDA_CHECK(cudaFuncSetAttribute(cuda::detail::render_kernel_persistent<Capacity, 6, true>,
+                                          cudaFuncAttributePreferredSharedMemoryCarveout, -1));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) try {
     if (argc < 2) {
-        std::fprintf(
-            stderr,
-            "usage: render_scene SCENE.txt [--runs N] [--accel bvh|none] [--size WxH] [--png OUT] [--no-cpu]\n");
+        std::fprintf(stderr,
+                     "usage: render_scene SCENE.txt [--runs N] [--accel bvh|none] [--size WxH] [--png OUT] [--no-cpu] "
+                     "[--sweep]\n");
         return 2;
     }
     const std::string path = argv[1];
@@ -166,10 +167,11 @@ int main(int argc, char** argv) try {
     std::printf("gpu: kernel %.3f ms (%.3g rays/s), with copy back %.3f ms (%.3g rays/s); median of %d\n", k_ms,
                 rays / (k_ms * 1e-3), t_ms, rays / (t_ms * 1e-3), runs);
     if (!png.empty()) write_png(gpu_image, png);
-    if (sweep && scene.depth == 3 && dscene.view().bvh.node_count > 0) {
-        sweep_variants(dscene.view(), scene.camera, runs, rays, gpu_image);
+    if (sweep && dscene.view().bvh.node_count > 0 && (scene.depth == 3 || scene.depth == 4)) {
+        if (scene.depth == 3) sweep_variants<4>(dscene.view(), scene.camera, runs, rays, gpu_image);
+        else sweep_variants<5>(dscene.view(), scene.camera, runs, rays, gpu_image);
     } else if (sweep) {
-        std::printf("sweep: needs depth 3 and a BVH; skipped\n");
+        std::printf("sweep: needs depth 3 or 4 and a BVH; skipped\n");
     }
     if (cpu) {
         Image cpu_image;

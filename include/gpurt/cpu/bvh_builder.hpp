@@ -2,7 +2,8 @@
 /// \file cpu/bvh_builder.hpp
 /// Host-side BVH construction: top-down binned SAH (Wald, "On fast Construction of
 /// SAH-based Bounding Volume Hierarchies", RT 2007) on all cores, producing the two-boxes-
-/// per-node layout of bvh.hpp. Deterministic: the tree does not depend on the thread count.
+/// per-node layout of bvh.hpp. Deterministic: the tree, and the order of its nodes in
+/// memory (depth first, left before right), do not depend on the thread count.
 #include "gpurt/bvh.hpp"
 #include "gpurt/scene_view.hpp"
 
@@ -84,6 +85,22 @@ struct BuildRef {
     std::uint32_t id;
 };
 
+/// Calls body(p) for p in [0, parts), on up to `parts` threads (the caller's among them).
+template <class Body>
+inline void parallel_parts(std::size_t parts, Body&& body) {
+    std::vector<std::thread> pool;
+    for (std::size_t p = 1; p < parts; ++p) {
+        auto part = [&, p] { body(p); };
+        try {
+            pool.emplace_back(part);
+        } catch (const std::system_error&) {
+            part();  // no thread to be had (a memory or process limit): do it here
+        }
+    }
+    if (parts > 0) body(std::size_t(0));
+    for (std::thread& t : pool) t.join();
+}
+
 /// Calls body(begin, end) over [0, count) split into one contiguous chunk per thread.
 template <class Body>
 inline void parallel_chunks(std::size_t count, int threads, Body&& body) {
@@ -93,18 +110,8 @@ inline void parallel_chunks(std::size_t count, int threads, Body&& body) {
         body(std::size_t(0), count);
         return;
     }
-    std::vector<std::thread> pool;
     const std::size_t step = (count + parts - 1) / parts;
-    for (std::size_t p = 1; p < parts; ++p) {
-        auto chunk = [&, p] { body(p * step, std::min(count, (p + 1) * step)); };
-        try {
-            pool.emplace_back(chunk);
-        } catch (const std::system_error&) {
-            chunk();  // no thread to be had (a memory or process limit): do it here
-        }
-    }
-    body(std::size_t(0), std::min(count, step));
-    for (std::thread& t : pool) t.join();
+    parallel_parts(parts, [&](std::size_t p) { body(p * step, std::min(count, (p + 1) * step)); });
 }
 
 inline double elapsed_ms(std::chrono::steady_clock::time_point since) {
@@ -167,8 +174,12 @@ public:
     void build() {
         const std::uint32_t n = static_cast<std::uint32_t>(refs_.size());
         auto t0 = std::chrono::steady_clock::now();
-        out_.nodes.resize(n > 1 ? n - 1 : 1);  // every used node is written by split_into
-        next_node_.store(1);
+        // A subtree over c refs has at most c − 1 inner nodes, so each split owns a slice of
+        // slots known in advance (node, then the left subtree's slots, then the right's): no
+        // thread waits on another for a node index. The slots left unused (a leaf of k refs
+        // leaves k − 1) are squeezed out at the end.
+        out_.nodes.resize(n > 1 ? n - 1 : 1);
+        used_.assign(out_.nodes.size(), 0);
         Range all{0, n, Aabb::empty(), Aabb::empty()};
         {
             std::vector<Range> part(static_cast<std::size_t>(threads_), all);
@@ -196,10 +207,11 @@ public:
             if (!choose_split(all, left, right)) split_in_half(all, left, right);
             if (opt_.times) opt_.times->root_ms = elapsed_ms(t0);
             t0 = std::chrono::steady_clock::now();
+            used_[0] = 1;
             split_into(0, left, right, 1);
+            compact_nodes();
             if (opt_.times) opt_.times->tree_ms = elapsed_ms(t0);
         }
-        out_.nodes.resize(next_node_.load());
         out_.prim_order.resize(n);
         parallel_chunks(n, threads_, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) out_.prim_order[i] = refs_[i].id;
@@ -337,31 +349,35 @@ private:
         }
     }
 
-    /// Makes the child for range `r`: a leaf, or a new inner node split further.
-    ChildRef make_child(const Range& r, int depth) {
+    /// Makes the child for range `r`: a leaf, or inner node `slot` (the first of the
+    /// r.count() − 1 slots reserved for this subtree), split further.
+    ChildRef make_child(const Range& r, int depth, std::int32_t slot) {
         Range left, right;
         if (r.count() == 1 || depth >= k_bvh_max_depth - 1 || !choose_split(r, left, right)) {
             note_depth(depth);
             return ChildRef{r.box, static_cast<std::int32_t>(r.begin), r.count()};
         }
-        const std::int32_t node = static_cast<std::int32_t>(next_node_.fetch_add(1));
-        split_into(node, left, right, depth + 1);
-        return ChildRef{r.box, node, 0};
+        used_[static_cast<std::size_t>(slot)] = 1;
+        split_into(slot, left, right, depth + 1);
+        return ChildRef{r.box, slot, 0};
     }
 
-    /// Fills `node` with the children made from `l` and `r`.
+    /// Fills `node` with the children made from `l` and `r`; the left subtree takes the
+    /// slots after `node`, the right one those after the left's l.count() − 1.
     void split_into(std::int32_t node, const Range& l, const Range& r, int depth) {
+        const std::int32_t left_slot = node + 1;
+        const std::int32_t right_slot = node + static_cast<std::int32_t>(l.count());
         ChildRef left, right;
         std::thread t;
         if (l.count() + r.count() >= k_parallel_min_prims && take_thread()) {
             try {
-                t = std::thread([&] { left = make_child(l, depth); });
+                t = std::thread([&] { left = make_child(l, depth, left_slot); });
             } catch (const std::system_error&) {
                 spare_threads_.fetch_add(1);  // no thread to be had: build both sides here
             }
         }
-        if (!t.joinable()) left = make_child(l, depth);
-        right = make_child(r, depth);
+        if (!t.joinable()) left = make_child(l, depth, left_slot);
+        right = make_child(r, depth, right_slot);
         if (t.joinable()) {
             t.join();
             spare_threads_.fetch_add(1);
@@ -396,6 +412,37 @@ private:
         }
     }
 
+    /// Drops the unused slots: the nodes keep their depth-first order, child indices follow.
+    void compact_nodes() {
+        const std::size_t m = out_.nodes.size();
+        const std::size_t parts = std::max<std::size_t>(1, std::min<std::size_t>(threads_, m / 16384));
+        const std::size_t step = (m + parts - 1) / parts;
+        std::vector<std::uint32_t> before(parts + 1, 0);  // used slots in the parts before part p
+        parallel_parts(parts, [&](std::size_t p) {
+            std::uint32_t c = 0;
+            for (std::size_t i = p * step; i < std::min(m, (p + 1) * step); ++i) c += used_[i];
+            before[p + 1] = c;
+        });
+        for (std::size_t p = 0; p < parts; ++p) before[p + 1] += before[p];
+        PodVector<std::uint32_t> index(m);  // new index of each used slot
+        parallel_parts(parts, [&](std::size_t p) {
+            std::uint32_t k = before[p];
+            for (std::size_t i = p * step; i < std::min(m, (p + 1) * step); ++i)
+                if (used_[i]) index[i] = k++;
+        });
+        PodVector<BvhNode> nodes(before[parts]);
+        parallel_parts(parts, [&](std::size_t p) {
+            for (std::size_t i = p * step; i < std::min(m, (p + 1) * step); ++i) {
+                if (!used_[i]) continue;
+                BvhNode n = out_.nodes[i];
+                if (n.count0 == 0) n.index0 = static_cast<std::int32_t>(index[static_cast<std::size_t>(n.index0)]);
+                if (n.count1 == 0) n.index1 = static_cast<std::int32_t>(index[static_cast<std::size_t>(n.index1)]);
+                nodes[index[i]] = n;
+            }
+        });
+        out_.nodes.swap(nodes);
+    }
+
     bool take_thread() {
         int s = spare_threads_.load();
         while (s > 0) {
@@ -413,9 +460,10 @@ private:
     const BvhBuildOptions& opt_;
     Bvh& out_;
     int threads_ = 1;
-    std::atomic<std::uint32_t> next_node_{0};
-    std::atomic<int> spare_threads_{0};
-    std::atomic<int> max_depth_{0};
+    std::vector<std::uint8_t> used_;  ///< per node slot: 1 when an inner node was made there
+    // Apart on cache lines of their own: threads of the build touch them, and nothing else.
+    alignas(64) std::atomic<int> spare_threads_{0};
+    alignas(64) std::atomic<int> max_depth_{0};
 };
 
 }  // namespace detail
