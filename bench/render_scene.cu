@@ -3,8 +3,9 @@
 //
 //   render_scene SCENE.txt [--runs 10] [--accel bvh|none] [--size WxH] [--png OUT.png] [--no-cpu] [--sweep]
 // --sweep (depth 3 or 4, with a BVH): also times the BVH kernel under each register cap,
-// __launch_bounds__(128, 1 / 5 / 6 / 8) (6 is the library's default), and with the L1/shared
-// carveout at its largest L1; each frame is compared byte for byte with the default's.
+// __launch_bounds__(128, 1 / 5 / 6 / 8) (the library takes 6 for a BVH larger than the L2,
+// else none), and with the L1/shared carveout at its largest L1; each frame is compared byte
+// for byte with the library default's.
 // GPU time: CUDA events around the render kernel (and with the copy of the frame back),
 // median of --runs frames after 2 warm-up frames. CPU: one frame on all cores.
 #include "gpurt/cpu/render.hpp"
@@ -68,9 +69,12 @@ void sweep_variants(const SceneView& view, const Camera& cam, int runs, double r
         const char* name;
         int min_blocks, carveout;
     };
-    const Row rows[] = {{"no cap (ptxas)", 1, -1},       {"minblocks5", 5, -1},
-                        {"minblocks6 (default)", 6, -1}, {"minblocks6 maxL1", 6, cudaSharedmemCarveoutMaxL1},
-                        {"minblocks8", 8, -1},           {"no cap (again)", 1, -1}};
+    const Row rows[] = {{"no cap (ptxas)", 1, -1},
+                        {"minblocks5", 5, -1},
+                        {"minblocks6 (large BVH)", 6, -1},
+                        {"minblocks6 maxL1", 6, cudaSharedmemCarveoutMaxL1},
+                        {"minblocks8", 8, -1},
+                        {"no cap (again)", 1, -1}};
     for (const Row& r : rows) {
         cudaFuncAttributes attr{};
         std::size_t differing = 0;

@@ -235,7 +235,7 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
             EXPECT_EQ(c.total(), cb.total()) << "depth " << depth << " variant " << v;
             EXPECT_EQ(c.primary, static_cast<std::uint64_t>(o.width) * o.height);
         }
-        if (depth == 4) {  // the BVH kernel, whose default caps registers (6 blocks), against 1 and 8
+        if (depth == 4) {  // the BVH kernel (a small BVH: no register cap by default) against caps 1, 6 and 8
             Scene sb = s;
             build_scene_bvh(sb);
             cuda::DeviceScene db(sb);

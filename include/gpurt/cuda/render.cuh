@@ -56,8 +56,9 @@ struct KernelOptions {
     /// leave SMs idle at the end. false: one thread per pixel, one block per 8 × 16 pixels.
     bool persistent = true;
     /// Resident blocks per SM asked of ptxas (__launch_bounds__(128, n)), which caps the
-    /// registers. 0: the measured default, 6 (80 registers) for the BVH kernel, none (the
-    /// compiler's count) for the brute-force one. 1 (none), 6 or 8: that, for depth 4 only.
+    /// registers. 0: the measured default (see bvh_wants_occupancy): 6 blocks (80 registers)
+    /// for a BVH larger than the device's L2, else none (the compiler's count). 1 (none), 6
+    /// or 8: that, for depth 4 only.
     int min_blocks = 0;
 };
 
@@ -210,19 +211,37 @@ inline int stack_capacity_for(int depth, StackMode mode = StackMode::by_depth) {
     return k_max_depth + 1;
 }
 
+/// Bytes the BVH traversal reads from: nodes and leaf primitives.
+inline std::size_t bvh_bytes(const BvhView& bvh) {
+    return static_cast<std::size_t>(bvh.node_count) * sizeof(BvhNode) +
+           static_cast<std::size_t>(bvh.prim_count) * sizeof(LeafPrim);
+}
+
+/// Whether the BVH kernel should trade registers for warps on the current device: true when
+/// the BVH (`bytes`, see bvh_bytes) is larger than the device's L2. Then rays wait on DRAM and
+/// more warps in flight hide it: the 72 MB dragon BVH on the H100 (50 MB L2) renders 12 %
+/// faster capped at 80 registers (6 blocks of 128 threads an SM, 37.5 % occupancy instead of
+/// 25 %). A BVH that stays in L2 needs the registers more: the 111-object scenes lose 3–14 %
+/// under the cap, the 5.7 MB bunny 1 % (docs/gpu.md). The brute-force kernel never takes the
+/// cap: its long dependent chains need their registers (4–7 % slower capped).
+inline bool bvh_wants_occupancy(std::size_t bytes) {
+    if (bytes == 0) return false;
+    int device = 0, l2 = 0;
+    GPURT_CUDA_CHECK(cudaGetDevice(&device));
+    GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&l2, cudaDevAttrL2CacheSize, device));
+    return bytes > static_cast<std::size_t>(l2);
+}
+
 namespace detail {
 
-/// Resident blocks per SM the kernels ask for by default (KernelOptions::min_blocks == 0).
-/// The BVH kernel waits on node and triangle fetches: capped at 80 registers (6 blocks of
-/// 128 threads an SM, 37.5 % occupancy instead of 25 %) it renders the 1920 × 1080 dragon
-/// 12 % faster despite ~0.3 KB of spills (docs/gpu.md). The brute-force kernel's long
-/// dependent chains need their registers: a cap slows it by 4–7 %.
-template <bool UseBvh>
-inline constexpr int k_default_min_blocks = UseBvh ? 6 : 1;
+/// Resident blocks per SM of the BVH kernel for a BVH larger than the L2 (the default when
+/// bvh_wants_occupancy says so).
+constexpr int k_large_bvh_min_blocks = 6;
 
-template <bool UseBvh, class F>
+/// `Default` is the MinBlocks used when opt.min_blocks is 0.
+template <bool UseBvh, int Default, class F>
 inline void with_capacity(int depth, const KernelOptions& opt, F&& f) {
-    constexpr int M = k_default_min_blocks<UseBvh>;
+    constexpr int M = Default;
     if (opt.min_blocks != 0) {
         if (depth != 4 || opt.stack != StackMode::by_depth ||
             (opt.min_blocks != 1 && opt.min_blocks != 6 && opt.min_blocks != 8))
@@ -244,9 +263,10 @@ inline void with_capacity(int depth, const KernelOptions& opt, F&& f) {
 }
 
 template <class F>
-inline void with_kernel(int depth, bool bvh, const KernelOptions& opt, F&& f) {
-    if (bvh) with_capacity<true>(depth, opt, f);
-    else with_capacity<false>(depth, opt, f);
+inline void with_kernel(int depth, bool bvh, bool large_bvh, const KernelOptions& opt, F&& f) {
+    if (bvh && large_bvh) with_capacity<true, k_large_bvh_min_blocks>(depth, opt, f);
+    else if (bvh) with_capacity<true, 1>(depth, opt, f);
+    else with_capacity<false, 1>(depth, opt, f);
 }
 
 struct Launcher {
@@ -283,7 +303,7 @@ inline void launch_render(const SceneView& scene, const Camera& cam, std::uint8_
                           cudaStream_t stream = nullptr, const KernelOptions& opt = {}) {
     if (scene.depth < 0 || scene.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
     if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
-    detail::with_kernel(scene.depth, scene.bvh.node_count > 0, opt,
+    detail::with_kernel(scene.depth, scene.bvh.node_count > 0, bvh_wants_occupancy(bvh_bytes(scene.bvh)), opt,
                         detail::Launcher{scene, cam, d_rgb, d_counts, stream, opt.persistent});
 }
 
@@ -294,11 +314,12 @@ inline cudaError_t probe_render_kernel() {
     return cudaFuncGetAttributes(&attr, detail::render_kernel_persistent<1>);
 }
 
-/// Resource use (registers, local bytes per thread) of the kernel `depth`, `bvh` (the scene
-/// has one) and `opt` select, as the driver reports it.
-inline cudaFuncAttributes render_kernel_attributes(int depth, bool bvh = false, const KernelOptions& opt = {}) {
+/// Resource use (registers, local bytes per thread) of the kernel `depth`, `bvh_size` (bytes
+/// of the scene's BVH, bvh_bytes; 0: none) and `opt` select, as the driver reports it.
+inline cudaFuncAttributes render_kernel_attributes(int depth, std::size_t bvh_size = 0, const KernelOptions& opt = {}) {
     cudaFuncAttributes attr{};
-    detail::with_kernel(depth, bvh, opt, detail::AttributeReader{&attr, opt.persistent});
+    detail::with_kernel(depth, bvh_size > 0, bvh_wants_occupancy(bvh_size), opt,
+                        detail::AttributeReader{&attr, opt.persistent});
     return attr;
 }
 

@@ -49,8 +49,8 @@ inline void launch_render_rect(const SceneView& scene, const Camera& cam, const 
         rect.height() <= 0) {
         GPURT_THROW(UsageError, "tile rectangle outside the frame");
     }
-    detail::with_kernel(scene.depth, scene.bvh.node_count > 0, KernelOptions{},
-                        detail::RectLauncher{scene, cam, rect, d_rgb, d_counts, stream});
+    detail::with_kernel(scene.depth, scene.bvh.node_count > 0, bvh_wants_occupancy(bvh_bytes(scene.bvh)),
+                        KernelOptions{}, detail::RectLauncher{scene, cam, rect, d_rgb, d_counts, stream});
 }
 
 /// One worker of a device: its own stream, counters and pinned staging of one tile, so that
