@@ -219,9 +219,9 @@ inline std::size_t bvh_bytes(const BvhView& bvh) {
 
 /// Whether the BVH kernel should trade registers for warps on the current device: true when
 /// the BVH (`bytes`, see bvh_bytes) is larger than the device's L2. Then rays wait on DRAM and
-/// more warps in flight hide it: the 72 MB dragon BVH on the H100 (50 MB L2) renders 12 %
+/// more warps in flight hide it: the 72 MB dragon BVH on the H100 (50 MB L2) renders 13 %
 /// faster capped at 80 registers (6 blocks of 128 threads an SM, 37.5 % occupancy instead of
-/// 25 %). A BVH that stays in L2 needs the registers more: the 111-object scenes lose 3–14 %
+/// 25 %). A BVH that stays in L2 needs the registers more: the small generated scenes lose 3–13 %
 /// under the cap, the 5.7 MB bunny 1 % (docs/gpu.md). The brute-force kernel never takes the
 /// cap: its long dependent chains need their registers (4–7 % slower capped).
 inline bool bvh_wants_occupancy(std::size_t bytes) {
