@@ -93,8 +93,7 @@ GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, i
     // What the render took: scene arrays, frame buffer, counters and the local memory the
     // driver reserves for the kernel's stack frames (it keeps that after the first launch).
     result.device_bytes = free_before > free_after ? free_before - free_after : 0;
-    const cudaFuncAttributes attr =
-        gpurt::cuda::render_kernel_attributes(scene.depth, gpurt::cuda::bvh_bytes(scene.bvh.view()), opt);
+    const cudaFuncAttributes attr = gpurt::cuda::render_kernel_attributes(scene.depth, scene.bvh.view(), opt);
     result.registers = attr.numRegs;
     result.local_bytes = attr.localSizeBytes;
     result.stack_capacity = gpurt::cuda::stack_capacity_for(scene.depth, opt.stack);

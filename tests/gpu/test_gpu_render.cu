@@ -235,23 +235,33 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
             EXPECT_EQ(c.total(), cb.total()) << "depth " << depth << " variant " << v;
             EXPECT_EQ(c.primary, static_cast<std::uint64_t>(o.width) * o.height);
         }
-        if (depth == 4) {  // the BVH kernel (a small BVH: no register cap by default) against caps 1, 6 and 8
-            Scene sb = s;
-            build_scene_bvh(sb);
-            cuda::DeviceScene db(sb);
-            Image bvh_base;
-            RayCounts cbb{};
-            renderer.render(db.view(), sb.camera, bvh_base, cbb);
-            EXPECT_EQ(cbb.primary, static_cast<std::uint64_t>(o.width) * o.height);
+        // The BVH kernels: this BVH is small, so the default has no register cap; against it the
+        // kernel for BVHs beyond the L2 (6 blocks an SM) at every depth, both launch shapes,
+        // and at depth 4 the explicit caps 1, 6 and 8.
+        Scene sb = s;
+        build_scene_bvh(sb);
+        cuda::DeviceScene db(sb);
+        Image bvh_base;
+        RayCounts cbb{};
+        renderer.render(db.view(), sb.camera, bvh_base, cbb);
+        EXPECT_EQ(cbb.primary, static_cast<std::uint64_t>(o.width) * o.height);
+        std::vector<cuda::KernelOptions> bvh_variants(2);
+        bvh_variants[0].large_bvh_kernel = true;
+        bvh_variants[1].large_bvh_kernel = true;
+        bvh_variants[1].persistent = false;
+        if (depth == 4) {
             for (int mb : {1, 6, 8}) {
                 cuda::KernelOptions k;
                 k.min_blocks = mb;
-                Image img;
-                RayCounts c{};
-                renderer.render(db.view(), sb.camera, img, c, k);
-                EXPECT_EQ(img.rgb, bvh_base.rgb) << "BVH, min_blocks " << mb;
-                EXPECT_EQ(c.total(), cbb.total()) << "BVH, min_blocks " << mb;
+                bvh_variants.push_back(k);
             }
+        }
+        for (std::size_t v = 0; v < bvh_variants.size(); ++v) {
+            Image img;
+            RayCounts c{};
+            renderer.render(db.view(), sb.camera, img, c, bvh_variants[v]);
+            EXPECT_EQ(img.rgb, bvh_base.rgb) << "BVH, depth " << depth << " variant " << v;
+            EXPECT_EQ(c.total(), cbb.total()) << "BVH, depth " << depth << " variant " << v;
         }
     }
 }

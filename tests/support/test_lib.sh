@@ -42,6 +42,6 @@ expect_no_file() {
 # No temporary file of the atomic PNG writer may be left in folder $1.
 expect_no_temp_files() {
     local left
-    left=$(find "$1" -maxdepth 1 -name '*.tmp-*' 2>/dev/null | head -n 5)
+    left=$(find "$1" -maxdepth 1 -name '*.tmp-*' 2>/dev/null | head -n 5 || true)
     [[ -z $left ]] || fail "temporary files left behind: $left"
 }

@@ -13,8 +13,7 @@ namespace {
 using gpurt::Triangle;
 using gpurt::Vec3;
 
-/// `count` small random triangles in the unit cube, plus some duplicates (coinciding
-/// centroids) so that the builder's inseparable-range path runs too.
+/// `count` small random triangles in the unit cube, every 97th a copy of the one before.
 std::vector<Triangle> random_triangles(std::size_t count, unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(0.0f, 1.0f), d(-0.01f, 0.01f);
@@ -47,16 +46,23 @@ bool contains(const Vec3& lo, const Vec3& hi, const Vec3& p) {
 
 /// Walks the tree from the root depth first (left before right) and checks what the
 /// traversal relies on: every node reached once and in array order (no unused slot left),
-/// leaves covering every leaf primitive once, child boxes holding their triangles.
+/// leaves covering every leaf primitive once, leaf boxes holding their triangles and inner
+/// children's boxes holding their own children's boxes.
 void check_structure(const gpurt::Bvh& bvh, const std::vector<Triangle>& tris) {
     const std::size_t n = bvh.nodes.size();
     ASSERT_GT(n, 0u);
     ASSERT_EQ(bvh.prim_order.size(), tris.size());
     std::vector<int> prim_seen(tris.size(), 0), node_seen(n, 0);
     std::int32_t expected_next = 0;  // depth-first order: nodes appear as the walk reaches them
-    std::vector<std::int32_t> stack{0};
+    struct Entry {
+        std::int32_t id;
+        Vec3 lo, hi;  // the box the parent gave this node
+    };
+    const float inf = gpurt::infinity_f();
+    std::vector<Entry> stack{{0, Vec3(-inf), Vec3(inf)}};
     while (!stack.empty()) {
-        const std::int32_t id = stack.back();
+        const Entry e = stack.back();
+        const std::int32_t id = e.id;
         stack.pop_back();
         ASSERT_GE(id, 0);
         ASSERT_LT(static_cast<std::size_t>(id), n);
@@ -68,8 +74,10 @@ void check_structure(const gpurt::Bvh& bvh, const std::vector<Triangle>& tris) {
         const std::int32_t index[2] = {node.index0, node.index1};
         const std::uint32_t count[2] = {node.count0, node.count1};
         for (int c = 1; c >= 0; --c) {  // right pushed first: the left is walked first
+            EXPECT_TRUE(contains(e.lo, e.hi, lo[c]) && contains(e.lo, e.hi, hi[c]))
+                << "node " << id << " child " << c << " sticks out of the box its parent gave it";
             if (count[c] == 0) {
-                stack.push_back(index[c]);
+                stack.push_back(Entry{index[c], lo[c], hi[c]});
                 continue;
             }
             ASSERT_GE(index[c], 0);
@@ -99,6 +107,30 @@ TEST(BvhBuilder, TreeIsCompleteDepthFirstAndBoundsItsPrimitives) {
         check_structure(bvh, tris);
         EXPECT_LE(bvh.nodes.size(), count > 1 ? count - 1 : 1);
         EXPECT_EQ(bvh.leaf_prims.size(), count);
+    }
+}
+
+// Coinciding centroids (identical triangles): no plane separates them, so ranges above the
+// leaf size are split in halves by primitive id; with 5000 of them on a thread of its own.
+TEST(BvhBuilder, InseparableRangesAreSplitInHalves) {
+    for (std::size_t count : {9u, 20u, 5000u}) {
+        SCOPED_TRACE(count);
+        std::vector<Triangle> tris(count, random_triangles(1, 3u)[0]);
+        gpurt::BvhBuildOptions one, four;
+        one.threads = 1;
+        four.threads = 4;
+        const gpurt::Bvh a = gpurt::build_bvh(view_of(tris), one);
+        const gpurt::Bvh b = gpurt::build_bvh(view_of(tris), four);
+        check_structure(a, tris);
+        if (count > 16) {
+            EXPECT_GT(a.nodes.size(), 1u);  // 8 a leaf at most: inner nodes below the root
+        }
+        for (const gpurt::BvhNode& n : a.nodes) {
+            EXPECT_LE(n.count0, 8u);
+            EXPECT_LE(n.count1, 8u);
+        }
+        ASSERT_EQ(b.nodes.size(), a.nodes.size());
+        EXPECT_EQ(std::memcmp(b.nodes.data(), a.nodes.data(), a.nodes.size() * sizeof(gpurt::BvhNode)), 0);
     }
 }
 

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <chrono>
 #include <memory>
 #include <new>
@@ -365,6 +366,9 @@ private:
     /// Fills `node` with the children made from `l` and `r`; the left subtree takes the
     /// slots after `node`, the right one those after the left's l.count() − 1.
     void split_into(std::int32_t node, const Range& l, const Range& r, int depth) {
+        // Both sides are non-empty (choose_split and split_in_half never make an empty one);
+        // an empty left side would hand the right one the parent's own slot.
+        assert(l.count() > 0 && r.count() > 0);
         const std::int32_t left_slot = node + 1;
         const std::int32_t right_slot = node + static_cast<std::int32_t>(l.count());
         ChildRef left, right;

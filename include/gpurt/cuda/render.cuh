@@ -60,6 +60,9 @@ struct KernelOptions {
     /// for a BVH larger than the device's L2, else none (the compiler's count). 1 (none), 6
     /// or 8: that, for depth 4 only.
     int min_blocks = 0;
+    /// Take the BVH kernel built for BVHs larger than the L2 (6 blocks an SM) whatever the
+    /// BVH's size: for tests and measurements (min_blocks 0 only).
+    bool large_bvh_kernel = false;
 };
 
 namespace detail {
@@ -194,11 +197,6 @@ inline void launch_capacity(const SceneView& scene, const Camera& cam, std::uint
     GPURT_CUDA_CHECK_LAUNCH("render_kernel<<<...>>>");
 }
 
-/// Calls f.template operator()<Capacity, MinBlocks, UseBvh>() for the kernel that `depth`,
-/// `bvh` and `opt` select; the one switch over the instantiated kernels.
-template <class F>
-inline void with_kernel(int depth, bool bvh, const KernelOptions& opt, F&& f);
-
 }  // namespace detail
 
 /// Stack capacity used for `depth` in StackMode::by_depth: depth + 1 for depth ≤ 4 (the
@@ -262,9 +260,12 @@ inline void with_capacity(int depth, const KernelOptions& opt, F&& f) {
     }
 }
 
+/// Calls f.template operator()<Capacity, MinBlocks, UseBvh>() for the kernel that `depth`,
+/// `bvh` (the scene has one), `large_bvh` (bvh_wants_occupancy) and `opt` select; the one
+/// switch over the instantiated kernels.
 template <class F>
 inline void with_kernel(int depth, bool bvh, bool large_bvh, const KernelOptions& opt, F&& f) {
-    if (bvh && large_bvh) with_capacity<true, k_large_bvh_min_blocks>(depth, opt, f);
+    if (bvh && (large_bvh || opt.large_bvh_kernel)) with_capacity<true, k_large_bvh_min_blocks>(depth, opt, f);
     else if (bvh) with_capacity<true, 1>(depth, opt, f);
     else with_capacity<false, 1>(depth, opt, f);
 }
@@ -314,11 +315,13 @@ inline cudaError_t probe_render_kernel() {
     return cudaFuncGetAttributes(&attr, detail::render_kernel_persistent<1>);
 }
 
-/// Resource use (registers, local bytes per thread) of the kernel `depth`, `bvh_size` (bytes
-/// of the scene's BVH, bvh_bytes; 0: none) and `opt` select, as the driver reports it.
-inline cudaFuncAttributes render_kernel_attributes(int depth, std::size_t bvh_size = 0, const KernelOptions& opt = {}) {
+/// Resource use (registers, local bytes per thread) of the kernel that `depth`, the scene's
+/// BVH (only its counts are read: a host view will do; node_count 0: none) and `opt` select,
+/// as the driver reports it.
+inline cudaFuncAttributes render_kernel_attributes(int depth, const BvhView& bvh = BvhView{},
+                                                   const KernelOptions& opt = {}) {
     cudaFuncAttributes attr{};
-    detail::with_kernel(depth, bvh_size > 0, bvh_wants_occupancy(bvh_size), opt,
+    detail::with_kernel(depth, bvh.node_count > 0, bvh_wants_occupancy(bvh_bytes(bvh)), opt,
                         detail::AttributeReader{&attr, opt.persistent});
     return attr;
 }
