@@ -51,7 +51,7 @@ using PodVector = std::vector<T, DefaultInitAllocator<T>>;
 struct BvhBuildTimes {
     double refs_ms = 0.0;    ///< primitive boxes and centroids
     double root_ms = 0.0;    ///< bounds and the root's split (binning + partition of all refs)
-    double tree_ms = 0.0;    ///< the rest of the tree, in parallel
+    double tree_ms = 0.0;    ///< the rest of the tree, in parallel, and the compaction of its nodes
     double finish_ms = 0.0;  ///< leaf order and leaf primitives
 };
 
