@@ -198,6 +198,29 @@ TEST(GpuRender, GeneratedBenchScenesMatchTheCpu) {
     }
 }
 
+namespace {
+
+/// Renders `scene` (a device view) with the default kernel, then with each of `variants`, and
+/// expects the same pixels and ray counts, bit for bit, and one primary ray a pixel.
+void expect_variants_match_default(cuda::FrameRenderer& renderer, const SceneView& scene, const Camera& cam,
+                                   const std::vector<cuda::KernelOptions>& variants, const std::string& label) {
+    const std::uint64_t pixels = static_cast<std::uint64_t>(cam.width) * cam.height;
+    Image base;
+    RayCounts cb{};
+    renderer.render(scene, cam, base, cb);
+    EXPECT_EQ(cb.primary, pixels) << label << " default";
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+        Image img;
+        RayCounts c{};
+        renderer.render(scene, cam, img, c, variants[v]);
+        EXPECT_EQ(img.rgb, base.rgb) << label << " variant " << v;
+        EXPECT_EQ(c.total(), cb.total()) << label << " variant " << v;
+        EXPECT_EQ(c.primary, pixels) << label << " variant " << v;
+    }
+}
+
+}  // namespace
+
 TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
     GPURT_REQUIRE_GPU();
     // Stack sizes, persistent warps or one block per tile, register limits: the same pixels
@@ -208,11 +231,7 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
     for (int depth = 0; depth <= 9; ++depth) {
         o.depth = depth;
         const Scene s = generate_scene(o);
-        cuda::DeviceScene d(s);
         cuda::FrameRenderer renderer;
-        Image base;
-        RayCounts cb{};
-        renderer.render(d.view(), s.camera, base, cb);
         std::vector<cuda::KernelOptions> variants(3);
         variants[0].stack = cuda::StackMode::full;
         variants[1].persistent = false;
@@ -227,24 +246,14 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
                     variants.push_back(k);
                 }
         }
-        for (std::size_t v = 0; v < variants.size(); ++v) {
-            Image img;
-            RayCounts c{};
-            renderer.render(d.view(), s.camera, img, c, variants[v]);
-            EXPECT_EQ(img.rgb, base.rgb) << "depth " << depth << " variant " << v;
-            EXPECT_EQ(c.total(), cb.total()) << "depth " << depth << " variant " << v;
-            EXPECT_EQ(c.primary, static_cast<std::uint64_t>(o.width) * o.height);
-        }
+        const cuda::DeviceScene d(s);
+        expect_variants_match_default(renderer, d.view(), s.camera, variants, "depth " + std::to_string(depth));
+
         // The BVH kernels: this BVH is small, so the default has no register cap; against it the
         // kernel for BVHs beyond the L2 (6 blocks an SM) at every depth, both launch shapes,
         // and at depth 4 the explicit caps 1, 6 and 8.
         Scene sb = s;
         build_scene_bvh(sb);
-        cuda::DeviceScene db(sb);
-        Image bvh_base;
-        RayCounts cbb{};
-        renderer.render(db.view(), sb.camera, bvh_base, cbb);
-        EXPECT_EQ(cbb.primary, static_cast<std::uint64_t>(o.width) * o.height);
         std::vector<cuda::KernelOptions> bvh_variants(2);
         bvh_variants[0].large_bvh_kernel = true;
         bvh_variants[1].large_bvh_kernel = true;
@@ -256,13 +265,9 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
                 bvh_variants.push_back(k);
             }
         }
-        for (std::size_t v = 0; v < bvh_variants.size(); ++v) {
-            Image img;
-            RayCounts c{};
-            renderer.render(db.view(), sb.camera, img, c, bvh_variants[v]);
-            EXPECT_EQ(img.rgb, bvh_base.rgb) << "BVH, depth " << depth << " variant " << v;
-            EXPECT_EQ(c.total(), cbb.total()) << "BVH, depth " << depth << " variant " << v;
-        }
+        const cuda::DeviceScene db(sb);
+        expect_variants_match_default(renderer, db.view(), sb.camera, bvh_variants,
+                                      "BVH, depth " + std::to_string(depth));
     }
 }
 
