@@ -4,6 +4,8 @@
 #include "gpurt/math.hpp"
 #include "gpurt/ray.hpp"
 
+#include <cmath>
+
 namespace gpurt {
 
 /// Orthonormal camera frame; `zoom` is the eye-to-image-plane distance in pixels.
@@ -36,6 +38,37 @@ inline Camera camera_with_size(Camera cam, int width, int height) {
     cam.width = width;
     cam.height = height;
     return cam;
+}
+
+/// Why look_at_camera refused its input (SPEC §8.0); `ok` when it did not.
+enum class LookAtError { ok, same_point, bad_fov, up_parallel };
+
+/// The look-at camera of SPEC §8.0 for a width × height image: d = normalize(look_at −
+/// position), r = normalize(d × up), u = r × d, zoom = (H/2)/tan(fov/2), fov the vertical field
+/// of view in degrees (0 < fov < 180). Refuses look_at = position, a fov out of range and an up
+/// within |cos(d, up)| > 0.9999 of the view direction (or zero), leaving `out` alone.
+inline LookAtError look_at_camera(const Vec3& position, const Vec3& look_at, const Vec3& up, float fov_degrees,
+                                  int width, int height, Camera& out) {
+    if (!(fov_degrees > 0.0f && fov_degrees < 180.0f)) return LookAtError::bad_fov;
+    const Vec3 to = look_at - position;
+    const float dist = glm::length(to);
+    if (!(dist > 0.0f)) return LookAtError::same_point;
+    const Vec3 d = to / dist;
+    const float up_len = glm::length(up);
+    if (!(up_len > 0.0f) || !(std::fabs(glm::dot(d, up / up_len)) <= 0.9999f)) return LookAtError::up_parallel;
+    const Vec3 r = glm::normalize(glm::cross(d, up));
+    const Vec3 u = glm::cross(r, d);
+    const double half = static_cast<double>(fov_degrees) * (3.14159265358979323846 / 360.0);
+    Camera cam{};
+    cam.position = position;
+    cam.dir = d;
+    cam.up = u;
+    cam.right = r;
+    cam.width = width;
+    cam.height = height;
+    cam.zoom = static_cast<float>(0.5 * static_cast<double>(height) / std::tan(half));
+    out = cam;
+    return LookAtError::ok;
 }
 
 /// Primary ray through the centre of pixel column i, row j (row 0 at the top).

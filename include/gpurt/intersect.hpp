@@ -85,28 +85,108 @@ GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
     return false;
 }
 
+/// Transparency of primitive `prim` (Hit::prim numbering): its material's.
+GPURT_HD GPURT_INLINE float prim_transparency(const SceneView& scene, std::uint32_t prim) {
+    const std::uint32_t m = prim < scene.sphere_count ? load_readonly(scene.spheres + prim).material
+                                                      : load_readonly(scene.triangles + (prim - scene.sphere_count)).material;
+    return load_readonly(scene.materials + m).transparency;
+}
+
+/// How many times `ray` crosses the surface of the sphere within (t_min, t_max): 0, 1 or 2.
+GPURT_HD GPURT_INLINE int sphere_crossings(const Ray& ray, const Vec3& center, float radius) {
+    const Vec3 v = center - ray.origin;
+    const float t_c = glm::dot(v, ray.dir);
+    const Vec3 off = v - t_c * ray.dir;
+    const float t_h2 = radius * radius - glm::dot(off, off);
+    if (!(t_h2 >= 0.0f)) return 0;
+    const float t_h = sqrt_f(t_h2);
+    const float t_near = t_c - t_h, t_far = t_c + t_h;
+    return (t_near > ray.t_min && t_near < ray.t_max ? 1 : 0) + (t_far > ray.t_min && t_far < ray.t_max ? 1 : 0);
+}
+
+/// The filtered visibility of SPEC §8.6: the product, over every point where `ray` crosses a
+/// surface with t_min < t < t_max, of that object's transparency (0 as soon as an opaque
+/// object is met: the walk stops there). The ray is not bent. A tangent ray meets a sphere once.
+GPURT_HD GPURT_INLINE float transmittance(const SceneView& scene, const Ray& ray) {
+    const WatertightRay w = make_watertight_ray(ray.dir);
+    float through = 1.0f;
+    const auto cross_prim = [&](std::uint32_t prim, bool sphere, const Vec3& a, float radius, const Vec3& b,
+                                const Vec3& c) {
+        int n = 0;
+        if (sphere) {
+            n = sphere_crossings(ray, a, radius);
+        } else {
+            float t;
+            n = intersect_triangle(ray, w, a, b, c, t) ? 1 : 0;
+        }
+        if (n == 0) return;
+        const float tau = prim_transparency(scene, prim);
+        through *= n == 2 ? tau * tau : tau;
+    };
+    if (scene.bvh.node_count > 0) {
+        traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
+            for (std::uint32_t i = first; i < first + count; ++i) {
+                const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
+                cross_prim(p.prim, p.radius > 0.0f, p.a, p.radius, p.b, p.c);
+                if (!(through > 0.0f)) return -1.0f;
+            }
+            return t_max;
+        });
+        return through > 0.0f ? through : 0.0f;
+    }
+    for (std::uint32_t i = 0; i < scene.sphere_count && through > 0.0f; ++i) {
+        const Sphere s = load_readonly(scene.spheres + i);
+        cross_prim(i, true, s.center, s.radius, s.center, s.center);
+    }
+    for (std::uint32_t i = 0; i < scene.triangle_count && through > 0.0f; ++i) {
+        const Triangle tri = load_readonly(scene.triangles + i);
+        cross_prim(scene.sphere_count + i, false, tri.a, 0.0f, tri.b, tri.c);
+    }
+    return through > 0.0f ? through : 0.0f;
+}
+
 /// What shading needs to know about a hit point.
 struct SurfacePoint {
     Vec3 position;
-    Vec3 normal;  ///< geometric unit normal N (outward for spheres, (B−A)×(C−A) for triangles)
-    Vec3 color;
+    Vec3 normal;          ///< geometric unit normal N (outward for spheres, (B−A)×(C−A) for triangles)
+    Vec3 shading_normal;  ///< N_s of SPEC §8.5 (interpolated vertex normals), else N; not yet facing
+    Vec3 color;           ///< the object's color, or its texture's at this point (SPEC §8.5)
     std::uint32_t material;
+    bool textured;        ///< color came from a texture (which wins over a checker, SPEC §8.4)
 };
 
 /// Surface data at `hit` (which must be found()) of `ray`.
 GPURT_HD GPURT_INLINE SurfacePoint surface_at(const SceneView& scene, const Ray& ray, const Hit& hit) {
     SurfacePoint s;
     s.position = point_at(ray, hit.t);
+    s.textured = false;
     if (hit.prim < scene.sphere_count) {
         const Sphere sp = load_readonly(scene.spheres + hit.prim);
         s.normal = sphere_normal(sp, s.position);
+        s.shading_normal = s.normal;
         s.color = sp.color;
         s.material = sp.material;
     } else {
         const Triangle tri = load_readonly(scene.triangles + (hit.prim - scene.sphere_count));
         s.normal = triangle_normal(tri.a, tri.b, tri.c);
+        s.shading_normal = s.normal;
         s.color = tri.color;
         s.material = tri.material;
+        if (tri.shading != 0) {  // vertex normals and/or texture coordinates (SPEC §8.5)
+            const TriangleShading sh = scene.triangle_shading[tri.shading - 1];
+            float beta, gamma;
+            triangle_barycentrics(ray, tri.a, tri.b, tri.c, beta, gamma);
+            if (sh.flags & k_shade_normals) {
+                const Vec3 ns = interpolated_normal(sh, beta, gamma);
+                if (glm::dot(ns, ns) > 0.0f) s.shading_normal = ns;  // opposite corner normals: stay flat
+            }
+            if ((sh.flags & k_shade_uv) && sh.texture != k_no_texture) {
+                float u, v;
+                interpolated_uv(sh, beta, gamma, u, v);
+                s.color = sample_texture(scene.textures[sh.texture], scene.texels, u, v);
+                s.textured = true;
+            }
+        }
     }
     return s;
 }

@@ -1,18 +1,51 @@
 #pragma once
 /// \file material.hpp
-/// Surface material of the scene format (SPEC §1, thesis appendix B).
+/// Surface material of the scene format (SPEC §1, thesis appendix B) and the version 1.2
+/// additions: the 3D checker (SPEC §8.4), Fresnel and absorption (SPEC §8.6).
 #include "gpurt/math.hpp"
+
+#include <cstdint>
 
 namespace gpurt {
 
-/// Coefficients of the shading of §2.3 and the ray tree of §5.
-struct Material {
+/// Material::flags bits.
+constexpr std::uint32_t k_material_fresnel = 1u;  ///< Schlick's Fresnel weights (SPEC §8.6)
+
+/// Coefficients of the shading of §2.3 and the ray tree of §5. The first five fields are
+/// the thesis's; the rest default to "off", so `Material{shininess, specular, reflection,
+/// refraction, transparency}` is a version 1.0 material.
+struct alignas(16) Material {
     float shininess;     ///< specular exponent
     float specular;      ///< specular weight k_s
     float reflection;    ///< weight of the mirror branch, [0, 1]
     float refraction;    ///< index of refraction of the object's inside, > 0
     float transparency;  ///< weight of the refracted branch, [0, 1]
+    float checker_size;  ///< > 0: the 3D checker of SPEC §8.4 with cells of this size; 0: none
+    std::uint32_t flags; ///< k_material_fresnel
+    float pad;
+    Vec3 checker;        ///< the checker's second color (the object's own color is the first)
+    float pad1;
+    Vec3 absorption;     ///< σ per unit length, per channel (Beer–Lambert, SPEC §8.6); 0: none
+    float pad2;
 };
-static_assert(sizeof(Material) == 20, "Material crosses to the device as 20 bytes");
+static_assert(sizeof(Material) == 64, "Material crosses to the device as 64 bytes (four 16-byte loads)");
+
+/// True when the material absorbs light inside (any σ > 0).
+GPURT_HD GPURT_INLINE bool absorbs(const Material& m) {
+    return m.absorption.x > 0.0f || m.absorption.y > 0.0f || m.absorption.z > 0.0f;
+}
+
+/// The color of an object of color `own` and material `m` at world point p (SPEC §8.4): `own`
+/// where ⌊px/f⌋ + ⌊py/f⌋ + ⌊pz/f⌋ is even, the checker color where it is odd; `own` without
+/// a checker.
+GPURT_HD GPURT_INLINE Vec3 checker_color(const Material& m, const Vec3& own, const Vec3& p) {
+    if (!(m.checker_size > 0.0f)) return own;
+    // The parity of ⌊x/f⌋ as fmod(⌊x/f⌋, 2) ∈ {−1, 0, 1}: exact for any float, no integer
+    // overflow for far points.
+    const float f = m.checker_size;
+    const int sum = static_cast<int>(fmod_f(floor_f(p.x / f), 2.0f)) + static_cast<int>(fmod_f(floor_f(p.y / f), 2.0f)) +
+                    static_cast<int>(fmod_f(floor_f(p.z / f), 2.0f));
+    return (sum & 1) == 0 ? own : m.checker;
+}
 
 }  // namespace gpurt

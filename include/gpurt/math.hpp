@@ -49,6 +49,32 @@ GPURT_HD GPURT_INLINE float pow_f(float x, float y) {
 #endif
 }
 
+GPURT_HD GPURT_INLINE float floor_f(float x) {
+#if GPURT_DEVICE_CODE
+    return ::floorf(x);
+#else
+    return __builtin_floorf(x);
+#endif
+}
+
+/// Remainder of x / y with the sign of x (C's fmod).
+GPURT_HD GPURT_INLINE float fmod_f(float x, float y) {
+#if GPURT_DEVICE_CODE
+    return ::fmodf(x, y);
+#else
+    return __builtin_fmodf(x, y);
+#endif
+}
+
+/// e^x (Beer–Lambert absorption).
+GPURT_HD GPURT_INLINE float exp_f(float x) {
+#if GPURT_DEVICE_CODE
+    return ::expf(x);
+#else
+    return __builtin_expf(x);
+#endif
+}
+
 GPURT_HD GPURT_INLINE float sqrt_f(float x) {
 #if GPURT_DEVICE_CODE
     return ::sqrtf(x);

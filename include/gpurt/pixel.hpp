@@ -45,7 +45,8 @@ GPURT_HD GPURT_INLINE Vec3 render_sample(const SceneView& scene, const Camera& c
                                          int i, int j, int s, RayCounts& counts) {
     float x = 0.0f, y = 0.0f;
     sample_point(settings, i, j, s, x, y);
-    return trace_tree<Capacity>(scene, settings, camera_ray(cam, x, y), counts);
+    const SampleId id{static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), static_cast<std::uint32_t>(s)};
+    return trace_tree<Capacity>(scene, settings, camera_ray(cam, x, y), counts, id);
 }
 
 /// Samples per pixel `settings` asks for (k², 1 for a value that is not a legal square).

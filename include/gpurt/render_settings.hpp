@@ -22,6 +22,7 @@ struct RenderSettings {
     std::uint32_t seed = 0;  ///< of rnd (sampling.hpp, SPEC §8.1)
     bool jitter = false;     ///< jittered samples (SPEC §8.1); off: the centres of a k × k grid
     Vec3 background{0.0f};   ///< color of a ray that hits nothing (SPEC §8.2); shadow rays unaffected
+    bool filtered_shadows = false;  ///< `shadows: filtered` (SPEC §8.6): glass lets a shadow ray through by its transparency
 };
 static_assert(std::is_trivially_copyable<RenderSettings>::value, "RenderSettings is passed by value to kernels");
 

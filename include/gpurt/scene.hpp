@@ -18,7 +18,7 @@ namespace gpurt {
 /// Limits of the scene file reader and the renderer (docs/scene-format.md).
 constexpr int k_max_image_side = 16384;
 constexpr std::uint32_t k_max_objects = 1u << 24;  ///< spheres + triangles per file
-constexpr std::uint32_t k_max_lights = 1024;
+constexpr std::uint32_t k_max_lights = 1024;  ///< point and area lights together
 constexpr std::uint32_t k_max_materials = 1u << 16;
 constexpr std::size_t k_max_scene_file_bytes = std::size_t(1) << 30;  ///< 1 GiB
 
@@ -29,6 +29,11 @@ struct Scene {
     std::vector<Triangle> triangles;
     std::vector<Material> materials;
     std::vector<PointLight> lights;
+    // Version 1.2 (SPEC §8)
+    std::vector<AreaLight> area_lights;             ///< <AreaLight> blocks (each counts as one light)
+    std::vector<TriangleShading> triangle_shading;  ///< Triangle::shading − 1 indexes it
+    std::vector<Texture> textures;                  ///< TriangleShading::texture indexes it
+    std::vector<Vec3> texels;                       ///< linear RGB texels of all textures
     float epsilon = 0.0f;  ///< 1e-4 × bounding-box diagonal of all primitives (SPEC §2)
     Bvh bvh;               ///< empty unless build_scene_bvh() ran: then traced through it
     /// The files the reader opened besides the scene file itself (meshes, MTL libraries),
@@ -67,6 +72,14 @@ inline SceneView make_view(const Scene& scene) {
     v.light_count = static_cast<std::uint32_t>(scene.lights.size());
     v.epsilon = scene.epsilon;
     v.bvh = scene.bvh.view();
+    v.area_lights = scene.area_lights.data();
+    v.triangle_shading = scene.triangle_shading.data();
+    v.textures = scene.textures.data();
+    v.texels = scene.texels.data();
+    v.area_light_count = static_cast<std::uint32_t>(scene.area_lights.size());
+    v.triangle_shading_count = static_cast<std::uint32_t>(scene.triangle_shading.size());
+    v.texture_count = static_cast<std::uint32_t>(scene.textures.size());
+    v.texel_count = static_cast<std::uint32_t>(scene.texels.size());
     return v;
 }
 

@@ -3,12 +3,15 @@
 /// The scene as the tracer sees it: plain pointers and counts into arrays that live on
 /// the host (CPU renderer) or on the device (CUDA renderer). Trivially copyable, so it is
 /// passed to kernels by value. Built by scene.hpp's make_view (host) or cuda/device_scene.hpp.
+#include "gpurt/area_light.hpp"
 #include "gpurt/bvh.hpp"
 #include "gpurt/camera.hpp"
 #include "gpurt/light.hpp"
 #include "gpurt/material.hpp"
 #include "gpurt/sphere.hpp"
+#include "gpurt/texture.hpp"
 #include "gpurt/triangle.hpp"
+#include "gpurt/triangle_shading.hpp"
 
 #include <type_traits>
 
@@ -25,6 +28,15 @@ struct SceneView {
     std::uint32_t light_count;
     float epsilon;  ///< offset of secondary and shadow ray origins (SPEC §2)
     BvhView bvh;    ///< over all primitives (spheres, then triangles); node_count 0: brute force
+    // Version 1.2 (SPEC §8); all counts 0 in an older scene.
+    const AreaLight* area_lights;              ///< SPEC §8.3
+    const TriangleShading* triangle_shading;   ///< Triangle::shading − 1 indexes it (SPEC §8.5)
+    const Texture* textures;                   ///< TriangleShading::texture indexes it
+    const Vec3* texels;                        ///< linear RGB of every texture (Texture::offset)
+    std::uint32_t area_light_count;
+    std::uint32_t triangle_shading_count;
+    std::uint32_t texture_count;
+    std::uint32_t texel_count;
 };
 static_assert(std::is_trivially_copyable<SceneView>::value, "SceneView is passed by value to kernels");
 

@@ -1,9 +1,11 @@
 #pragma once
 /// \file shading.hpp
 /// Local illumination at a hit: diffuse (§2.3.3) and specular (§2.3.4) terms of every
-/// point light that a shadow ray reaches (SPEC §4). No ambient term.
+/// point light that a shadow ray reaches (SPEC §4), area lights as grids of point lights
+/// (SPEC §8.3), hard or filtered shadows (SPEC §8.6). No ambient term.
 #include "gpurt/intersect.hpp"
 #include "gpurt/refraction.hpp"
+#include "gpurt/render_settings.hpp"
 
 namespace gpurt {
 
@@ -23,32 +25,69 @@ struct RayCounts {
     }
 };
 
-/// local = Σ_lights visible · [C_o ⊙ C_L · max(0, n·L) + k_s · C_L · max(0, R·L)^shininess].
-/// `p` is the hit point, `n` the facing unit normal, `r` the mirror direction of the view
-/// ray, `origin` the offset point P + ε·n where shadow rays start. A light with n·L ≤ 0
-/// adds nothing and costs no shadow ray. `shadow_rays` is incremented per shadow ray.
+/// Diffuse and specular light of one point light source at `light_pos` with color
+/// `light_color`, its shadow ray from `origin` (SPEC §4, §8.6): 0 when n·L ≤ 0 (no shadow ray
+/// then), else visible · [C_o ⊙ C_L · n·L + k_s · C_L · max(0, R·L)^shininess] where visible is
+/// 1 or 0 (hard shadows) or the transmittance of the shadow ray (filtered).
+GPURT_HD GPURT_INLINE Vec3 light_term(const SceneView& scene, bool filtered, const Vec3& p, const Vec3& origin,
+                                      const Vec3& n, const Vec3& r, const Vec3& color, const Material& m,
+                                      const Vec3& light_pos, const Vec3& light_color, std::uint64_t& shadow_rays) {
+    const Vec3 to_light = light_pos - p;
+    const float dist = glm::length(to_light);
+    if (!(dist > 0.0f)) return Vec3(0.0f);
+    const Vec3 l = to_light * (1.0f / dist);
+    const float n_dot_l = glm::dot(n, l);
+    if (!(n_dot_l > 0.0f)) return Vec3(0.0f);
+    ++shadow_rays;
+    // From the offset origin to the light itself: objects beyond it cast no shadow.
+    const Vec3 origin_to_light = light_pos - origin;
+    const float shadow_len = glm::length(origin_to_light);
+    const Ray shadow{origin, 0.0f, origin_to_light * (1.0f / shadow_len), shadow_len};
+    float visible = 1.0f;
+    if (filtered) {
+        visible = transmittance(scene, shadow);
+        if (!(visible > 0.0f)) return Vec3(0.0f);
+    } else if (occluded(scene, shadow)) {
+        return Vec3(0.0f);
+    }
+    const float r_dot_l = max_f(0.0f, glm::dot(r, l));
+    const Vec3 lit = color * light_color * n_dot_l + (m.specular * pow_f(r_dot_l, m.shininess)) * light_color;
+    return filtered ? visible * lit : lit;
+}
+
+/// local = Σ_lights visible · [C_o ⊙ C_L · max(0, n·L) + k_s · C_L · max(0, R·L)^shininess]
+/// over the point lights, then every area light as its n1 × n2 point lights of color / (n1·n2)
+/// (SPEC §8.3, points from area_light.hpp for the ray tree of `id`). `p` is the hit point, `n`
+/// the facing (shading) unit normal, `r` the mirror direction of the view ray, `origin` the
+/// offset point P + ε·n where shadow rays start. A light with n·L ≤ 0 adds nothing and costs
+/// no shadow ray. `shadow_rays` is incremented per shadow ray.
+GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const RenderSettings& settings, const SampleId& id,
+                                       const Vec3& p, const Vec3& origin, const Vec3& n, const Vec3& r,
+                                       const Vec3& color, const Material& m, std::uint64_t& shadow_rays) {
+    Vec3 sum(0.0f);
+    const bool filtered = settings.filtered_shadows;
+    for (std::uint32_t i = 0; i < scene.light_count; ++i) {
+        const PointLight light = scene.lights[i];
+        sum += light_term(scene, filtered, p, origin, n, r, color, m, light.position, light.color, shadow_rays);
+    }
+    for (std::uint32_t k = 0; k < scene.area_light_count; ++k) {
+        const AreaLight light = scene.area_lights[k];
+        const Vec3 c = light.color / static_cast<float>(light.n1 * light.n2);
+        for (std::uint32_t u = 0; u < light.n1; ++u) {
+            for (std::uint32_t v = 0; v < light.n2; ++v) {
+                const Vec3 q = area_light_point(light, settings.seed, id, u, v);
+                sum += light_term(scene, filtered, p, origin, n, r, color, m, q, c, shadow_rays);
+            }
+        }
+    }
+    return sum;
+}
+
+/// local_color of a version 1.0/1.1 scene (point lights, hard shadows): the tests' shorthand.
 GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const Vec3& p, const Vec3& origin, const Vec3& n,
                                        const Vec3& r, const Vec3& color, const Material& m,
                                        std::uint64_t& shadow_rays) {
-    Vec3 sum(0.0f);
-    for (std::uint32_t i = 0; i < scene.light_count; ++i) {
-        const PointLight light = scene.lights[i];
-        const Vec3 to_light = light.position - p;
-        const float dist = glm::length(to_light);
-        if (!(dist > 0.0f)) continue;
-        const Vec3 l = to_light * (1.0f / dist);
-        const float n_dot_l = glm::dot(n, l);
-        if (!(n_dot_l > 0.0f)) continue;
-        ++shadow_rays;
-        // From the offset origin to the light itself: objects beyond it cast no shadow.
-        const Vec3 origin_to_light = light.position - origin;
-        const float shadow_len = glm::length(origin_to_light);
-        const Ray shadow{origin, 0.0f, origin_to_light * (1.0f / shadow_len), shadow_len};
-        if (occluded(scene, shadow)) continue;
-        const float r_dot_l = max_f(0.0f, glm::dot(r, l));
-        sum += color * light.color * n_dot_l + (m.specular * pow_f(r_dot_l, m.shininess)) * light.color;
-    }
-    return sum;
+    return local_color(scene, RenderSettings{}, SampleId{}, p, origin, n, r, color, m, shadow_rays);
 }
 
 }  // namespace gpurt

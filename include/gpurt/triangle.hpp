@@ -9,12 +9,14 @@
 
 namespace gpurt {
 
-/// A triangle A, B, C; `material` is a 0-based index into the scene's materials.
+/// A triangle A, B, C; `material` is a 0-based index into the scene's materials; `shading`
+/// is 0 for a flat, untextured triangle, else 1 + the index of its TriangleShading
+/// (triangle_shading.hpp: vertex normals, texture coordinates).
 struct alignas(16) Triangle {
     Vec3 a;
     std::uint32_t material;
     Vec3 b;
-    float pad0;
+    std::uint32_t shading;
     Vec3 c;
     float pad1;
     Vec3 color;
@@ -60,13 +62,14 @@ GPURT_HD GPURT_INLINE float diff_of_products(float a, float b, float c, float d)
 #endif
 }
 
-/// Watertight ray-triangle test. Returns true and writes t (ray parameter, in units of
-/// |dir|) when the ray meets triangle (a, b, c) with t_min < t < t_max, from either side
-/// (surfaces are two-sided); false otherwise, t_out untouched. A ray exactly through a
-/// shared edge or vertex hits at least one of the triangles there. A degenerate triangle
-/// (zero area) and a ray in its plane are misses. NaN input is a miss.
-GPURT_HD GPURT_INLINE bool intersect_triangle(const Ray& ray, const WatertightRay& w, const Vec3& a, const Vec3& b,
-                                              const Vec3& c, float& t_out) {
+/// Edge functions and depth of the watertight test for one triangle: u, v, e weigh A, B, C;
+/// det = u + v + e; t_scaled / det is the ray parameter. Returns false when the ray misses the
+/// triangle's edges (or the triangle is degenerate / the ray lies in its plane).
+struct WatertightHit {
+    float u, v, e, det, t_scaled;
+};
+GPURT_HD GPURT_INLINE bool watertight_edges(const Ray& ray, const WatertightRay& w, const Vec3& a, const Vec3& b,
+                                            const Vec3& c, WatertightHit& h) {
     const Vec3 pa = a - ray.origin;
     const Vec3 pb = b - ray.origin;
     const Vec3 pc = c - ray.origin;
@@ -91,11 +94,39 @@ GPURT_HD GPURT_INLINE bool intersect_triangle(const Ray& ray, const WatertightRa
     if ((u < 0.0f || v < 0.0f || e < 0.0f) && (u > 0.0f || v > 0.0f || e > 0.0f)) return false;
     const float det = u + v + e;
     if (det == 0.0f) return false;
-    const float t_scaled = (u * az + v * bz + e * cz) * w.sz;
-    const float t = t_scaled / det;
+    h = WatertightHit{u, v, e, det, (u * az + v * bz + e * cz) * w.sz};
+    return true;
+}
+
+/// Watertight ray-triangle test. Returns true and writes t (ray parameter, in units of
+/// |dir|) when the ray meets triangle (a, b, c) with t_min < t < t_max, from either side
+/// (surfaces are two-sided); false otherwise, t_out untouched. A ray exactly through a
+/// shared edge or vertex hits at least one of the triangles there. A degenerate triangle
+/// (zero area) and a ray in its plane are misses. NaN input is a miss.
+GPURT_HD GPURT_INLINE bool intersect_triangle(const Ray& ray, const WatertightRay& w, const Vec3& a, const Vec3& b,
+                                              const Vec3& c, float& t_out) {
+    WatertightHit h;
+    if (!watertight_edges(ray, w, a, b, c, h)) return false;
+    const float t = h.t_scaled / h.det;
     if (!(t > ray.t_min && t < ray.t_max)) return false;
     t_out = t;
     return true;
+}
+
+/// Barycentrics (β, γ) of the point where `ray` meets the plane of triangle (a, b, c), from the
+/// same edge functions as intersect_triangle (P = (1−β−γ)A + βB + γC). For a ray that
+/// intersect_triangle reports as a hit; (0, 0) when the edge test fails (a ray nudged off an
+/// edge by rounding: A's attributes).
+GPURT_HD GPURT_INLINE void triangle_barycentrics(const Ray& ray, const Vec3& a, const Vec3& b, const Vec3& c,
+                                                 float& beta, float& gamma) {
+    WatertightHit h;
+    if (!watertight_edges(ray, make_watertight_ray(ray.dir), a, b, c, h)) {
+        beta = gamma = 0.0f;
+        return;
+    }
+    const float inv = 1.0f / h.det;
+    beta = h.v * inv;
+    gamma = h.e * inv;
 }
 
 /// Geometric unit normal N = normalize((B − A) × (C − A)) (§2.2.3). Zero-area triangles

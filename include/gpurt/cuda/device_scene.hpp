@@ -24,6 +24,10 @@ public:
         d_bvh_nodes_.upload(host.bvh.nodes, host.bvh.node_count);
         d_bvh_prims_.upload(host.bvh.prim_order, host.bvh.node_count > 0 ? host.bvh.prim_count : 0);
         d_leaf_prims_.upload(host.bvh.leaf_prims, host.bvh.node_count > 0 ? host.bvh.prim_count : 0);
+        d_area_lights_.upload(host.area_lights, host.area_light_count);
+        d_triangle_shading_.upload(host.triangle_shading, host.triangle_shading_count);
+        d_textures_.upload(host.textures, host.texture_count);
+        d_texels_.upload(host.texels, host.texel_count);  // textures are uploaded once, as linear texels
         view_ = host;                       // counts and epsilon from the host view ...
         view_.spheres = d_spheres_.data();  // ... pointers to the device copies
         view_.triangles = d_triangles_.data();
@@ -32,6 +36,10 @@ public:
         view_.bvh.nodes = d_bvh_nodes_.data();  // node_count 0 (no BVH): brute force
         view_.bvh.prim_order = d_bvh_prims_.data();
         view_.bvh.leaf_prims = d_leaf_prims_.data();
+        view_.area_lights = d_area_lights_.data();
+        view_.triangle_shading = d_triangle_shading_.data();
+        view_.textures = d_textures_.data();
+        view_.texels = d_texels_.data();
     }
 
     /// The view kernels trace; its pointers are device pointers, valid while *this lives.
@@ -40,7 +48,8 @@ public:
     /// Device bytes held by the scene arrays.
     std::size_t bytes() const {
         return d_spheres_.bytes() + d_triangles_.bytes() + d_materials_.bytes() + d_lights_.bytes() +
-               d_bvh_nodes_.bytes() + d_bvh_prims_.bytes() + d_leaf_prims_.bytes();
+               d_bvh_nodes_.bytes() + d_bvh_prims_.bytes() + d_leaf_prims_.bytes() + d_area_lights_.bytes() +
+               d_triangle_shading_.bytes() + d_textures_.bytes() + d_texels_.bytes();
     }
 
 private:
@@ -51,6 +60,10 @@ private:
     DeviceBuffer<BvhNode> d_bvh_nodes_;
     DeviceBuffer<std::uint32_t> d_bvh_prims_;
     DeviceBuffer<LeafPrim> d_leaf_prims_;
+    DeviceBuffer<AreaLight> d_area_lights_;
+    DeviceBuffer<TriangleShading> d_triangle_shading_;
+    DeviceBuffer<Texture> d_textures_;
+    DeviceBuffer<Vec3> d_texels_;
     SceneView view_{};
 };
 
