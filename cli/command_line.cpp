@@ -46,11 +46,16 @@ bool has_option(const CLI::App& cmd, const std::string& name) {
 std::string hint(const CLI::App& cmd, const std::string& bare, const std::string& value) {
     const std::string n = cmd.get_name();
     const bool number = is_decimal(value);
-    if (bare == "samples" || bare == "spp" || bare == "aa" || bare == "antialias" || bare == "antialiasing" ||
-        bare == "samples-per-pixel") {
-        return "antialiasing (several samples a pixel) is not available yet: gpurt traces one primary ray a pixel";
-    }
     if (n == "render") {
+        if (bare == "samples" || bare == "aa" || bare == "antialias" || bare == "antialiasing" ||
+            bare == "samples-per-pixel" || bare == "s") {
+            return "did you mean --spp " + (number ? value : "N") + "? (samples per pixel, a square: 1, 4, 9, ...)";
+        }
+        if (bare == "camera" || bare == "from" || bare == "position" || bare == "pos" || bare == "origin")
+            return "did you mean --eye X,Y,Z?";
+        if (bare == "lookat" || bare == "look" || bare == "target" || bare == "at" || bare == "to")
+            return "did you mean --look-at X,Y,Z?";
+        if (bare == "fovy" || bare == "field-of-view" || bare == "angle") return "did you mean --fov DEG?";
         if (bare == "width" || bare == "w") return "did you mean --size " + (number ? value : "WIDTH") + "xHEIGHT?";
         if (bare == "height") return "did you mean --size WIDTHx" + (number ? value : "HEIGHT") + "?";
         if (bare == "resolution" || bare == "res" || bare == "geometry") return "did you mean --size WxH?";

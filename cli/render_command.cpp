@@ -209,8 +209,16 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
 
     Scene& scene = p.scene;
     p.camera = opt.size.empty() ? scene.camera : camera_with_size(scene.camera, size.width, size.height);
+    switch (apply_camera_override(p.camera, camera_override(opt), p.camera)) {
+        case LookAtError::ok: break;
+        case LookAtError::same_point:
+            GPURT_THROW(UsageError, "--eye/--look-at: the camera would look at its own position");
+        case LookAtError::bad_fov: GPURT_THROW(UsageError, "--fov: expected more than 0 and less than 180 degrees");
+        case LookAtError::up_parallel: GPURT_THROW(UsageError, "--eye/--look-at: no up direction fits this view");
+    }
     p.settings = scene.settings;
     if (opt.depth >= 0) p.settings.depth = opt.depth;
+    if (opt.spp > 0) p.settings.samples = opt.spp;
 
     const Clock::time_point t_accel = Clock::now();
     if (opt.accel == "bvh") {

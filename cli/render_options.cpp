@@ -8,6 +8,11 @@
 #include "gpurt/render/renderer.hpp"
 #include "gpurt/scene.hpp"
 
+#include <cerrno>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+
 namespace gpurt::cli {
 
 namespace {
@@ -35,7 +40,75 @@ std::string size_problem(const std::string& text, ImageSize& out) {
     return {};
 }
 
+/// Why `text` is not "X,Y,Z" (three finite numbers), or "" (and `out` set).
+std::string point_problem(const std::string& text, Vec3& out) {
+    float v[3] = {0, 0, 0};
+    std::size_t start = 0;
+    for (int k = 0; k < 3; ++k) {
+        const std::size_t comma = text.find(',', start);
+        if ((k < 2) != (comma != std::string::npos))
+            return "expected three numbers X,Y,Z separated by commas, got '" + text + "'";
+        const std::string item = text.substr(start, k < 2 ? comma - start : std::string::npos);
+        const char* b = item.c_str();
+        char* e = nullptr;
+        errno = 0;
+        const double d = item.empty() || std::isspace(static_cast<unsigned char>(item[0])) ? 0.0 : std::strtod(b, &e);
+        if (item.empty() || e != b + item.size() || errno == ERANGE || !std::isfinite(d) ||
+            std::fabs(d) > 3.0e38)
+            return "expected three finite numbers X,Y,Z, got '" + text + "' ('" + item + "' is not a number)";
+        v[k] = static_cast<float>(d);
+        start = comma + 1;
+    }
+    out = Vec3(v[0], v[1], v[2]);
+    return {};
+}
+
+/// Why `text` is not a field of view in degrees (0 < f < 180), or "".
+std::string fov_problem(const std::string& text, float& out) {
+    const char* b = text.c_str();
+    char* e = nullptr;
+    const double d = text.empty() || std::isspace(static_cast<unsigned char>(text[0])) ? 0.0 : std::strtod(b, &e);
+    if (text.empty() || e != b + text.size() || !(d > 0.0 && d < 180.0))
+        return "expected a vertical field of view in degrees, more than 0 and less than 180, got '" + text + "'";
+    out = static_cast<float>(d);
+    return {};
+}
+
+CLI::Validator checked_by(std::string (*problem)(const std::string&, Vec3&)) {
+    return CLI::Validator(
+        [problem](std::string& text) {
+            Vec3 v;
+            return problem(text, v);
+        },
+        "");
+}
+
 }  // namespace
+
+Vec3 parse_point(const std::string& option, const std::string& text) {
+    Vec3 v(0.0f);
+    const std::string why = point_problem(text, v);
+    if (!why.empty()) GPURT_THROW(UsageError, option + ": " + why);
+    return v;
+}
+
+CameraOverride camera_override(const RenderOptions& opt) {
+    CameraOverride o;
+    if (!opt.eye.empty()) {
+        o.has_eye = true;
+        o.eye = parse_point("--eye", opt.eye);
+    }
+    if (!opt.look_at.empty()) {
+        o.has_look_at = true;
+        o.look_at = parse_point("--look-at", opt.look_at);
+    }
+    if (!opt.fov.empty()) {
+        o.has_fov = true;
+        const std::string why = fov_problem(opt.fov, o.fov_degrees);
+        if (!why.empty()) GPURT_THROW(UsageError, "--fov: " + why);
+    }
+    return o;
+}
 
 ImageSize parse_size(const std::string& text) {
     ImageSize size{0, 0};
@@ -67,7 +140,7 @@ std::vector<int> parse_device_numbers(const std::string& text) {
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
     CLI::App* cmd =
-        app.add_subcommand("render", "Render a scene file (format v1.0 or v1.1) or an OBJ model to a PNG image");
+        app.add_subcommand("render", "Render a scene file (format 1.0, 1.1 or 1.2) or an OBJ model to an image");
     cmd->add_option("SCENE", opt.scene_path,
                     "Scene file to render (docs/scene-format.md), or an .obj model: a quick look with a default "
                     "camera, two lights and a floor")
@@ -129,6 +202,43 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
                         ", overriding the scene's (default: the scene's)")
         ->check(decimal(0, k_max_depth))
         ->type_name("N");
+    cmd->add_option("--spp", opt.spp,
+                    "Samples per pixel, a square k*k: 1, 4, 9, ... 1024, overriding the scene's <Screen> "
+                    "samples in any scene version (antialiasing; jitter and seed still come from the "
+                    "file; default: the scene's, 1 before version 1.2)")
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                const std::string why = decimal_problem(text, 1, static_cast<std::uint64_t>(k_max_samples));
+                if (!why.empty())
+                    return "expected a square number 1, 4, 9, ... " + std::to_string(k_max_samples) + ", got '" +
+                           text + "' (" + why + ")";
+                if (sample_grid_side(std::stoi(text)) == 0)
+                    return "expected a square number 1, 4, 9, 16, ... " + std::to_string(k_max_samples) +
+                           " (k*k samples on a k x k grid), got '" + text + "'";
+                return {};
+            },
+            ""))
+        ->type_name("N");
+    cmd->add_option("--eye", opt.eye,
+                    "Camera position X,Y,Z, overriding the scene's (the view direction stays unless "
+                    "--look-at is given)")
+        ->check(checked_by(point_problem))
+        ->type_name("X,Y,Z");
+    cmd->add_option("--look-at", opt.look_at,
+                    "Point X,Y,Z the camera looks at, overriding the scene's view direction; the scene "
+                    "camera's up vector keeps the roll")
+        ->check(checked_by(point_problem))
+        ->type_name("X,Y,Z");
+    cmd->add_option("--fov", opt.fov,
+                    "Vertical field of view in degrees (0 < DEG < 180), overriding the scene's (applied "
+                    "after --size)")
+        ->check(CLI::Validator(
+            [](std::string& text) {
+                float f = 0.0f;
+                return fov_problem(text, f);
+            },
+            ""))
+        ->type_name("DEG");
     cmd->add_option("--accel", opt.accel,
                     "Acceleration structure: bvh = a bounding volume hierarchy built on all cores, "
                     "none = test every object for every ray, as the thesis did (default: bvh); the "

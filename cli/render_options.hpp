@@ -4,6 +4,8 @@
 /// command line can be parsed (and fuzzed: fuzz/fuzz_args.cpp) without rendering.
 #include "output_options.hpp"
 
+#include "gpurt/camera.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <string>
@@ -19,6 +21,10 @@ struct RenderOptions {
     int threads = 0;              ///< CPU threads; 0: all cores
     std::string size;             ///< "WxH" to override the scene's resolution; empty: keep
     int depth = -1;               ///< ray-tree depth override; -1: keep the scene's
+    int spp = 0;                  ///< --spp: samples per pixel override (k²); 0: keep the scene's
+    std::string eye;              ///< --eye X,Y,Z; empty: the scene camera's position
+    std::string look_at;          ///< --look-at X,Y,Z; empty: the scene camera's view direction
+    std::string fov;              ///< --fov DEG (vertical); empty: the scene camera's
     std::string accel = "bvh";    ///< "bvh" or "none" (brute force, the thesis's way)
     bool stats = false;
     bool quiet = false;
@@ -39,6 +45,12 @@ ImageSize parse_size(const std::string& text);
 /// twice), by syntax alone: whether the machine has them is parse_device_list's question
 /// (device_list.hpp). Throws UsageError naming --devices and what was found.
 std::vector<int> parse_device_numbers(const std::string& text);
+
+/// Parses "X,Y,Z" (three finite decimal numbers). Throws UsageError naming `option`.
+Vec3 parse_point(const std::string& option, const std::string& text);
+
+/// The --eye / --look-at / --fov overrides of `opt` (each checked by its own option already).
+CameraOverride camera_override(const RenderOptions& opt);
 
 /// Adds the `render` subcommand to `app`, its options bound to `opt`. Every value is checked
 /// while parsing (a bad one is a CLI::ValidationError naming its option and what it allows).

@@ -71,6 +71,41 @@ inline LookAtError look_at_camera(const Vec3& position, const Vec3& look_at, con
     return LookAtError::ok;
 }
 
+/// Vertical field of view of `cam` in degrees: 2·atan((H/2)/zoom).
+inline float vertical_fov_degrees(const Camera& cam) {
+    return static_cast<float>(2.0 * std::atan(0.5 * cam.height / static_cast<double>(cam.zoom)) *
+                              (180.0 / 3.14159265358979323846));
+}
+
+/// What `--eye`, `--look-at` and `--fov` change of a scene's camera (docs/cli.md).
+struct CameraOverride {
+    bool has_eye = false, has_look_at = false, has_fov = false;
+    Vec3 eye{0.0f}, look_at{0.0f};
+    float fov_degrees = 0.0f;
+};
+
+/// `cam` with `o` applied, as a look-at camera (SPEC §8.0): the eye moves to o.eye; the view
+/// turns toward o.look_at (without it the view direction stays); o.fov sets the vertical field
+/// of view (without it the camera's own stays). The camera's up vector keeps the roll; where it
+/// is parallel to the new view direction, +y (or +z) stands in. Nothing given: `cam` itself.
+inline LookAtError apply_camera_override(const Camera& cam, const CameraOverride& o, Camera& out) {
+    if (!o.has_eye && !o.has_look_at && !o.has_fov) {
+        out = cam;
+        return LookAtError::ok;
+    }
+    const Vec3 eye = o.has_eye ? o.eye : cam.position;
+    const Vec3 target = o.has_look_at ? o.look_at : eye + cam.dir;
+    const float fov = o.has_fov ? o.fov_degrees : vertical_fov_degrees(cam);
+    const Vec3 to = target - eye;
+    const float dist = glm::length(to);
+    if (!(dist > 0.0f)) return LookAtError::same_point;
+    Vec3 up = cam.up;
+    const Vec3 d = to / dist;
+    if (!(std::fabs(glm::dot(d, glm::normalize(up))) <= 0.9999f)) up = Vec3(0.0f, 1.0f, 0.0f);
+    if (!(std::fabs(glm::dot(d, up)) <= 0.9999f)) up = Vec3(0.0f, 0.0f, 1.0f);
+    return look_at_camera(eye, target, up, fov, cam.width, cam.height, out);
+}
+
 /// Primary ray through the centre of pixel column i, row j (row 0 at the top).
 GPURT_HD GPURT_INLINE Ray camera_ray_pixel(const Camera& cam, int i, int j) {
     return camera_ray(cam, static_cast<float>(i) + 0.5f, static_cast<float>(j) + 0.5f);

@@ -264,8 +264,9 @@ test_suggestions() {
     expect_suggestion "unknown option --height.*did you mean --size WIDTHx240" render "$s" -o out.png --height 240
     expect_suggestion "unknown option -w.*--size 320x" render "$s" -o out.png -w 320
     expect_suggestion "^gpurt: -h is --help.*--size" render "$s" -o out.png -h 240
-    expect_suggestion "unknown option --samples.*antialiasing .*not available yet" render "$s" -o out.png --samples 4
-    expect_suggestion "unknown option --spp.*antialiasing .*not available yet" render "$s" -o out.png --spp=4
+    expect_suggestion "unknown option --samples.*did you mean --spp 4\?" render "$s" -o out.png --samples 4
+    expect_suggestion "unknown option --lookat.*did you mean --look-at X,Y,Z\?" render "$s" -o out.png --lookat 0,0,0
+    expect_suggestion "unknown option --camera.*did you mean --eye X,Y,Z\?" render "$s" -o out.png --camera 1,2,3
     expect_suggestion "unknown option --output-file.*did you mean -o/--output\?" render "$s" --output-file out.png
     expect_suggestion "unknown option --thread .*did you mean --threads\?" render "$s" -o out.png --thread 2
     expect_suggestion "unknown option --dept .*did you mean --depth\?" render "$s" -o out.png --dept 2
@@ -287,7 +288,7 @@ test_suggestions() {
 test_help_texts() {
     run render --help
     expect_rc 0
-    expect_stdout_has "format v1.0 or v1.1" "two lights"
+    expect_stdout_has "format 1.0, 1.1 or 1.2" "two lights"
     grep -q "camera, light and floor" stdout.txt && fail "render --help says the quick look has one light"
     # The reader reads exactly those two versions.
     sed 's/^scene file version 1.0$/scene file version 1.1/' "$DATA/small.txt" >v11.txt
@@ -367,6 +368,63 @@ test_size() {
     on_big=$("$PNG_INFO" double.png 95 48 | sed -n 2p)
     [[ $bg_small == "0 0 0" && $bg_big == "0 0 0" ]] || fail "expected background at x=56/112: $bg_small / $bg_big"
     [[ $on_small != "0 0 0" && $on_big != "0 0 0" ]] || fail "expected the sphere at x=47/95: $on_small / $on_big (zoom not scaled?)"
+}
+
+# --spp N (SPEC §8.1) on a 1.0 scene: 1 is the scene's own image byte for byte, 4 smooths
+# the sphere's silhouette, a number that is not a square is a bad argument.
+test_spp() {
+    run render "$DATA/small.txt" -o one.png
+    expect_rc 0
+    run render "$DATA/small.txt" -o spp1.png --spp 1
+    expect_rc 0
+    cmp -s one.png spp1.png || fail "--spp 1 changed the image"
+    run render "$DATA/small.txt" -o spp4.png --spp 4
+    expect_rc 0
+    cmp -s one.png spp4.png && fail "--spp 4 gave the 1-sample image"
+    # Pixel (37, 4) lies on the top edge of the sphere: of its four
+    # samples some hit the sphere, so it is no longer the black of the 1-sample image.
+    local a b
+    a=$("$PNG_INFO" one.png 37 4 | sed -n 2p)
+    b=$("$PNG_INFO" spp4.png 37 4 | sed -n 2p)
+    read -r a1 _ _ <<<"$a"
+    read -r b1 _ _ <<<"$b"
+    ((a1 - b1 > 20 || b1 - a1 > 20)) || fail "the edge pixel (37, 4) hardly changed with --spp 4 ($a / $b)"
+    local bad
+    for bad in 3 0 2000 -4 4x; do
+        run render "$DATA/small.txt" -o bad.png --spp "$bad"
+        expect_rc 2
+        expect_stderr_matches "--spp: expected a square number"
+        expect_no_file bad.png
+    done
+}
+
+# --eye / --look-at / --fov (docs/cli.md) override the scene's camera.
+test_camera_options() {
+    run render "$DATA/small.txt" -o base.png
+    expect_rc 0
+    # Same camera spelled as eye and target: the centre stays on the sphere.
+    run render "$DATA/small.txt" -o same.png --eye 0,0,0 --look-at 0,0,-10
+    expect_rc 0
+    [[ $("$PNG_INFO" same.png 32 24 | sed -n 2p) == $("$PNG_INFO" base.png 32 24 | sed -n 2p) ]] ||
+        fail "--eye 0,0,0 --look-at 0,0,-10 moved the centre pixel"
+    # Looking far to the side: the sphere leaves the centre.
+    run render "$DATA/small.txt" -o side.png --look-at 100,0,-10
+    expect_rc 0
+    [[ $("$PNG_INFO" side.png 32 24 | sed -n 2p) == "0 0 0" ]] || fail "--look-at 100,0,-10 still shows the sphere at the centre"
+    # A wide field of view makes the sphere small: pixel 47 of row 24 (on it at the scene's
+    # 41° vertical field of view) becomes background at 150°.
+    [[ $("$PNG_INFO" base.png 47 24 | sed -n 2p) != "0 0 0" ]] || fail "pixel 47,24 should be on the sphere"
+    run render "$DATA/small.txt" -o wide.png --fov 150
+    expect_rc 0
+    [[ $("$PNG_INFO" wide.png 47 24 | sed -n 2p) == "0 0 0" ]] || fail "--fov 150 did not widen the view"
+    local args
+    for args in "--fov 180" "--fov 0" "--fov abc" "--eye 1,2" "--eye 1,2,x" "--look-at 1,,2" "--eye 0,0,0 --look-at 0,0,0"; do
+        # shellcheck disable=SC2086
+        run render "$DATA/small.txt" -o bad.png $args
+        expect_rc 2
+        expect_one_error_line
+        expect_no_file bad.png
+    done
 }
 
 test_depth_and_stats() {
