@@ -3,7 +3,7 @@ project(gpurt VERSION 0.1.0 DESCRIPTION "A small CUDA Whitted ray tracer" LANGUA
 
 # ---- options ---------------------------------------------------------------------------
 option(GPURT_ENABLE_CUDA "Build the CUDA renderer and GPU tests when nvcc is found" ON)
-option(GPURT_ENABLE_MPI "Build `mpirun -n K gpurt render` (docs/multi-gpu.md) when MPI is found" ON)
+option(GPURT_ENABLE_MPI "Build gpurt::mpi, the renderer's \"mpi\" backend, and `mpirun -n K gpurt render` (docs/multi-gpu.md) when MPI is found" ON)
 option(GPURT_BUILD_TESTS "Build the tests (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_CLI "Build the gpurt command-line program (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
 option(GPURT_BUILD_BENCH "Build the benchmark programs (top-level builds only)" ${PROJECT_IS_TOP_LEVEL})
@@ -37,9 +37,10 @@ if(GPURT_ENABLE_CUDA)
 endif()
 message(STATUS "gpurt: CUDA renderer ${GPURT_HAS_CUDA}")
 
-# MPI (Open MPI from Debian: libopenmpi-dev, openmpi-bin) for the CLI's distributed render.
+# MPI (Open MPI from Debian: libopenmpi-dev, openmpi-bin) for gpurt::mpi, the library's
+# distributed render that the CLI's `mpirun -n K gpurt render` uses.
 set(GPURT_HAS_MPI OFF)
-if(GPURT_ENABLE_MPI AND (GPURT_BUILD_CLI OR GPURT_BUILD_TESTS))
+if(GPURT_ENABLE_MPI)
   find_package(MPI COMPONENTS CXX QUIET)
   find_program(GPURT_MPIEXEC NAMES mpiexec mpirun)
   if(MPI_CXX_FOUND)
@@ -113,9 +114,20 @@ target_compile_options(gpurt_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wshadow>
   $<$<COMPILE_LANGUAGE:CUDA>:-Xcompiler=-Wall,-Wextra>)
 
+# gpurt::mpi: render/ranks.hpp's Ranks over MPI (gpurt/mpi/ranks.hpp), the one compiled part
+# of the library, so that mpi.h stays out of the programs that embed it. Only where MPI is found.
+set(gpurt_installed_targets gpurt_core gpurt_io gpurt gpurt_exr)
+if(GPURT_HAS_MPI)
+  add_library(gpurt_mpi STATIC src/mpi/ranks.cpp)
+  add_library(gpurt::mpi ALIAS gpurt_mpi)
+  set_target_properties(gpurt_mpi PROPERTIES EXPORT_NAME mpi POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(gpurt_mpi PUBLIC gpurt MPI::MPI_CXX PRIVATE $<BUILD_INTERFACE:gpurt_warnings>)
+  list(APPEND gpurt_installed_targets gpurt_mpi)
+endif()
+
 # ---- install and package ---------------------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS gpurt_core gpurt_io gpurt gpurt_exr EXPORT gpurtTargets)
+install(TARGETS ${gpurt_installed_targets} EXPORT gpurtTargets)
 install(DIRECTORY include/gpurt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT gpurtTargets NAMESPACE gpurt:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gpurt)
 configure_package_config_file(cmake/gpurtConfig.cmake.in

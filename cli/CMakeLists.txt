@@ -15,13 +15,8 @@ if(GPURT_HAS_CUDA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gpu_backend.cu)
 else()
   list(APPEND gpurt_cli_sources gpu_backend_none.cpp)
 endif()
-# --devices, and one frame over MPI ranks (docs/multi-gpu.md).
+# --devices (docs/multi-gpu.md).
 list(APPEND gpurt_cli_sources device_list.cpp)
-if(GPURT_HAS_MPI)
-  list(APPEND gpurt_cli_sources distributed_mpi.cpp)
-else()
-  list(APPEND gpurt_cli_sources distributed_none.cpp)
-endif()
 
 # `gpurt bench` lives in bench/ (bench_command.cpp, the static library gpurt_bench_cmd, defined
 # there after this folder: a target named here is resolved when the build is generated). It
@@ -42,7 +37,8 @@ if(GPURT_BUILD_TESTS)
 endif()
 target_compile_definitions(gpurt_cli PRIVATE GPURT_CLI_HAS_CUDA=${gpurt_cli_has_cuda})
 if(GPURT_HAS_MPI)
-  target_link_libraries(gpurt_cli PRIVATE MPI::MPI_CXX)
+  # One frame over the ranks of `mpirun -n K gpurt render`: the library's "mpi" backend.
+  target_link_libraries(gpurt_cli PRIVATE gpurt::mpi)
   target_compile_definitions(gpurt_cli PRIVATE GPURT_CLI_HAS_MPI=1)
 endif()
 if(gpurt_cli_has_bench)

@@ -2,7 +2,6 @@
 #include "render_command.hpp"
 
 #include "device_list.hpp"
-#include "distributed.hpp"
 #include "exit_codes.hpp"
 #include "interrupt.hpp"
 #include "progress.hpp"
@@ -14,7 +13,11 @@
 #include "gpurt/io/png.hpp"
 #include "gpurt/io/quick_look.hpp"
 #include "gpurt/io/scene_file.hpp"
+#include "gpurt/render/ranks.hpp"
 #include "gpurt/render/renderer.hpp"
+#if GPURT_CLI_HAS_MPI
+#include "gpurt/mpi/ranks.hpp"
+#endif
 
 #include <algorithm>
 #include <cctype>
@@ -222,93 +225,71 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     return 0;
 }
 
-std::string join_ints(const std::vector<int>& v, const char* sep) {
-    std::string s;
-    for (int x : v) s += (s.empty() ? "" : sep) + std::to_string(x);
-    return s;
+/// The ranks of `mpirun -n K gpurt render` (docs/multi-gpu.md): null when gpurt was not
+/// started by an MPI launcher, and always in a build without MPI (which says so once).
+std::unique_ptr<Ranks> join_ranks() {
+#if GPURT_CLI_HAS_MPI
+    return mpi::join();
+#else
+    if (started_by_mpi_launcher() && launched_ranks() > 1) {
+        std::fprintf(stderr,
+                     "gpurt: warning: started by an MPI launcher, but this gpurt was built without MPI "
+                     "(GPURT_ENABLE_MPI); every rank renders the whole frame alone\n");
+    }
+    return nullptr;
+#endif
 }
 
-/// What every rank must agree on before rendering: rank 0's copy is broadcast (one value).
-struct SharedFrame {
-    int tile_w = 0, tile_h = 0;
-    Camera camera{};
-    RenderSettings settings{};
-};
-static_assert(std::is_trivially_copyable<SharedFrame>::value, "broadcast as bytes");
-
 /// `mpirun -n K gpurt render ...`: every rank prepares (each reads the scene), the ranks
-/// agree, render their tiles, agree again; rank 0 writes the image (docs/multi-gpu.md).
-int run_render_world(const RenderOptions& opt, World& world) {
-    const bool root = world.rank() == 0;
-    Prepared p;
-    int sig = 0, any_sig = 0;
-    std::exception_ptr error;
+/// agree, render the frame with the library's "mpi" backend (which agrees again); rank 0
+/// writes the image and alone prints. A failure on any rank ends every rank: rank 0 reports
+/// it, the others end with its status, silently.
+int run_render_ranks(const RenderOptions& opt, Ranks& ranks) {
+    const bool root = ranks.rank() == 0;
     try {
-        sig = prepare(opt, root, p);
-    } catch (...) { error = std::current_exception(); }
-    if (const int code = world.agree(error, sig, &any_sig)) return code;
-    if (any_sig) return root ? report_interrupt(any_sig, "no image written") : exit_for_signal(any_sig);
+        Prepared p;
+        int sig = 0;
+        std::exception_ptr error;
+        try {
+            sig = prepare(opt, root, p);
+        } catch (...) { error = std::current_exception(); }
+        if (const int any = ranks.agree(error, sig))
+            return root ? report_interrupt(any, "no image written") : exit_for_signal(any);
 
-    // Rank 0 decides the tiles and the settings; every rank must see the same frame.
-    const bool gpu = p.device == Device::gpu;
-    SharedFrame shared{gpu ? k_gpu_tile_w : k_cpu_tile, gpu ? k_gpu_tile_h : k_cpu_tile, p.camera, p.settings};
-    world.broadcast(&shared, sizeof shared);
-    std::unique_ptr<TileWorkers> workers;
-    const SceneView view = make_view(p.scene);
-    try {
-        if (shared.camera.width != p.camera.width || shared.camera.height != p.camera.height ||
-            shared.settings.depth != p.settings.depth) {
-            GPURT_THROW(UsageError, opt.scene_path + ": this rank reads a different frame (size or depth) than rank 0");
-        }
-        const TileGrid grid(shared.camera.width, shared.camera.height, shared.tile_w, shared.tile_h);
-        std::vector<int> devices = p.devices;
-        if (gpu && devices.empty()) {
-            // Ranks sharing a host share its GPUs out by their local rank.
-            std::string why;
-            const int count = std::max(gpu_backend()->device_count(why), 1);
-            const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_RANK");
-            devices.push_back(local ? std::atoi(local) % count : 0);
-        }
-        workers = make_tile_workers(gpu ? "gpu" : "cpu", view, shared.camera, shared.settings, devices, opt.threads,
-                                    grid.max_tile_values());
-    } catch (...) { error = std::current_exception(); }
-    if (const int code = world.agree(error, 0, nullptr)) return code;
-
-    const TileGrid grid(shared.camera.width, shared.camera.height, shared.tile_w, shared.tile_h);
-    ProgressLine progress(root ? ProgressLine::mode_for(opt.quiet, opt.progress) : ProgressLine::Mode::off);
-    Film film;
-    RayCounts counts{};
-    std::vector<int> tiles_per_rank;
-    const Clock::time_point t_render = Clock::now();
-    error = world.render(
-        *workers, grid, film,
-        [&progress](int done, int total) {
+        RenderRequest request;
+        request.backend = "mpi";
+        request.ranks = &ranks;
+        request.rank_backend = p.device == Device::gpu ? "gpu" : "cpu";
+        request.devices = p.devices;
+        request.threads = opt.threads;
+        ProgressLine progress(root ? ProgressLine::mode_for(opt.quiet, opt.progress) : ProgressLine::Mode::off);
+        request.progress = [&progress](int done, int total) {
             progress.update(done, total);
             return interrupt_signal() == 0;
-        },
-        [] { return interrupt_signal() == 0; }, counts, tiles_per_rank);
-    progress.finish();
-    const double render_ms = ms_since(t_render);
-    if (const int code = world.agree(error, interrupt_signal(), &any_sig)) return code;
-    if (any_sig) return root ? report_interrupt(any_sig, "no image written") : exit_for_signal(any_sig);
-    if (!root) return k_exit_ok;  // rank 0 alone writes
+        };
+        request.cancel = [] { return interrupt_signal() != 0; };
+        const Clock::time_point t_render = Clock::now();
+        const RenderOutput r = render(p.scene, p.camera, p.settings, request);
+        progress.finish();
+        const double render_ms = ms_since(t_render);
+        if (const int any = ranks.agree(nullptr, interrupt_signal()))
+            return root ? report_interrupt(any, "no image written") : exit_for_signal(any);
+        if (!root) return k_exit_ok;  // rank 0 alone writes
 
-    const Clock::time_point t_write = Clock::now();
-    RenderOutput result;
-    result.film = std::move(film);
-    if (const int s = write_image(result, opt)) return report_interrupt(s, "no image written");
-    const double write_ms = ms_since(t_write);
-    if (opt.stats) {
-        const std::string text = "mpi, " + std::to_string(world.size()) + " ranks, tiles " +
-                                 std::to_string(grid.tile_w) + "x" + std::to_string(grid.tile_h) + " per rank " +
-                                 join_ints(tiles_per_rank, " ") + "; rank 0: " + workers->describe();
-        print_stats(opt, p.scene, shared.camera, shared.settings, text, p.read_ms, p.accel_ms, render_ms, write_ms,
-                    counts);
+        const Clock::time_point t_write = Clock::now();
+        if (const int s = write_image(r, opt)) return report_interrupt(s, "no image written");
+        const double write_ms = ms_since(t_write);
+        if (opt.stats)
+            print_stats(opt, p.scene, p.camera, p.settings, r.description, p.read_ms, p.accel_ms, render_ms,
+                        write_ms, r.counts);
+        if (const int s = interrupt_signal())
+            return report_interrupt(s, ("the image was written to " + opt.output_path).c_str());
+        print_note(opt, p.note);
+        return k_exit_ok;
+    } catch (...) {
+        if (root) throw;  // main() reports it
+        return report_of(std::current_exception()).status;
     }
-    if (const int s = interrupt_signal())
-        return report_interrupt(s, ("the image was written to " + opt.output_path).c_str());
-    print_note(opt, p.note);
-    return k_exit_ok;
 }
 
 }  // namespace
@@ -316,7 +297,7 @@ int run_render_world(const RenderOptions& opt, World& world) {
 int run_render(const RenderOptions& opt) {
     install_interrupt_handlers();
     // Under mpirun (in a build with MPI) the ranks render together; else gpurt renders alone.
-    if (const std::unique_ptr<World> world = join_world()) return run_render_world(opt, *world);
+    if (const std::unique_ptr<Ranks> ranks = join_ranks()) return run_render_ranks(opt, *ranks);
 
     Prepared p;
     if (const int sig = prepare(opt, true, p)) return report_interrupt(sig, "no image written");

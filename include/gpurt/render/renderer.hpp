@@ -2,33 +2,43 @@
 /// \file render/renderer.hpp
 /// The library's one entry point for a whole frame: render(scene, camera, settings, request)
 /// on a backend chosen by name — "cpu" (threads of this process), "gpu" (device 0, the whole
-/// frame in one launch), or "gpu" with a device list (tiles handed out over the listed
-/// devices) — with progress and cancel callbacks. A program that links gpurt's CUDA code
-/// (includes gpurt/cuda/backend.cuh in one .cu file) has the "gpu" backend; without it,
-/// asking for the GPU is a CudaError that says so. MPI ranks share a frame through the same
-/// TileWorkers (render/tile_workers.hpp) with the tile exchange of the program that runs them.
+/// frame in one launch), "gpu" with a device list (tiles handed out over the listed
+/// devices), or "mpi" (the ranks of an MPI job share the frame in tiles, each on its CPU
+/// cores or its GPU) — with progress and cancel callbacks. A program that links gpurt's CUDA
+/// code (includes gpurt/cuda/backend.cuh in one .cu file) has the "gpu" backend; without it,
+/// asking for the GPU is a CudaError that says so. The "mpi" backend runs over any Ranks
+/// (render/ranks.hpp): gpurt::mpi's (gpurt/mpi/ranks.hpp) in a program that links it.
 #include "gpurt/camera.hpp"
 #include "gpurt/color.hpp"
 #include "gpurt/cpu/render.hpp"
 #include "gpurt/error.hpp"
 #include "gpurt/film.hpp"
 #include "gpurt/image.hpp"
+#include "gpurt/render/ranks.hpp"
 #include "gpurt/render/tile_workers.hpp"
 #include "gpurt/render_settings.hpp"
 #include "gpurt/scene.hpp"
 
+#include <algorithm>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace gpurt {
 
 /// Where and how to render one frame.
 struct RenderRequest {
-    std::string backend = "cpu";  ///< "cpu" or "gpu"
+    std::string backend = "cpu";  ///< "cpu", "gpu" or "mpi"
     std::vector<int> devices;     ///< gpu: empty = device 0 alone, whole frame; else tiles over these
     int threads = 0;              ///< cpu: 0 = one per core
+    /// mpi: the job's ranks (every rank calls render() with its own request); required.
+    Ranks* ranks = nullptr;
+    /// mpi: what this rank renders its tiles on, "cpu" or "gpu" (`devices`, or when empty the
+    /// GPU of its local rank modulo the host's GPUs). Rank 0's choice sets the tile size.
+    std::string rank_backend = "cpu";
     /// 8-bit output wanted: on the single-GPU path the conversion is fused on the device and
     /// RenderOutput::image is filled instead of the film (a quarter of the copy back).
     /// Everywhere else the film is filled and the writer converts, with the same function.
@@ -37,6 +47,8 @@ struct RenderRequest {
     /// Called now and then with (units done, units in all): tiles, or 0/1 for a single
     /// launch. Returning false cancels the render.
     std::function<bool(int, int)> progress;
+    /// mpi: polled by every rank between tiles; returning true cancels the frame on all ranks.
+    std::function<bool()> cancel;
 };
 
 /// What a render delivers.
@@ -47,8 +59,8 @@ struct RenderOutput {
     RayCounts counts{};
     bool cancelled = false;
     double kernel_ms = 0.0;             ///< GPU: CUDA-event time of the kernels (0 on the CPU)
-    std::string description;            ///< e.g. "cpu, 16 threads", "gpu NVIDIA H100 ..."
-    std::vector<int> tiles_per_worker;  ///< tiled renders
+    std::string description;            ///< e.g. "cpu, 16 threads", "gpu NVIDIA H100 ...", "mpi, 2 ranks, ..."
+    std::vector<int> tiles_per_worker;  ///< tiled renders (mpi: tiles per rank, on rank 0)
 };
 
 /// Tiles of a frame shared by GPUs: 512 × 256 pixels (about one wave of an H100 per tile).
@@ -100,17 +112,81 @@ inline std::unique_ptr<TileWorkers> make_tile_workers(const std::string& backend
                                        max_tile_values);
 }
 
+/// Throws UsageError for settings or a camera no backend can render.
+inline void check_frame(const Camera& cam, const RenderSettings& settings) {
+    if (settings.depth < 0 || settings.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
+    if (sample_grid_side(settings.samples) == 0)
+        GPURT_THROW(UsageError, "samples per pixel must be a square in 1..1024");
+    if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
+}
+
+/// What every rank must agree on before an "mpi" render: rank 0's copy is broadcast.
+struct RanksFrame {
+    int tile_w = 0, tile_h = 0;
+    Camera camera{};
+    RenderSettings settings{};
+};
+static_assert(std::is_trivially_copyable<RanksFrame>::value, "broadcast as bytes");
+
+/// The "mpi" backend of render(): collective over request.ranks. Rank 0's camera, settings
+/// and tile size (k_gpu_tile_w × k_gpu_tile_h where it renders on a GPU, else k_cpu_tile)
+/// are the frame's; a rank whose frame differs in size or depth fails. An error on any rank
+/// is thrown on every rank (Ranks::agree). Rank 0 returns the film; the others an empty one.
+inline RenderOutput render_on_ranks(const SceneView& view, const Camera& cam, const RenderSettings& settings,
+                                    const RenderRequest& request) {
+    if (!request.ranks)
+        GPURT_THROW(UsageError, "the mpi backend needs the ranks of the job (RenderRequest::ranks)");
+    Ranks& ranks = *request.ranks;
+    const bool gpu = request.rank_backend == "gpu";
+    RanksFrame shared{gpu ? k_gpu_tile_w : k_cpu_tile, gpu ? k_gpu_tile_h : k_cpu_tile, cam, settings};
+    ranks.broadcast(&shared, sizeof shared);
+    std::unique_ptr<TileWorkers> workers;
+    std::exception_ptr error;
+    try {
+        check_frame(cam, settings);
+        if (shared.camera.width != cam.width || shared.camera.height != cam.height ||
+            shared.settings.depth != settings.depth) {
+            GPURT_THROW(UsageError, "this rank renders a different frame (size or depth) than rank 0");
+        }
+        if (!gpu && request.rank_backend != "cpu")
+            GPURT_THROW(UsageError, "unknown rank backend '" + request.rank_backend + "' (expected cpu or gpu)");
+        const TileGrid grid(shared.camera.width, shared.camera.height, shared.tile_w, shared.tile_h);
+        std::vector<int> devices = request.devices;
+        if (gpu && devices.empty()) {
+            std::string why;
+            if (!gpu_usable(why)) GPURT_THROW(CudaError, "no usable GPU: " + why);
+            // Ranks sharing a host share its GPUs out by their local rank.
+            devices.push_back(ranks.local_rank() % std::max(gpu_backend()->device_count(why), 1));
+        }
+        workers = make_tile_workers(request.rank_backend, view, shared.camera, shared.settings, devices,
+                                    request.threads, grid.max_tile_values());
+    } catch (...) { error = std::current_exception(); }
+    ranks.agree(error);
+
+    const TileGrid grid(shared.camera.width, shared.camera.height, shared.tile_w, shared.tile_h);
+    RenderOutput out;
+    RanksRender r = ranks.render_tiles(*workers, grid, out.film, request.progress, request.cancel);
+    out.cancelled = ranks.agree(r.error, r.cancelled ? 1 : 0) != 0;
+    out.counts = r.counts;
+    out.tiles_per_worker = r.tiles_per_rank;
+    std::string per;
+    for (int t : r.tiles_per_rank) per += (per.empty() ? "" : " ") + std::to_string(t);
+    out.description = "mpi, " + std::to_string(ranks.size()) + (ranks.size() == 1 ? " rank" : " ranks") +
+                      ", tiles " + std::to_string(grid.tile_w) + "x" + std::to_string(grid.tile_h) + " per rank " +
+                      per + "; rank " + std::to_string(ranks.rank()) + ": " + workers->describe();
+    return out;
+}
+
 /// Renders `scene` (its arrays, and its BVH if built) seen by `cam` with `settings` as
 /// `request` asks. Throws UsageError for bad settings or an unknown backend, CudaError for
 /// a GPU that cannot be had or fails. A cancelled render returns with `cancelled` set and
 /// an incomplete film.
 inline RenderOutput render(const Scene& scene, const Camera& cam, const RenderSettings& settings,
                            const RenderRequest& request) {
-    if (settings.depth < 0 || settings.depth > k_max_depth) GPURT_THROW(UsageError, "depth out of range 0..16");
-    if (sample_grid_side(settings.samples) == 0)
-        GPURT_THROW(UsageError, "samples per pixel must be a square in 1..1024");
-    if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
     const SceneView view = make_view(scene);
+    // Collective: its own checks end in an agreement, so that no rank is left waiting.
+    if (request.backend == "mpi") return render_on_ranks(view, cam, settings, request);
+    check_frame(cam, settings);
     RenderOutput out;
     if (request.backend == "cpu") {
         CpuRenderOptions ro;
@@ -125,7 +201,7 @@ inline RenderOutput render(const Scene& scene, const Camera& cam, const RenderSe
         return out;
     }
     if (request.backend != "gpu")
-        GPURT_THROW(UsageError, "unknown backend '" + request.backend + "' (expected cpu or gpu)");
+        GPURT_THROW(UsageError, "unknown backend '" + request.backend + "' (expected cpu, gpu or mpi)");
     std::string why;
     if (!gpu_usable(why)) GPURT_THROW(CudaError, "no usable GPU: " + why);
     if (request.devices.empty()) return gpu_backend()->render_frame(view, cam, settings, request);

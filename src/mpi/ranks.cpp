@@ -1,13 +1,15 @@
-// cli/distributed.hpp over MPI (a build with GPURT_ENABLE_MPI and MPI found; docs/multi-gpu.md).
+// gpurt::mpi (gpurt/mpi/ranks.hpp): render/ranks.hpp's Ranks over MPI_COMM_WORLD; built into
+// the library target gpurt::mpi where CMake finds MPI (docs/multi-gpu.md).
 //
-// Protocol (MPI_COMM_WORLD, rank 0 serves from its main thread while its own workers render):
+// Protocol (rank 0 serves from its calling thread while its own workers render):
 //   k_tag_tile  rank r -> 0   int done, then done's pixels (compact linear RGB floats; none when done < 0)
 //   k_tag_next  0 -> rank r   int next tile index, -1: stop
-//   k_tag_bye   rank r -> 0   int status (0 ok, 1 failed, 2 interrupted), 4 × uint64 ray counts
+//   k_tag_bye   rank r -> 0   int status (0 ok, 1 failed, 2 cancelled), 4 × uint64 ray counts
 // A rank's worker threads share one MPI connection under a mutex (MPI_THREAD_SERIALIZED):
 // send the finished tile, receive the next index. Each rank says bye once, after all its
-// workers have stopped, so rank 0 knows when to stop serving.
-#include "distributed.hpp"
+// workers have stopped, so rank 0 knows when to stop serving. agree() is an MPI_Allreduce
+// and, when some rank failed, two broadcasts of its error from the lowest failing rank.
+#include "gpurt/mpi/ranks.hpp"
 
 #include "gpurt/error.hpp"
 
@@ -16,25 +18,23 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <climits>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <thread>
 
-namespace gpurt::cli {
+namespace gpurt::mpi {
 
 namespace {
 
 constexpr int k_tag_tile = 1;
 constexpr int k_tag_next = 2;
 constexpr int k_tag_bye = 3;
-constexpr int k_tag_error = 4;
 
-/// Throws an internal error naming the MPI call when it did not succeed.
+/// Throws an error naming the MPI call when it did not succeed.
 void check_mpi(int rc, const char* call) {
     if (rc == MPI_SUCCESS) return;
     char text[MPI_MAX_ERROR_STRING] = {};
@@ -44,29 +44,44 @@ void check_mpi(int rc, const char* call) {
 }
 #define GPURT_MPI(call) check_mpi((call), #call)
 
-/// The message of `error` as main() would print it.
-std::string message_of(std::exception_ptr error) { return report_of(error).message; }
+/// The kinds of error agree() forwards; each is rethrown as the same type elsewhere.
+enum Kind : int { k_usage = 0, k_io = 1, k_cuda = 2, k_gpurt = 3, k_memory = 4, k_other = 5 };
 
-/// Which error type a forwarded message is rethrown as on rank 0 (same exit status).
-int kind_of(std::exception_ptr error) {
+/// The kind and message of `error`.
+std::pair<int, std::string> describe(std::exception_ptr error) {
     try {
         std::rethrow_exception(error);
-    } catch (const InputError&) { return 0; } catch (const UsageError&) {
-        return 0;
-    } catch (const IoError&) { return 1; } catch (const CudaError&) {
-        return 2;
-    } catch (...) { return 3; }
+    } catch (const InputError& e) { return {k_usage, e.what()}; } catch (const UsageError& e) {
+        return {k_usage, e.what()};
+    } catch (const IoError& e) { return {k_io, e.what()}; } catch (const CudaError& e) {
+        return {k_cuda, e.what()};
+    } catch (const Error& e) { return {k_gpurt, e.what()}; } catch (const std::bad_alloc&) {
+        return {k_memory, "out of memory"};
+    } catch (const std::exception& e) { return {k_other, e.what()}; } catch (...) {
+        return {k_other, "unknown exception"};
+    }
+}
+
+[[noreturn]] void throw_kind(int kind, const std::string& message) {
+    switch (kind) {
+        case k_usage: GPURT_THROW(UsageError, message);
+        case k_io: GPURT_THROW(IoError, message);
+        case k_cuda: GPURT_THROW(CudaError, message);
+        case k_gpurt: GPURT_THROW(Error, message);
+        case k_memory: throw std::bad_alloc();
+        default: throw std::runtime_error(message);
+    }
 }
 
 /// The source of a rank other than 0: asks rank 0 for each tile.
 class RemoteTiles final : public TileSource {
 public:
-    RemoteTiles(const TileGrid& grid, const std::function<bool()>& keep_going)
-        : grid_(grid), keep_going_(keep_going), message_(sizeof(int) + grid.max_tile_values() * sizeof(float)) {}
+    RemoteTiles(const TileGrid& grid, const std::function<bool()>& cancel)
+        : grid_(grid), cancel_(cancel), message_(sizeof(int) + grid.max_tile_values() * sizeof(float)) {}
 
     int exchange(int, int done, const float* rgb) override {
-        if (keep_going_ && !keep_going_()) {
-            interrupted_ = true;
+        if (cancel_ && cancel_()) {
+            stopped_ = true;
             cancel();
         }
         if (cancelled_.load()) return -1;
@@ -84,15 +99,16 @@ public:
         return next;
     }
     void cancel() override { cancelled_.store(true); }
-    bool interrupted() const { return interrupted_.load(); }
+    /// True when this rank's cancel hook stopped it.
+    bool stopped() const { return stopped_.load(); }
 
 private:
     TileGrid grid_;
-    std::function<bool()> keep_going_;
+    std::function<bool()> cancel_;
     std::mutex mutex_;
     std::vector<std::uint8_t> message_;
     std::atomic<bool> cancelled_{false};
-    std::atomic<bool> interrupted_{false};
+    std::atomic<bool> stopped_{false};
 };
 
 struct Bye {
@@ -100,9 +116,9 @@ struct Bye {
     std::uint64_t counts[4];
 };
 
-class MpiWorld final : public World {
+class MpiRanks final : public Ranks {
 public:
-    MpiWorld() {
+    MpiRanks() {
         int provided = 0;
         GPURT_MPI(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided));
         if (provided < MPI_THREAD_SERIALIZED) {
@@ -111,87 +127,83 @@ public:
         }
         MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
         MPI_Comm_size(MPI_COMM_WORLD, &size_);
+        // The ranks of this host: which of its GPUs this rank takes.
+        MPI_Comm host;
+        if (MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &host) == MPI_SUCCESS) {
+            MPI_Comm_rank(host, &local_rank_);
+            MPI_Comm_free(&host);
+        }
     }
-    ~MpiWorld() override { MPI_Finalize(); }
+    ~MpiRanks() override { MPI_Finalize(); }
 
     int rank() const override { return rank_; }
     int size() const override { return size_; }
+    int local_rank() const override { return local_rank_; }
 
-    int agree(std::exception_ptr error, int signal, int* any_signal) override {
-        const int code = exit_status_of(error);
-        // MAX over {code, signal, size - rank of a failing rank}: the last gives the lowest failing rank.
-        int mine[3] = {code, signal, error ? size_ - rank_ : 0};
-        int all[3] = {0, 0, 0};
-        GPURT_MPI(MPI_Allreduce(mine, all, 3, MPI_INT, MPI_MAX, MPI_COMM_WORLD));
-        if (any_signal) *any_signal = all[1];
-        if (all[0] == 0) return 0;
-        const int reporter = size_ - all[2];
-        if (reporter == 0) {
-            if (rank_ == 0) std::rethrow_exception(error);
-            return all[0];
-        }
+    int agree(std::exception_ptr error, int code) override {
+        // MAX over {code, size - rank of a failing rank}: the second gives the lowest failing rank.
+        int mine[2] = {code, error ? size_ - rank_ : 0};
+        int all[2] = {0, 0};
+        GPURT_MPI(MPI_Allreduce(mine, all, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD));
+        if (all[1] == 0) return all[0];
+        const int reporter = size_ - all[1];
+        int head[2] = {k_other, 0};
+        std::string text;
         if (rank_ == reporter) {
-            const std::string text = message_of(error);
-            const int head[2] = {kind_of(error), static_cast<int>(text.size())};
-            GPURT_MPI(MPI_Send(head, 2, MPI_INT, 0, k_tag_error, MPI_COMM_WORLD));
-            GPURT_MPI(MPI_Send(text.data(), head[1], MPI_CHAR, 0, k_tag_error, MPI_COMM_WORLD));
+            auto [kind, message] = describe(error);
+            text = std::move(message);
+            head[0] = kind;
+            head[1] = static_cast<int>(text.size());
         }
-        if (rank_ != 0) return all[0];
-        int head[2] = {3, 0};
-        GPURT_MPI(MPI_Recv(head, 2, MPI_INT, reporter, k_tag_error, MPI_COMM_WORLD, MPI_STATUS_IGNORE));
-        std::string text(static_cast<std::size_t>(std::max(head[1], 0)), ' ');
-        GPURT_MPI(MPI_Recv(&text[0], head[1], MPI_CHAR, reporter, k_tag_error, MPI_COMM_WORLD, MPI_STATUS_IGNORE));
-        const std::string message = "rank " + std::to_string(reporter) + ": " + text;
-        switch (head[0]) {
-            case 0: GPURT_THROW(UsageError, message);
-            case 1: GPURT_THROW(IoError, message);
-            case 2: GPURT_THROW(CudaError, message);
-            default: throw std::runtime_error(message);
-        }
+        GPURT_MPI(MPI_Bcast(head, 2, MPI_INT, reporter, MPI_COMM_WORLD));
+        text.resize(static_cast<std::size_t>(std::max(head[1], 0)));
+        if (head[1] > 0) GPURT_MPI(MPI_Bcast(&text[0], head[1], MPI_CHAR, reporter, MPI_COMM_WORLD));
+        if (rank_ == reporter) std::rethrow_exception(error);
+        throw_kind(head[0], "rank " + std::to_string(reporter) + ": " + text);
     }
 
     void broadcast(void* bytes, std::size_t n) override {
         GPURT_MPI(MPI_Bcast(bytes, static_cast<int>(n), MPI_BYTE, 0, MPI_COMM_WORLD));
     }
 
-    std::exception_ptr render(TileWorkers& local, const TileGrid& grid, Film& out,
-                              const std::function<bool(int, int)>& progress, const std::function<bool()>& keep_going,
-                              RayCounts& counts, std::vector<int>& tiles_per_rank) override {
+    RanksRender render_tiles(TileWorkers& local, const TileGrid& grid, Film& film,
+                             const std::function<bool(int, int)>& progress,
+                             const std::function<bool()>& cancel) override {
         const auto render_tile = [&local](int w, int, const TileRect& r, float* rgb) { local.render(w, r, rgb); };
-        if (rank_ != 0) return render_remote(local, grid, keep_going, render_tile);
-        return render_root(local, grid, out, progress, keep_going, counts, tiles_per_rank, render_tile);
+        if (rank_ != 0) return render_remote(local, grid, cancel, render_tile);
+        return render_root(local, grid, film, progress, cancel, render_tile);
     }
 
 private:
-    std::exception_ptr render_remote(TileWorkers& local, const TileGrid& grid, const std::function<bool()>& keep_going,
-                                     const TileRenderFn& render_tile) {
-        RemoteTiles tiles(grid, keep_going);
-        std::exception_ptr error;
+    RanksRender render_remote(TileWorkers& local, const TileGrid& grid, const std::function<bool()>& cancel,
+                              const TileRenderFn& render_tile) {
+        RemoteTiles tiles(grid, cancel);
+        RanksRender r;
         try {
             run_tile_workers(tiles, grid, local.count(), render_tile);
-        } catch (...) { error = std::current_exception(); }
-        Bye bye{error ? 1 : tiles.interrupted() ? 2 : 0, {0, 0, 0, 0}};
+        } catch (...) { r.error = std::current_exception(); }
+        r.cancelled = tiles.stopped();
+        Bye bye{r.error ? 1 : r.cancelled ? 2 : 0, {0, 0, 0, 0}};
         try {
-            const RayCounts c = local.counts();
-            bye.counts[0] = c.primary;
-            bye.counts[1] = c.shadow;
-            bye.counts[2] = c.reflection;
-            bye.counts[3] = c.refraction;
+            r.counts = local.counts();
+            bye.counts[0] = r.counts.primary;
+            bye.counts[1] = r.counts.shadow;
+            bye.counts[2] = r.counts.reflection;
+            bye.counts[3] = r.counts.refraction;
         } catch (...) {
-            if (!error) error = std::current_exception();
+            if (!r.error) r.error = std::current_exception();
             bye.status = 1;
         }
         // Always said, whatever happened above: rank 0 serves until every rank has.
         MPI_Send(&bye, static_cast<int>(sizeof bye), MPI_BYTE, 0, k_tag_bye, MPI_COMM_WORLD);
-        return error;
+        return r;
     }
 
-    std::exception_ptr render_root(TileWorkers& local, const TileGrid& grid, Film& out,
-                                   const std::function<bool(int, int)>& progress,
-                                   const std::function<bool()>& keep_going, RayCounts& counts,
-                                   std::vector<int>& tiles_per_rank, const TileRenderFn& render_tile) {
+    RanksRender render_root(TileWorkers& local, const TileGrid& grid, Film& film,
+                            const std::function<bool(int, int)>& progress, const std::function<bool()>& cancel,
+                            const TileRenderFn& render_tile) {
         const int local_workers = local.count();
-        FrameTiles tiles(grid, out, local_workers + size_ - 1);  // remote rank r is worker local_workers + r - 1
+        FrameTiles tiles(grid, film, local_workers + size_ - 1);  // remote rank r is worker local_workers + r - 1
         tiles.progress = progress;
         std::exception_ptr local_error, server_error;
         std::thread workers([&] {
@@ -241,7 +253,7 @@ private:
                          static_cast<std::size_t>(n) != sizeof done + grid.rect(done).values() * sizeof(float))) {
                         throw std::runtime_error("malformed tile from rank " + std::to_string(st.MPI_SOURCE));
                     }
-                    if (keep_going && !keep_going()) tiles.cancel();
+                    if (cancel && cancel()) tiles.cancel();
                     next = tiles.exchange(local_workers + st.MPI_SOURCE - 1, done,
                                           reinterpret_cast<const float*>(message.data() + sizeof done));
                 } catch (...) {
@@ -258,39 +270,38 @@ private:
             tiles.cancel();
         }
         workers.join();
-        std::exception_ptr error = local_error ? local_error : server_error;
-        if (!error) {
+        RanksRender r;
+        r.error = local_error ? local_error : server_error;
+        if (!r.error) {
             try {
                 const RayCounts c = local.counts();
-                counts = RayCounts{c.primary + remote.primary, c.shadow + remote.shadow,
-                                   c.reflection + remote.reflection, c.refraction + remote.refraction};
-            } catch (...) { error = std::current_exception(); }
+                r.counts = RayCounts{c.primary + remote.primary, c.shadow + remote.shadow,
+                                     c.reflection + remote.reflection, c.refraction + remote.refraction};
+            } catch (...) { r.error = std::current_exception(); }
         }
         const std::vector<int>& per = tiles.tiles_per_worker();
-        tiles_per_rank.assign(static_cast<std::size_t>(size_), 0);
+        r.tiles_per_rank.assign(static_cast<std::size_t>(size_), 0);
         for (int w = 0; w < static_cast<int>(per.size()); ++w) {
-            tiles_per_rank[static_cast<std::size_t>(w < local_workers ? 0 : w - local_workers + 1)] +=
+            r.tiles_per_rank[static_cast<std::size_t>(w < local_workers ? 0 : w - local_workers + 1)] +=
                 per[static_cast<std::size_t>(w)];
         }
-        if (!error && !tiles.cancelled() && !tiles.complete()) {
-            error = std::make_exception_ptr(std::runtime_error("the MPI render ended with tiles missing"));
+        r.cancelled = tiles.cancelled();
+        if (!r.error && !r.cancelled && !tiles.complete()) {
+            r.error = std::make_exception_ptr(std::runtime_error("the MPI render ended with tiles missing"));
         }
-        return error;
+        return r;
     }
 
     int rank_ = 0;
     int size_ = 1;
+    int local_rank_ = 0;
 };
-
-bool started_by_launcher() {
-    return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
-}
 
 }  // namespace
 
-std::unique_ptr<World> join_world() {
-    if (!started_by_launcher()) return nullptr;
-    return std::make_unique<MpiWorld>();
+std::unique_ptr<Ranks> join() {
+    if (!started_by_mpi_launcher()) return nullptr;
+    return std::make_unique<MpiRanks>();
 }
 
-}  // namespace gpurt::cli
+}  // namespace gpurt::mpi
