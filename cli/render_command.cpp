@@ -107,6 +107,36 @@ void print_note(const RenderOptions& opt, const std::string& note) {
     if (!opt.quiet && !note.empty()) std::fprintf(stderr, "%s\n", note.c_str());
 }
 
+/// The meshes that are not in the repository and that tools/fetch-meshes.sh puts into
+/// scenes/meshes/ (keep the two lists equal; tests/cli/cli_test.sh's missing_big_mesh checks).
+constexpr const char* k_fetched_meshes[] = {"dragon_vrip.obj"};
+
+/// When `message` (a failed scene read) is about a mesh of k_fetched_meshes that is missing,
+/// the one command that fetches it, as the user can type it from here: the script beside the
+/// scene's folder (scenes/../tools/fetch-meshes.sh) if there is one. Empty otherwise.
+std::string fetch_hint(const std::string& scene_path, const std::string& message) {
+    bool missing = false;
+    for (const char* mesh : k_fetched_meshes) {
+        if (message.find(mesh) != std::string::npos && message.find("cannot open") != std::string::npos) missing = true;
+    }
+    if (!missing) return {};
+    const std::string::size_type slash = scene_path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : scene_path.substr(0, slash);
+    // The scene's folder is the repository's scenes/; the script is in its tools/.
+    std::string script = dir + "/../tools/fetch-meshes.sh";
+    if (dir == ".") {
+        script = "../tools/fetch-meshes.sh";
+    } else if (dir == "scenes") {
+        script = "tools/fetch-meshes.sh";
+    } else if (dir.size() > 7 && dir.compare(dir.size() - 7, 7, "/scenes") == 0) {
+        script = dir.substr(0, dir.size() - 6) + "tools/fetch-meshes.sh";
+    }
+    struct stat st {};
+    if (::stat(script.c_str(), &st) != 0)
+        return "; this mesh is not in the repository: run tools/fetch-meshes.sh of gpurt's repository to fetch it";
+    return "; this mesh is not in the repository: run " + script + " to fetch it";
+}
+
 /// True for a path ending in ".obj" (any case): `gpurt render model.obj` renders a quick look.
 bool is_obj_path(const std::string& path) {
     if (path.size() < 4) return false;
@@ -198,7 +228,17 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     try {
         p.scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path, 1280, 720, read_opt.control)
                                               : read_scene_file(opt.scene_path, &warnings, read_opt);
-    } catch (const Cancelled&) { return interrupt_signal(); }
+    } catch (const Cancelled&) {
+        return interrupt_signal();
+    } catch (const IoError& e) {
+        const std::string hint = fetch_hint(opt.scene_path, e.what());
+        if (hint.empty()) throw;
+        GPURT_THROW(IoError, e.what() + hint);
+    } catch (const InputError& e) {
+        const std::string hint = fetch_hint(opt.scene_path, e.what());
+        if (hint.empty()) throw;
+        GPURT_THROW(UsageError, e.what() + hint);
+    }
     p.read_ms = ms_since(t_read);
     // The reader words its warnings "FILE:LINE: warning: ...", like a compiler.
     for (const std::string& w : warnings) {

@@ -26,7 +26,7 @@ endif()
 
 set(gpurt_cli_cases
   help version bad_arguments render_png size depth_and_stats threads_identical scene_warning
-  bad_scenes missing_scene scene_is_folder existing_output_kept output_folder_missing
+  bad_scenes missing_scene missing_big_mesh scene_is_folder existing_output_kept output_folder_missing
   device_gpu_without_gpu device_auto_fallback sigint sigterm
   progress_line output_formats output_format_errors output_stdout output_stdout_closed output_stdout_terminal output_long_names
   write_interrupted_sigint write_interrupted_sigterm
@@ -38,7 +38,7 @@ foreach(case IN LISTS gpurt_cli_cases)
   set_tests_properties(cli.${case} PROPERTIES
     SKIP_RETURN_CODE 77
     TIMEOUT 120
-    ENVIRONMENT "GPURT=$<TARGET_FILE:gpurt_cli>;PNG_INFO=$<TARGET_FILE:gpurt_png_info>;DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;WORK=${CMAKE_CURRENT_BINARY_DIR}/work/${case};HAS_CUDA=${gpurt_cli_cuda};HAS_BENCH=${gpurt_cli_bench};CONFIG_HPP=${PROJECT_SOURCE_DIR}/include/gpurt/config.hpp")
+    ENVIRONMENT "GPURT=$<TARGET_FILE:gpurt_cli>;PNG_INFO=$<TARGET_FILE:gpurt_png_info>;DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;WORK=${CMAKE_CURRENT_BINARY_DIR}/work/${case};HAS_CUDA=${gpurt_cli_cuda};HAS_BENCH=${gpurt_cli_bench};CONFIG_HPP=${PROJECT_SOURCE_DIR}/include/gpurt/config.hpp;SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
 # The signal and progress cases each keep two cores busy for a few seconds.
 set_tests_properties(cli.sigint cli.sigterm cli.progress_line cli.progress_plain PROPERTIES RUN_SERIAL TRUE)

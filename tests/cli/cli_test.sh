@@ -5,6 +5,7 @@
 #   DATA      tests/cli/data              WORK      a fresh folder for this case
 #   HAS_CUDA  1 when the binary has the CUDA backend, else 0
 #   CONFIG_HPP  include/gpurt/config.hpp (the version is read from it, not from the binary)
+#   SOURCE_DIR  the repository (scenes/, tools/)
 # Exit 0 pass, 1 fail, 77 skipped.
 set -euo pipefail
 # fail, skip, expect_rc, expect_one_error_line, expect_no_file, expect_no_temp_files:
@@ -456,6 +457,34 @@ test_missing_scene() {
     expect_one_error_line
     expect_stderr_matches "no-such-scene.txt"
     expect_no_file out.png
+}
+
+# A scene whose big mesh is not in the repository (scenes/dragon.txt: tools/fetch-meshes.sh
+# puts it in place): exit non-zero, one line that names the one command to run, no image.
+test_missing_big_mesh() {
+    mkdir -p repo/scenes/meshes repo/tools
+    cp "$SOURCE_DIR/scenes/dragon.txt" repo/scenes/
+    cp "$SOURCE_DIR/tools/fetch-meshes.sh" repo/tools/
+    # The meshes the program knows to be fetched are those the script fetches.
+    grep -q 'dragon_vrip\.obj' repo/tools/fetch-meshes.sh || fail "tools/fetch-meshes.sh no longer fetches dragon_vrip.obj"
+    cd repo
+    run render scenes/dragon.txt -o out.png
+    [[ $rc != 0 ]] || fail "a missing mesh rendered"
+    expect_one_error_line
+    expect_stderr_matches "dragon_vrip\.obj.*run tools/fetch-meshes\.sh to fetch it\$"
+    expect_no_file out.png
+    cd scenes
+    run render dragon.txt -o out.png
+    [[ $rc != 0 ]] || fail "a missing mesh rendered"
+    expect_stderr_matches "run \.\./tools/fetch-meshes\.sh to fetch it\$"
+    expect_no_file out.png
+    # A mesh the script does not provide gets no such hint.
+    cd ..
+    sed 's/dragon_vrip\.obj/not_fetched.obj/' scenes/dragon.txt >scenes/other.txt
+    run render scenes/other.txt -o out.png
+    [[ $rc != 0 ]] || fail "a missing mesh rendered"
+    expect_one_error_line
+    ! grep -q 'fetch-meshes' stderr.txt || fail "a mesh the script does not fetch got its hint"
 }
 
 test_scene_is_folder() {
