@@ -20,3 +20,12 @@ target_include_directories(gpurt_golden_tests PRIVATE ${PROJECT_SOURCE_DIR}/test
 target_include_directories(gpurt_golden_tests SYSTEM PRIVATE ${GPURT_STB_IMAGE_DIR})
 target_compile_definitions(gpurt_golden_tests PRIVATE GPURT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(gpurt_golden_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# gpurt against the independent tracer on random scenes of version 1.2 (SPEC §8): the 1.2
+# cases SKIP while gpurt's reader refuses version 1.2; the 1.0 cases of the same generator run
+# now. Label spec12.
+add_executable(gpurt_independent12_tests test_independent_12.cpp)
+target_link_libraries(gpurt_independent12_tests PRIVATE gpurt::gpurt gpurt_warnings GTest::gtest_main)
+target_include_directories(gpurt_independent12_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_include_directories(gpurt_independent12_tests SYSTEM PRIVATE ${GPURT_STB_IMAGE_DIR})
+gtest_discover_tests(gpurt_independent12_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS spec12)

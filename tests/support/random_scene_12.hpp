@@ -269,7 +269,7 @@ inline Scene12 random_scene_12(std::uint64_t seed, const Options& opt = {}) {
     if (!v12 && n_points == 0) {
         lights += "<Light>\nposition: 0, 8, 0\ncolor: 1, 1, 1\n<end>\n";
         ++n_lights;
-    } else if (n_points == 0 || rng.chance(0.6)) {
+    } else if (v12 && (n_points == 0 || rng.chance(0.6))) {
         const int jit = rng.int_in(0, 2);
         lights += "<AreaLight>" + comment("a rectangle") + "\ncorner: " +
                   vec({rng.uniform(-4, 2), rng.uniform(4, 7), rng.uniform(-4, 2)}) + "\nedge1: " +
