@@ -6,7 +6,7 @@
 // (tests/support/independent_whitted.hpp, double precision, its own reader) renders every
 // pixel as the mean of its samples. Both go through clamp · 255 · round; at least 99.9 % of
 // the "stable" pixels (every sample's ray tree — objects hit, shadow outcomes, checker squares,
-// total internal reflections — the same at ±0.05 pixel) must agree within 1/255, and at least
+// total internal reflections — the same at ±0.01 pixel) must agree within 1/255, and at least
 // half of the pixels must be stable.
 //
 // Until gpurt reads version 1.2, its reader refuses these files with a message naming "1.2":
@@ -59,6 +59,11 @@ bool decode_with_stb(const std::string& path, int& w, int& h, std::vector<unsign
     stbi_image_free(data);
     return true;
 }
+
+/// Sub-pixel offset of the stability test, per sample: far above where a float and a double
+/// tracer part (some 1e-4 pixel at grazing angles), small enough that sample grids of 9 and
+/// penumbrae of 9 light points leave most pixels stable at 48×36.
+constexpr double k_offset = 0.01;
 
 /// clamp(c, 0, 1) · 255, rounded to nearest (SPEC §5), for both sides.
 int to_byte(double c) { return independent::Tracer::to_byte(c); }
@@ -134,7 +139,7 @@ void compare_seed(std::uint64_t seed, Mode mode) {
         Outcome& o = part[id];
         for (int y = id; y < film.height; y += threads) {
             for (int x = 0; x < film.width; ++x) {
-                const independent::Tracer::Pixel p = tracer.pixel(x, y, 0.05);
+                const independent::Tracer::Pixel p = tracer.pixel(x, y, k_offset);
                 const int ind[3] = {to_byte(p.color.x), to_byte(p.color.y), to_byte(p.color.z)};
                 const float* g = film.pixel(x, y);
                 int d = 0;
@@ -234,6 +239,52 @@ TEST(Random12Generator, seeds_cover_the_features_of_section_8) {
         for (const char* k : {"#", "look at", "<AreaLight>", "checker", "fresnel", "absorption", "normals", "samples"})
             EXPECT_EQ(t.find(k), std::string::npos) << k;
     }
+}
+
+// The independent side of every 1.2 case works today: finite colours, enough stable pixels
+// (so that a failure of the comparison, once gpurt reads 1.2, is about gpurt or the spec).
+TEST(Random12Generator, independent_tracer_renders_every_case) {
+    independent::image_decoder() = decode_with_stb;
+    for (int s = 0; s < 24; ++s) {
+        random12::Options opt;
+        opt.mesh = s >= 12;
+        const std::uint64_t seed = opt.mesh ? 1000u + static_cast<std::uint64_t>(s - 12) : static_cast<std::uint64_t>(s);
+        const random12::Scene12 g = random12::random_scene_12(seed, opt);
+        SceneDir dir;
+        for (const auto& f : g.files) dir.write(f.first, f.second);
+        const std::string path = dir.write("scene.txt", g.text);
+        const independent::Tracer tracer(independent::parse_world(g.text, path));
+        long long stable = 0, total = 0;
+        for (int y = 0; y < opt.height; y += 2) {
+            for (int x = 0; x < opt.width; x += 2) {
+                const independent::Tracer::Pixel p = tracer.pixel(x, y, k_offset);
+                ASSERT_TRUE(std::isfinite(p.color.x) && std::isfinite(p.color.y) && std::isfinite(p.color.z))
+                    << "seed " << seed << " pixel " << x << ", " << y;
+                stable += p.stable;
+                ++total;
+            }
+        }
+        EXPECT_GE(stable * 10, total * 6) << "seed " << seed << ": " << stable << " of " << total << " stable";
+    }
+    independent::image_decoder() = nullptr;
+}
+
+// A 1.2 file that uses none of §8.1–§8.6 renders as the same file marked 1.0 (SPEC §8), here
+// on the independent side: the plain text with its version line changed.
+TEST(Random12Generator, independent_tracer_reads_plain_text_marked_1_2_alike) {
+    random12::Options plain;
+    plain.plain = true;
+    const std::string t10 = random12::random_scene_12(3, plain).text;
+    std::string t12 = t10;
+    t12.replace(0, std::string("scene file version 1.0").size(), "scene file version 1.2");
+    const independent::Tracer a(independent::parse_world(t10)), b(independent::parse_world(t12));
+    for (int y = 0; y < plain.height; y += 5)
+        for (int x = 0; x < plain.width; x += 5) {
+            const independent::V3 ca = a.pixel(x, y).color, cb = b.pixel(x, y).color;
+            EXPECT_EQ(ca.x, cb.x);
+            EXPECT_EQ(ca.y, cb.y);
+            EXPECT_EQ(ca.z, cb.z);
+        }
 }
 
 // The texture PNG of the generator decodes (stb_image) to the bytes it was written from.

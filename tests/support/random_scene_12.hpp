@@ -159,20 +159,25 @@ inline Scene12 random_scene_12(std::uint64_t seed, const Options& opt = {}) {
         material(rng.int_in(10, 100), rng.uniform(0, 1), rng.uniform(0, 0.3), rng.uniform(1.2, 1.8),
                  rng.uniform(0.5, 0.95), extra);
     }
+    const double checker_size = qv(rng.uniform(0.4, 2), 64);
     material(rng.int_in(1, 30), rng.uniform(0, 0.4), rng.chance(0.3) ? rng.uniform(0, 0.3) : 0, 1, 0,
-             v12 ? "checker: " + vec(color(0, 1), 256) + "\nchecker size: " + q(rng.uniform(0.4, 2), 64) + "\n" : "");
+             v12 ? "checker: " + vec(color(0, 1), 256) + "\nchecker size: " + q(checker_size, 64) + "\n" : "");
     material(rng.int_in(10, 100), rng.uniform(0, 1), 0, 1, rng.uniform(0.6, 1),
              v12 ? "fresnel: on\nabsorption: " + vec(color(0, 0.8), 256) + "\n" : "");
     const int n_mats = static_cast<int>(mats.size());
 
     int n_objects = 0, n_lights = 0;
     std::string objects;
-    // Floor: two triangles at y = −1.
+    // Floor: two triangles at y ≈ −1, half-way between two checker planes ⌊y/f⌋ (a floor on a
+    // plane y = n·f would take either parity from the last bit of its hit points).
     {
+        const double y = v12 ? -(std::floor(1.0 / checker_size) + 0.5) * checker_size : -1.0;
+        const std::string fy = q(y, 128);
         const int m = rng.chance(0.7) ? 4 : rng.int_in(1, 2);
         const std::string c = vec(color(0.3, 1), 256);
-        objects += "<Triangle>" + comment("floor") + "\nvertices: -8, -1, 8; 8, -1, 8; 8, -1, -8\ncolor: " + c +
-                   "\nmaterial: " + std::to_string(m) + "\n<next>\nvertices: -8, -1, 8; 8, -1, -8; -8, -1, -8\ncolor: " +
+        objects += "<Triangle>" + comment("floor") + "\nvertices: -8, " + fy + ", 8; 8, " + fy + ", 8; 8, " + fy + ", -8\ncolor: " + c +
+                   "\nmaterial: " + std::to_string(m) + "\n<next>\nvertices: -8, " + fy + ", 8; 8, " + fy + ", -8; -8, " +
+                   fy + ", -8\ncolor: " +
                    c + "\nmaterial: " + std::to_string(m) + "\n<end>\n";
         n_objects += 2;
     }
