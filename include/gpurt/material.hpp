@@ -20,13 +20,13 @@ struct alignas(16) Material {
     float reflection;    ///< weight of the mirror branch, [0, 1]
     float refraction;    ///< index of refraction of the object's inside, > 0
     float transparency;  ///< weight of the refracted branch, [0, 1]
-    float checker_size;  ///< > 0: the 3D checker of SPEC §8.4 with cells of this size; 0: none
-    std::uint32_t flags; ///< k_material_fresnel
-    float pad;
-    Vec3 checker;        ///< the checker's second color (the object's own color is the first)
-    float pad1;
-    Vec3 absorption;     ///< σ per unit length, per channel (Beer–Lambert, SPEC §8.6); 0: none
-    float pad2;
+    float checker_size = 0.0f;  ///< > 0: the 3D checker of SPEC §8.4 with cells of this size; 0: none
+    std::uint32_t flags = 0;  ///< k_material_fresnel
+    float pad = 0.0f;
+    Vec3 checker{0.0f};  ///< the checker's second color (the object's own color is the first)
+    float pad1 = 0.0f;
+    Vec3 absorption{0.0f};  ///< σ per unit length, per channel (Beer–Lambert, SPEC §8.6); 0: none
+    float pad2 = 0.0f;
 };
 static_assert(sizeof(Material) == 64, "Material crosses to the device as 64 bytes (four 16-byte loads)");
 
