@@ -49,7 +49,21 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 void check_output_path(const RenderOptions& opt) { resolve_output_options(opt.output, opt.output_path); }
 
 /// The output options of OUT's format (resolve_output_options, docs/cli.md).
-OutputOptions output_options(const RenderOptions& opt) { return resolve_output_options(opt.output, opt.output_path); }
+bool is_obj_path(const std::string& path);
+
+/// A quick look (an OBJ model, no scene file) is written sRGB-encoded unless --encoding says
+/// otherwise: a picture for a screen; a scene file keeps the thesis's linear bytes (SPEC §8.7).
+OutputOptions output_options(const RenderOptions& opt) {
+    OutputFlags flags = opt.output;
+    if (flags.encoding.empty() && is_obj_path(opt.scene_path)) {
+        try {
+            if (output_format_for(opt.output_path).eight_bit) flags.encoding = "srgb";
+        } catch (const UsageError&) {
+            // an unknown extension: resolve_output_options reports it, after the folder checks
+        }
+    }
+    return resolve_output_options(flags, opt.output_path);
+}
 
 /// Writes the render to OUT in its format, atomically: the bytes the GPU converted, or the
 /// film; a SIGINT/SIGTERM that has arrived by the time the data is on disk abandons the write
