@@ -22,16 +22,9 @@
 #include <string>
 #include <vector>
 
-#define STB_IMAGE_STATIC
-#define STB_IMAGE_IMPLEMENTATION
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#endif
-#include <stb_image.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
+// stb_image comes with gpurt/io/scene_file.hpp (io/stb_image.hpp: one static copy per
+// translation unit); a second copy here would not compile.
+#include "gpurt/io/stb_image.hpp"
 
 using namespace gpurt;
 

@@ -8,6 +8,7 @@
 #include "gpurt/error.hpp"
 #include "gpurt/io/read_file.hpp"
 #include "gpurt/triangle.hpp"
+#include "gpurt/triangle_shading.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -35,8 +36,14 @@ struct MeshTransform {
     Vec3 scale{1.0f};
     Vec3 rotation_deg{0.0f};  ///< about x, then y, then z, right-handed, degrees
 
-    Vec3 apply(const Vec3& p) const {
-        Vec3 q = scale * p;
+    Vec3 apply(const Vec3& p) const { return rotate(scale * p) + position; }
+
+    /// A normal of the mesh placed: the inverse transpose of p -> R (scale ⊙ p), that is
+    /// R (n / scale), not normalized (SPEC §8.5).
+    Vec3 normal(const Vec3& n) const { return rotate(n / scale); }
+
+    /// R_z R_y R_x q.
+    Vec3 rotate(Vec3 q) const {
         const float k = 3.14159265358979f / 180.0f;
         const float cx = std::cos(rotation_deg.x * k), sx = std::sin(rotation_deg.x * k);
         const float cy = std::cos(rotation_deg.y * k), sy = std::sin(rotation_deg.y * k);
@@ -44,7 +51,7 @@ struct MeshTransform {
         q = Vec3(q.x, cx * q.y - sx * q.z, sx * q.y + cx * q.z);
         q = Vec3(cy * q.x + sy * q.z, q.y, -sy * q.x + cy * q.z);
         q = Vec3(cz * q.x - sz * q.y, sz * q.x + cz * q.y, q.z);
-        return q + position;
+        return q;
     }
 };
 
@@ -53,6 +60,11 @@ struct ObjLoadOptions {
     Vec3 color{0.8f};             ///< colour of faces without an MTL material (or all, if override)
     bool override_color = false;  ///< ignore MTL colours
     MeshTransform transform;
+    /// Version 1.2 (SPEC §8.5): smooth shading (the OBJ's vn where a face's three corners carry
+    /// one, else normals computed from the faces around each vertex position).
+    bool smooth = false;
+    /// Version 1.2: the scene texture of faces whose three corners carry vt, or k_no_texture.
+    std::uint32_t texture = k_no_texture;
     std::size_t max_triangles = 1u << 24;
     ReadControl control;  ///< cancel hook, asked per MiB read, scanned and parsed
     /// When set, the path of every file load_obj opens (the OBJ, its MTL libraries) is
@@ -338,8 +350,12 @@ struct ObjMesh {
     struct Face {
         std::uint32_t v[3];     ///< 0-based indices into positions
         std::int32_t material;  ///< index into diffuse, -1 for none
+        std::int32_t n[3];      ///< 0-based indices into normals, -1 where the corner has no vn
+        std::int32_t t[3];      ///< 0-based indices into texcoords, -1 where the corner has no vt
     };
     std::vector<Vec3> positions;
+    std::vector<Vec3> normals;      ///< vn
+    std::vector<float> texcoords;   ///< vt: u, v pairs
     std::vector<Face> faces;    ///< triangles, in file order
     std::vector<Vec3> diffuse;  ///< MTL Kd of each material
 };
@@ -397,6 +413,14 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
     for (std::size_t i = 0; i < vertex_count; ++i)
         mesh.positions.emplace_back(attrib.vertices[3 * i], attrib.vertices[3 * i + 1], attrib.vertices[3 * i + 2]);
     tinyobj::attrib_t().vertices.swap(attrib.vertices);
+    const std::size_t normal_count = attrib.normals.size() / 3;
+    mesh.normals.reserve(normal_count);
+    for (std::size_t i = 0; i < normal_count; ++i)
+        mesh.normals.emplace_back(attrib.normals[3 * i], attrib.normals[3 * i + 1], attrib.normals[3 * i + 2]);
+    tinyobj::attrib_t().normals.swap(attrib.normals);
+    const std::size_t texcoord_count = attrib.texcoords.size() / 2;
+    mesh.texcoords.assign(attrib.texcoords.begin(), attrib.texcoords.begin() + 2 * texcoord_count);
+    tinyobj::attrib_t().texcoords.swap(attrib.texcoords);
     for (const tinyobj::material_t& m : materials) mesh.diffuse.emplace_back(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
     for (const tinyobj::shape_t& shape : shapes) {
         const tinyobj::mesh_t& m = shape.mesh;
@@ -413,6 +437,12 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
                                     "face " + std::to_string(f + 1) + " of shape '" + shape.name +
                                         "' has a vertex index out of range");
                     face.v[k] = static_cast<std::uint32_t>(idx);
+                    // tinyobjloader triangulates polygons with all three indices of each
+                    // corner, so vn and vt follow the same triangles as the positions.
+                    const int ni = m.indices[offset + k].normal_index;
+                    const int ti = m.indices[offset + k].texcoord_index;
+                    face.n[k] = ni >= 0 && static_cast<std::size_t>(ni) < normal_count ? ni : -1;
+                    face.t[k] = ti >= 0 && static_cast<std::size_t>(ti) < texcoord_count ? ti : -1;
                 }
                 const int mat = f < m.material_ids.size() ? m.material_ids[f] : -1;
                 face.material = mat >= 0 && static_cast<std::size_t>(mat) < materials.size() ? mat : -1;
@@ -438,9 +468,25 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
 /// The triangles of `mesh` placed by `opt` (transform, material, colours): faces with a
 /// zero-area triangle are dropped (they can never be hit; SPEC §2). Throws InputError
 /// naming `path` for no triangles or more than opt.max_triangles, Cancelled on cancel.
-inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOptions& opt, const std::string& path) {
+///
+/// With opt.smooth or a texture (version 1.2, SPEC §8.5) the triangles that get vertex normals
+/// or texture coordinates also get a TriangleShading record, appended to `*shading`
+/// (required then); a triangle's `shading` is `shading_base` + 1 + its record's index in
+/// `*shading`, so pass the size of the scene's triangle_shading before the call. Smooth
+/// normals: a face whose three corners carry a usable vn (finite, non-zero once placed) uses
+/// them, transformed by the inverse transpose of the placement (MeshTransform::normal) and
+/// normalized; the other faces use, per corner, normalize(sum of (B-A)x(C-A) of the placed
+/// (world-space) triangles that share the corner's vertex position index), falling back to
+/// the face's own normal where that sum is zero. Without smooth and texture no record is made
+/// (every `shading` is 0, as in version 1.1).
+inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOptions& opt, const std::string& path,
+                                            std::vector<TriangleShading>* shading = nullptr,
+                                            std::size_t shading_base = 0) {
     std::vector<Triangle> out;
     out.reserve(std::min(mesh.faces.size(), opt.max_triangles + 1));
+    const bool textured = opt.texture != k_no_texture;
+    const bool records = (opt.smooth || textured) && shading != nullptr;
+    std::vector<const ObjMesh::Face*> kept;  // the face of each triangle of `out` (records only)
     std::size_t n = 0;
     for (const ObjMesh::Face& face : mesh.faces) {
         if ((++n & 0xFFFFF) == 0) opt.control.check();
@@ -457,12 +503,93 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
             t.color = color;
             t.material = opt.material;
             out.push_back(t);
+            if (records) kept.push_back(&face);
             if (out.size() > opt.max_triangles)
                 GPURT_THROW(InputError, path, 0,
                             "mesh has more than " + std::to_string(opt.max_triangles) + " triangles");
         }
     }
     if (out.empty()) GPURT_THROW(InputError, path, 0, "mesh has no triangles");
+    if (!records) return out;
+
+    // Placed vn of each face corner where the face's three corners carry a usable one.
+    const auto face_normals = [&](const ObjMesh::Face& f, Vec3 (&nv)[3]) {
+        if (f.n[0] < 0 || f.n[1] < 0 || f.n[2] < 0) return false;
+        for (int k = 0; k < 3; ++k) {
+            const Vec3 w = opt.transform.normal(mesh.normals[static_cast<std::size_t>(f.n[k])]);
+            const double x = w.x, y = w.y, z = w.z;
+            const double len = std::sqrt(x * x + y * y + z * z);
+            if (!(len > 0.0) || !std::isfinite(len)) return false;
+            nv[k] = Vec3(static_cast<float>(x / len), static_cast<float>(y / len), static_cast<float>(z / len));
+        }
+        return true;
+    };
+    // Computed vertex normals (world space, summed in double), only when some face needs them.
+    std::vector<double> sums;
+    if (opt.smooth) {
+        bool need = false;
+        for (const ObjMesh::Face* f : kept) {
+            Vec3 nv[3];
+            if (!face_normals(*f, nv)) {
+                need = true;
+                break;
+            }
+        }
+        if (need) {
+            sums.assign(3 * mesh.positions.size(), 0.0);
+            for (std::size_t i = 0; i < out.size(); ++i) {
+                const Triangle& t = out[i];
+                const Vec3 c = glm::cross(t.b - t.a, t.c - t.a);
+                for (int k = 0; k < 3; ++k) {
+                    const std::size_t p = 3 * static_cast<std::size_t>(kept[i]->v[k]);
+                    sums[p] += c.x;
+                    sums[p + 1] += c.y;
+                    sums[p + 2] += c.z;
+                }
+            }
+        }
+    }
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        if ((i & 0xFFFFF) == 0xFFFFF) opt.control.check();
+        const ObjMesh::Face& f = *kept[i];
+        TriangleShading s{};
+        s.texture = k_no_texture;
+        if (opt.smooth) {
+            Vec3 nv[3];
+            if (!face_normals(f, nv)) {
+                const Triangle& t = out[i];
+                const Vec3 own = glm::normalize(glm::cross(t.b - t.a, t.c - t.a));
+                for (int k = 0; k < 3; ++k) {
+                    const std::size_t p = 3 * static_cast<std::size_t>(f.v[k]);
+                    const double x = sums[p], y = sums[p + 1], z = sums[p + 2];
+                    const double len = std::sqrt(x * x + y * y + z * z);
+                    nv[k] = len > 0.0 && std::isfinite(len) ? Vec3(static_cast<float>(x / len),
+                                                                   static_cast<float>(y / len),
+                                                                   static_cast<float>(z / len))
+                                                            : own;
+                }
+            }
+            s.na = nv[0];
+            s.nb = nv[1];
+            s.nc = nv[2];
+            s.flags |= k_shade_normals;
+        }
+        if (textured && f.t[0] >= 0 && f.t[1] >= 0 && f.t[2] >= 0) {
+            float* uv[3][2] = {{&s.ua, &s.va}, {&s.ub, &s.vb}, {&s.uc, &s.vc}};
+            for (int k = 0; k < 3; ++k) {
+                *uv[k][0] = mesh.texcoords[2 * static_cast<std::size_t>(f.t[k])];
+                *uv[k][1] = mesh.texcoords[2 * static_cast<std::size_t>(f.t[k]) + 1];
+                if (!std::isfinite(*uv[k][0]) || !std::isfinite(*uv[k][1]))
+                    GPURT_THROW(InputError, path, 0,
+                                "texture coordinate (vt) " + std::to_string(f.t[k] + 1) + " is not finite");
+            }
+            s.flags |= k_shade_uv;
+            s.texture = opt.texture;
+        }
+        if (s.flags == 0) continue;
+        shading->push_back(s);
+        out[i].shading = static_cast<std::uint32_t>(shading_base + shading->size());
+    }
     return out;
 }
 

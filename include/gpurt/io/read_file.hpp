@@ -57,6 +57,8 @@ struct InputSpec {
     /// reads them): how the read counts lines to refuse one longer than k_max_line_bytes
     /// as soon as it has been read, so that a 1 GiB one-line file fails after 1 MiB.
     bool cr_ends_line = false;
+    /// A binary file (an image texture): no line is counted, so none is too long.
+    bool binary = false;
 };
 
 namespace detail {
@@ -162,7 +164,7 @@ public:
                 os_failure("read");
             }
             if (n == 0) break;
-            lines.feed(&text[used], static_cast<std::size_t>(n), path_);
+            if (!spec_.binary) lines.feed(&text[used], static_cast<std::size_t>(n), path_);
             used += static_cast<std::size_t>(n);
         }
         if (used > limit) refuse_size(sized);

@@ -3,7 +3,11 @@
 /// Reader of the scene file format version 1.0 (SPEC §1, thesis appendix B), strict:
 /// every error is an InputError "FILE:LINE: message" (docs/scene-format.md lists them).
 /// Version 1.1 is 1.0 plus the <Mesh> block (an OBJ file placed in the scene); a 1.0 file
-/// reads exactly as before, and <Mesh> in it is an unknown tag.
+/// reads exactly as before, and <Mesh> in it is an unknown tag. Version 1.2 (SPEC §8) adds
+/// comments, optional header counts, the look-at camera, samples, jitter, seed, background and
+/// filtered shadows in <Screen>, <AreaLight>, the checker, Fresnel and absorption of
+/// <Material>, vertex normals on <Triangle>, smooth shading and image textures on <Mesh>; a
+/// 1.2 key or block in a 1.0 or 1.1 file is an error that names version 1.2.
 /// This is the driver: lines and values come from io/scene_lexer.hpp, the blocks and keys
 /// from the table of io/scene_keys.hpp, the file from io/read_file.hpp, meshes from io/obj.hpp.
 /// Host-only: it uses std containers and exceptions and never prints.
@@ -13,6 +17,7 @@
 #include "gpurt/scene.hpp"
 #include "gpurt/io/scene_keys.hpp"
 #include "gpurt/io/scene_lexer.hpp"
+#include "gpurt/io/texture_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -115,7 +120,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
 
     // ---- header: four lines ----------------------------------------------------------
     std::string_view l;
-    bool v11 = false;
+    int version_number = k_scene_v10;
+    const int& version = version_number;
     if (!next_line(l))
         GPURT_THROW(InputError, name, 0, "file is empty: expected the header line 'scene file version 1.0'");
     {
@@ -125,22 +131,59 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             words.find(' ', prefix.size()) != std::string::npos)
             GPURT_THROW(InputError, name, line_no,
                         "expected the header line 'scene file version 1.0', got " + scene_quote(scene_trim(l)));
-        const std::string version = words.substr(prefix.size());
-        if (version != "1.0" && version != "1.1")
-            GPURT_THROW(
-                InputError, name, line_no,
-                "unsupported scene file version " + scene_quote(version) + ": this reader reads versions 1.0 and 1.1");
-        v11 = version == "1.1";
+        const std::string vtext = words.substr(prefix.size());
+        int& v = version_number;
+        if (vtext != "1.0" && vtext != "1.1" && vtext != "1.2")
+            GPURT_THROW(InputError, name, line_no,
+                        "unsupported scene file version " + scene_quote(vtext) +
+                            ": this reader reads versions 1.0, 1.1 and 1.2");
+        v = vtext == "1.2" ? k_scene_v12 : vtext == "1.1" ? k_scene_v11 : k_scene_v10;
     }
+    const bool v12 = version >= k_scene_v12;
+    lines.comments = v12;  // SPEC §8.0: after the version line, '#' starts a comment
     const char* header_nouns[3] = {"lights", "objects", "materials"};
     const unsigned long long header_limits[3] = {k_max_lights, k_max_objects, k_max_materials};
     unsigned long long header[3] = {0, 0, 0};
+    bool given[3] = {true, true, true};  // 1.2: each count line may be left out
+    bool held = false;                   // 1.2: `l` is the first body line, read looking for counts
+    // The noun of a "Number of NOUN: N" line (0..2), -1 for another noun, -2 for no such line.
+    const auto header_noun = [&](std::string_view raw) {
+        const std::string words = scene_squeeze(raw.substr(0, std::min(raw.find(':'), raw.size())));
+        if (words.rfind("Number of ", 0) != 0) return -2;
+        for (int h = 0; h < 3; ++h)
+            if (words == std::string("Number of ") + header_nouns[h]) return h;
+        return -1;
+    };
     for (int h = 0; h < 3; ++h) {
-        if (!next_line(l))
+        if (!next_line(l)) {
+            if (v12) {
+                for (int r = h; r < 3; ++r) given[r] = false;
+                break;
+            }
             GPURT_THROW(InputError, name, 0,
                         std::string("file ends inside the header: expected 'Number of ") + header_nouns[h] + ": N'");
+        }
+        if (v12) {
+            const int noun = header_noun(l);
+            if (noun == -2) {  // no more count lines: this is the body
+                for (int r = h; r < 3; ++r) given[r] = false;
+                held = true;
+                break;
+            }
+            if (noun >= 0 && noun < h)
+                GPURT_THROW(InputError, name, line_no,
+                            "header line " + scene_quote(scene_trim(l)) +
+                                " is out of order: the count lines that are given come in the order lights, "
+                                "objects, materials, each at most once");
+            if (noun > h) {  // the counts before it are left out
+                for (int r = h; r < noun; ++r) given[r] = false;
+                h = noun;
+            }
+        }
         header[h] = scene_header_count(l, line_no, header_nouns[h], header_limits[h], name);
     }
+    for (int h = 0; h < 3; ++h)
+        if (!given[h]) header[h] = header_limits[h];
 
     // ---- body: blocks ----------------------------------------------------------------
     Scene scene;
@@ -155,6 +198,25 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
     SceneFields fields;
     std::map<FileId, std::shared_ptr<const ObjMesh>> meshes;  // each OBJ file parsed once
     MtlCache mtl_cache;                                       // and each MTL file
+    std::map<FileId, std::uint32_t> texture_ids;              // and each texture (its index)
+    // The look-at camera (SPEC §8.0) is made at the end, when <Screen> has given the height.
+    struct LookAt {
+        bool set = false;
+        Vec3 position, look_at, up;
+        float fov = 0.0f;
+        int look_at_line = 0, up_line = 0, fov_line = 0;
+    } look_at;
+    // Counts an object of header line h defined on `line`; true while the header has room
+    // for it (it is then kept). Without the count line (1.2), more than the limit is an error.
+    const auto count_defined = [&](unsigned long long& defined, int h, int line) {
+        ++defined;
+        if (!given[h] && defined > header_limits[h])
+            GPURT_THROW(InputError, name, line,
+                        std::string("the file defines more ") + header_nouns[h] + " than the limit of " +
+                            std::to_string(header_limits[h]) +
+                            (h == 0 ? " (point and area lights together)" : ""));
+        return defined <= header[h];
+    };
 
     auto open_object = [&](int line) {
         object_line = line;
@@ -178,6 +240,35 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         return static_cast<std::uint32_t>(f.integer - 1);
     };
 
+    // A <Mesh>'s texture (SPEC §8.5): read once per file (by identity), however it is spelled;
+    // returns its index in scene.textures.
+    auto load_texture = [&](const SceneField& tf) -> std::uint32_t {
+        options.control.check();
+        const std::string file(tf.text);
+        const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
+        const std::string where = "cannot load texture " + scene_quote(file) + ": ";
+        try {
+            InputFile img(path, texture_spec());
+            scene.input_files.push_back(path);
+            const auto found = texture_ids.find(img.id());
+            if (found != texture_ids.end()) return found->second;
+            const TextureImage t = decode_texture(img.read_all(options.control), path);
+            if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
+                GPURT_THROW(InputError, path, 0,
+                            "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
+                                " texels together (the limit)");
+            const auto index = static_cast<std::uint32_t>(scene.textures.size());
+            scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
+            scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
+            texture_ids.emplace(img.id(), index);
+            return index;
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, name, tf.line, where + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, name + ":" + std::to_string(tf.line) + ": " + where + e.what());
+        }
+    };
+
     // A <Mesh>: its OBJ file is opened to learn its identity (device and inode), parsed the
     // first time and placed from the parsed copy every time, however it is spelled.
     auto place_mesh = [&](std::uint32_t material) {
@@ -193,6 +284,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         if (fields["position"].set) opt.transform.position = fields["position"].v[0];
         if (fields["scale"].set) opt.transform.scale = fields["scale"].v[0];
         if (fields["rotation"].set) opt.transform.rotation_deg = fields["rotation"].v[0];
+        opt.smooth = fields["smooth"].set && fields["smooth"].integer != 0;
+        if (fields["texture"].set) opt.texture = load_texture(fields["texture"]);
         const std::string file(file_field.text);
         const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
         opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.object_count());
@@ -204,7 +297,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             if (!mesh)
                 mesh = std::make_shared<const ObjMesh>(
                     parse_obj_file(obj, path, opt.max_triangles, options.control, mtl_cache, &scene.input_files));
-            tris = place_obj_mesh(*mesh, opt, path);
+            tris = place_obj_mesh(*mesh, opt, path, &scene.triangle_shading, 0);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, file_field.line, where + e.what());
         } catch (const IoError& e) {
@@ -215,18 +308,41 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
 
     auto close_object = [&]() {
         const SceneTagSpec& spec = scene_tag_spec(tag);
+        // <Camera> of 1.2: the look-at form when any of its keys is given (SPEC §8.0).
+        int form = form_vectors;
+        if (tag == tag_camera)
+            for (int k = 0; k < spec.key_count; ++k)
+                if (fields.at(k).set && spec.keys[k].form == form_look_at) form = form_look_at;
         for (int k = 0; k < spec.key_count; ++k) {
-            if (fields.at(k).set || spec.keys[k].optional) continue;
+            const SceneKey& key = spec.keys[k];
+            if (fields.at(k).set || key.optional || !scene_key_allowed(key, version)) continue;
+            if (key.form != form_any && key.form != form) continue;
             std::string where = spec.tag;
             if (object_number > 1)
                 where += " (object " + std::to_string(object_number) + " of the block at line " +
                          std::to_string(block_line) + ")";
-            GPURT_THROW(
-                InputError, name, object_line,
-                where + " is missing key '" + spec.keys[k].name + "' (required: " + scene_key_list(spec, true) + ")");
+            std::string required = scene_key_list(spec, true, version, form);
+            if (tag == tag_camera && v12)
+                required += form == form_vectors ? "; or the look-at form: " +
+                                                       scene_key_list(spec, true, version, form_look_at)
+                                                 : "; or the vector form: " +
+                                                       scene_key_list(spec, true, version, form_vectors);
+            GPURT_THROW(InputError, name, object_line,
+                        where + " is missing key '" + key.name + "' (required: " + required + ")");
         }
         switch (tag) {
             case tag_camera: {
+                if (form == form_look_at) {
+                    look_at.set = true;
+                    look_at.position = fields["position"].v[0];
+                    look_at.look_at = fields["look at"].v[0];
+                    look_at.up = fields["up"].v[0];
+                    look_at.fov = fields["fov"].number;
+                    look_at.look_at_line = fields["look at"].line;
+                    look_at.up_line = fields["up"].line;
+                    look_at.fov_line = fields["fov"].line;
+                    break;
+                }
                 Camera& cam = scene.camera;
                 cam.position = fields["position"].v[0];
                 cam.dir = scene_normalize(fields["direction"].v[0]);
@@ -263,51 +379,110 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                                         "mirrored left to right");
                 break;
             }
-            case tag_screen:
+            case tag_screen: {
                 scene.camera.width = static_cast<int>(fields["width"].integer);
                 scene.camera.height = static_cast<int>(fields["height"].integer);
-                scene.settings.depth = static_cast<int>(fields["depth"].integer);
+                RenderSettings& rs = scene.settings;
+                rs.depth = static_cast<int>(fields["depth"].integer);
+                if (fields["samples"].set) rs.samples = static_cast<int>(fields["samples"].integer);
+                if (fields["jitter"].set) rs.jitter = fields["jitter"].integer != 0;
+                if (fields["seed"].set) rs.seed = static_cast<std::uint32_t>(fields["seed"].integer);
+                if (fields["background"].set) rs.background = fields["background"].v[0];
+                if (fields["shadows"].set) rs.filtered_shadows = fields["shadows"].text == "filtered";
                 break;
+            }
             case tag_light:
-                if (++defined_lights <= header[0])
+                if (count_defined(defined_lights, 0, object_line))
                     scene.lights.push_back(PointLight{fields["position"].v[0], fields["color"].v[0]});
                 break;
-            case tag_material:
-                if (++defined_materials <= header[2])
-                    scene.materials.push_back(Material{fields["shininess"].number, fields["specular"].number,
-                                                       fields["reflection"].number, fields["refraction"].number,
-                                                       fields["transparency"].number});
+            case tag_area_light: {
+                AreaLight a{};
+                a.corner = fields["corner"].v[0];
+                a.edge1 = fields["edge1"].v[0];
+                a.edge2 = fields["edge2"].v[0];
+                a.color = fields["color"].v[0];
+                a.n1 = static_cast<std::uint32_t>(fields["samples"].integer);
+                a.n2 = static_cast<std::uint32_t>(fields["samples"].integer2);
+                a.jitter = fields["jitter"].set && fields["jitter"].integer != 0 ? 1u : 0u;
+                const Vec3 c = glm::cross(a.edge1, a.edge2);
+                if (c.x == 0.0f && c.y == 0.0f && c.z == 0.0f)
+                    GPURT_THROW(InputError, name, fields["edge2"].line,
+                                "area light edge1 x edge2 is zero (an edge is zero or the edges are parallel): the "
+                                "light has no area");
+                const Vec3 far = a.corner + a.edge1 + a.edge2;
+                const Vec3 e1 = a.corner + a.edge1, e2 = a.corner + a.edge2;
+                for (const Vec3* q : {&far, &e1, &e2})
+                    if (!(std::isfinite(q->x) && std::isfinite(q->y) && std::isfinite(q->z)))
+                        GPURT_THROW(InputError, name, fields["edge2"].line,
+                                    "area light reaches beyond the range of a float (corner + edges overflow)");
+                if (count_defined(defined_lights, 0, object_line)) scene.area_lights.push_back(a);
                 break;
+            }
+            case tag_material: {
+                Material m{};
+                m.shininess = fields["shininess"].number;
+                m.specular = fields["specular"].number;
+                m.reflection = fields["reflection"].number;
+                m.refraction = fields["refraction"].number;
+                m.transparency = fields["transparency"].number;
+                const SceneField& checker = fields["checker"];
+                const SceneField& size = fields["checker size"];
+                if (checker.set != size.set)
+                    GPURT_THROW(InputError, name, checker.set ? checker.line : size.line,
+                                std::string("material ") + (checker.set ? "'checker' needs 'checker size'"
+                                                                        : "'checker size' needs 'checker'") +
+                                    ": give both or neither");
+                if (checker.set) {
+                    m.checker = checker.v[0];
+                    m.checker_size = size.number;
+                }
+                if (fields["fresnel"].set && fields["fresnel"].integer != 0) m.flags |= k_material_fresnel;
+                if (fields["absorption"].set) m.absorption = fields["absorption"].v[0];
+                if (count_defined(defined_materials, 2, object_line)) scene.materials.push_back(m);
+                break;
+            }
             case tag_sphere: {
                 const std::uint32_t m = check_material(fields["material"], "sphere");
-                if (++defined_objects <= header[1])
+                if (count_defined(defined_objects, 1, object_line))
                     scene.spheres.push_back(
                         Sphere{fields["position"].v[0], fields["radius"].number, fields["color"].v[0], m});
                 break;
             }
             case tag_triangle: {
                 const std::uint32_t m = check_material(fields["material"], "triangle");
-                if (++defined_objects <= header[1]) {
+                if (count_defined(defined_objects, 1, object_line)) {
                     Triangle t{};
                     t.a = fields["vertices"].v[0];
                     t.b = fields["vertices"].v[1];
                     t.c = fields["vertices"].v[2];
                     t.color = fields["color"].v[0];
                     t.material = m;
+                    const SceneField& normals = fields["normals"];
+                    if (normals.set) {  // SPEC §8.5: vertex normals, normalized
+                        TriangleShading sh{};
+                        sh.na = scene_normalize(normals.v[0]);
+                        sh.nb = scene_normalize(normals.v[1]);
+                        sh.nc = scene_normalize(normals.v[2]);
+                        sh.flags = k_shade_normals;
+                        sh.texture = k_no_texture;
+                        scene.triangle_shading.push_back(sh);
+                        t.shading = static_cast<std::uint32_t>(scene.triangle_shading.size());
+                    }
                     scene.triangles.push_back(t);
                 }
                 break;
             }
             case tag_mesh: {
                 const std::uint32_t m = check_material(fields["material"], "mesh");
-                if (++defined_objects <= header[1]) place_mesh(m);
+                if (count_defined(defined_objects, 1, object_line)) place_mesh(m);
                 break;
             }
             default: break;
         }
     };
 
-    while (next_line(l)) {
+    while (held || next_line(l)) {
+        held = false;
         const std::string_view t = scene_trim(l);
         if (t[0] == '<') {
             if (t == "<next>" || t == "<end>") {
@@ -323,15 +498,18 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                 continue;
             }
             int found = -1;
-            for (int k = 0; k < scene_tag_count(v11); ++k)
+            for (int k = 0; k < scene_tag_count(version); ++k)
                 if (t == scene_tag_spec(k).tag) found = k;
             if (found < 0) {
                 std::vector<std::string> tags = {"<next>", "<end>"};
-                for (int k = 0; k < scene_tag_count(v11); ++k) tags.emplace_back(scene_tag_spec(k).tag);
+                for (int k = 0; k < scene_tag_count(version); ++k) tags.emplace_back(scene_tag_spec(k).tag);
                 GPURT_THROW(InputError, name, line_no,
-                            "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(v11) + ")" +
-                                (t == "<Mesh>" ? std::string("; <Mesh> needs 'scene file version 1.1'")
-                                               : scene_suggestion(t, tags)));
+                            "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(version) + ")" +
+                                (t == "<Mesh>" && version < k_scene_v11
+                                     ? std::string("; <Mesh> needs 'scene file version 1.1'")
+                                 : t == "<AreaLight>" && version < k_scene_v12
+                                     ? std::string("; <AreaLight> needs 'scene file version 1.2'")
+                                     : scene_suggestion(t, tags)));
             }
             if (tag >= 0)
                 GPURT_THROW(InputError, name, line_no,
@@ -343,9 +521,15 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             open_object(line_no);
             continue;
         }
-        if (tag < 0)
+        if (tag < 0) {
+            if (v12 && header_noun(t) >= 0)
+                GPURT_THROW(InputError, name, line_no,
+                            "header line " + scene_quote(t) +
+                                " is out of place: the count lines that are given come right after the version "
+                                "line, in the order lights, objects, materials, each at most once");
             GPURT_THROW(InputError, name, line_no,
                         "expected a tag such as <Sphere> to open a block, got " + scene_quote(t));
+        }
         const SceneTagSpec& spec = scene_tag_spec(tag);
         const std::size_t colon = t.find(':');
         if (colon == std::string_view::npos)
@@ -354,18 +538,34 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         const std::string key = scene_squeeze(t.substr(0, colon));
         const std::string_view value = scene_trim(t.substr(colon + 1));
         const int k = scene_key_index(spec, key);
-        if (k < 0) {
+        if (k < 0 || !scene_key_allowed(spec.keys[k], version)) {
             std::vector<std::string> names;
-            for (int i = 0; i < spec.key_count; ++i) names.emplace_back(spec.keys[i].name);
+            for (int i = 0; i < spec.key_count; ++i)
+                if (scene_key_allowed(spec.keys[i], version)) names.emplace_back(spec.keys[i].name);
             GPURT_THROW(InputError, name, line_no,
                         "unknown key " + scene_quote(key) + " in " + spec.tag +
-                            " (expected one of: " + scene_key_list(spec) + ")" + scene_suggestion(key, names));
+                            " (expected one of: " + scene_key_list(spec, false, version) + ")" +
+                            (k >= 0 ? "; " + scene_quote(key) + " needs 'scene file version 1.2'"
+                                    : scene_suggestion(key, names)));
         }
         SceneField& f = fields.at(k);
         if (f.set)
             GPURT_THROW(InputError, name, line_no,
                         "duplicate key " + scene_quote(key) + " in " + spec.tag + " (first at line " +
                             std::to_string(f.line) + ")");
+        if (spec.keys[k].form != form_any) {  // <Camera>: the two forms don't mix (SPEC §8.0)
+            for (int i = 0; i < spec.key_count; ++i) {
+                const SceneKey& other = spec.keys[i];
+                if (!fields.at(i).set || other.form == form_any || other.form == spec.keys[k].form) continue;
+                const bool look = spec.keys[k].form == form_look_at;
+                GPURT_THROW(InputError, name, line_no,
+                            "camera " + scene_quote(key) + " belongs to the " + (look ? "look-at" : "vector") +
+                                " form, but " + scene_quote(other.name) + " (line " + std::to_string(fields.at(i).line) +
+                                ") to the " + (look ? "vector" : "look-at") +
+                                " form: give either position, direction, up direction, right direction, zoom or "
+                                "position, look at, up, fov");
+            }
+        }
         f.set = true;
         f.line = line_no;
         f.text = value;
@@ -376,6 +576,20 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             case SceneKind::number: f.number = scene_number(value, ctx); break;
             case SceneKind::integer: f.integer = scene_integer(value, ctx); break;
             case SceneKind::text: break;  // f.text holds it
+            case SceneKind::word: break;  // f.text holds it; scene_check_field checks it
+            case SceneKind::on_off:
+                if (value == "on") f.integer = 1;
+                else if (value == "off") f.integer = 0;
+                else ctx.fail(what + " must be 'on' or 'off', got " + scene_quote(value));
+                break;
+            case SceneKind::integer_pair: {
+                const std::size_t comma = value.find(',');
+                if (comma == std::string_view::npos || value.find(',', comma + 1) != std::string_view::npos)
+                    ctx.fail(what + " must be 2 integers separated by a comma (n1, n2), got " + scene_quote(value));
+                f.integer = scene_integer(scene_trim(value.substr(0, comma)), ctx);
+                f.integer2 = scene_integer(scene_trim(value.substr(comma + 1)), ctx);
+                break;
+            }
             case SceneKind::vec3_or_number:
                 if (value.find(',') == std::string_view::npos) {
                     f.v[0] = Vec3(scene_number(value, ctx));
@@ -384,15 +598,18 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                 }
                 break;
             case SceneKind::vertices: {
+                const bool normals = key == "normals";
                 std::size_t count = 1;
                 for (char c : value) count += c == ';';
                 if (count != 3)
-                    ctx.fail("triangle vertices must be 3 points separated by ';' (x, y, z; x, y, z; x, y, z), got " +
-                             std::to_string(count) + " in " + scene_quote(value));
+                    ctx.fail(std::string(normals ? "triangle normals must be 3 vectors" : "triangle vertices must be 3 points") +
+                             " separated by ';' (x, y, z; x, y, z; x, y, z), got " + std::to_string(count) + " in " +
+                             scene_quote(value));
                 std::size_t start = 0;
                 for (int v = 0; v < 3; ++v) {
                     const std::size_t semi = value.find(';', start);
-                    const std::string vwhat = "triangle vertex " + std::string(1, static_cast<char>('A' + v));
+                    const std::string vwhat = std::string(normals ? "triangle normal " : "triangle vertex ") +
+                                              std::string(1, static_cast<char>('A' + v));
                     const SceneCtx vctx{name, line_no, vwhat};
                     f.v[v] =
                         scene_vec3(value.substr(start, semi == std::string_view::npos ? semi : semi - start), vctx);
@@ -433,6 +650,35 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                     "the scene has " + std::to_string(scene.object_count()) +
                         " primitives (spheres + triangles, mesh triangles included), more than the limit of " +
                         std::to_string(k_max_objects));
+    if (look_at.set) {  // SPEC §8.0
+        const Vec3 to = look_at.look_at - look_at.position;
+        const float dist = glm::length(to);
+        if (!std::isfinite(dist))
+            GPURT_THROW(InputError, name, look_at.look_at_line,
+                        "camera look at is too far from position: their distance overflows a float");
+        Camera cam{};
+        const Vec3 up = scene_normalize(look_at.up);  // non-zero (checked on its line); any length
+        switch (look_at_camera(look_at.position, look_at.look_at, up, look_at.fov, scene.camera.width,
+                               scene.camera.height, cam)) {
+            case LookAtError::ok: break;
+            case LookAtError::same_point:
+                GPURT_THROW(InputError, name, look_at.look_at_line,
+                            "camera look at equals position: there is no view direction");
+            case LookAtError::bad_fov:  // checked on its line
+                GPURT_THROW(InputError, name, look_at.look_at_line, "camera fov must be > 0 and < 180");
+            case LookAtError::up_parallel: {
+                char buf[96];
+                std::snprintf(buf, sizeof buf, " (|cos| = %.6g, must be <= 0.9999)",
+                              scene_abs_cos(scene_normalize(to), up));
+                GPURT_THROW(InputError, name, look_at.up_line,
+                            std::string("camera up is parallel to the view direction (look at - position)") + buf);
+            }
+        }
+        if (!(std::isfinite(cam.zoom) && cam.zoom > 0.0f))
+            GPURT_THROW(InputError, name, look_at.fov_line,
+                        "camera fov is too small: the zoom it makes, (height/2)/tan(fov/2), overflows a float");
+        scene.camera = cam;
+    }
     scene.epsilon = scene_epsilon(scene.spheres, scene.triangles);
     return scene;
 }

@@ -5,7 +5,9 @@
 /// key by name (so that a key added in the middle of a block shifts nothing). Unknown tags
 /// and keys get a "did you mean" from the table (closest by edit distance, any case).
 /// Host-only; never prints.
+#include "gpurt/area_light.hpp"
 #include "gpurt/config.hpp"
+#include "gpurt/render_settings.hpp"
 #include "gpurt/scene.hpp"
 #include "gpurt/io/scene_lexer.hpp"
 
@@ -20,19 +22,45 @@ namespace gpurt {
 namespace detail {
 
 /// Kind of value a key holds.
-enum class SceneKind { vec3, vertices, number, integer, text, vec3_or_number };
+enum class SceneKind {
+    vec3,
+    vertices,  ///< "x, y, z; x, y, z; x, y, z" (triangle vertices, and normals from 1.2)
+    number,
+    integer,
+    text,
+    vec3_or_number,
+    on_off,        ///< "on" or "off" (1.2)
+    word,          ///< one word of a fixed set, checked by scene_check_field (1.2: shadows)
+    integer_pair,  ///< "n1, n2" (1.2: area light samples)
+};
+
+/// Which form of <Camera> a key belongs to (SPEC §8.0: the two forms don't mix).
+enum SceneForm { form_any = 0, form_vectors = 1, form_look_at = 2 };
 
 struct SceneKey {
     const char* name;
     SceneKind kind;
-    bool optional = false;  ///< only <Mesh> (version 1.1) has optional keys
+    bool optional = false;  ///< <Mesh> (version 1.1) and every key of version 1.2
+    bool v12 = false;       ///< the key needs scene file version 1.2 (SPEC §8)
+    int form = form_any;    ///< <Camera> only: the form it belongs to
 };
 
-/// The block types of SPEC §1 and their keys, all required, in the order the docs list them.
-enum SceneTag { tag_camera, tag_screen, tag_light, tag_material, tag_sphere, tag_triangle, tag_mesh, tag_count };
+/// The block types of SPEC §1 and their keys, in the order the docs list them; <Mesh> from
+/// version 1.1, <AreaLight> from 1.2.
+enum SceneTag {
+    tag_camera,
+    tag_screen,
+    tag_light,
+    tag_material,
+    tag_sphere,
+    tag_triangle,
+    tag_mesh,
+    tag_area_light,
+    tag_count
+};
 
 /// Largest key count of a block.
-constexpr int k_scene_max_keys = 6;
+constexpr int k_scene_max_keys = 9;
 
 struct SceneTagSpec {
     const char* tag;   ///< "<Camera>"
@@ -41,29 +69,48 @@ struct SceneTagSpec {
     SceneKey keys[k_scene_max_keys];
 };
 
+/// Scene file versions this reader reads, as numbers (1.0 -> 10).
+constexpr int k_scene_v10 = 10, k_scene_v11 = 11, k_scene_v12 = 12;
+
 inline const SceneTagSpec& scene_tag_spec(int tag) {
+    // The vector form of <Camera> is "required" unless a file of version 1.2 uses the look-at
+    // form: parse_scene_text decides which form an object uses.
     static const SceneTagSpec specs[tag_count] = {
         {"<Camera>",
          "camera",
-         5,
+         8,
          {{"position", SceneKind::vec3},
-          {"direction", SceneKind::vec3},
-          {"up direction", SceneKind::vec3},
-          {"right direction", SceneKind::vec3},
-          {"zoom", SceneKind::number}}},
+          {"direction", SceneKind::vec3, false, false, form_vectors},
+          {"up direction", SceneKind::vec3, false, false, form_vectors},
+          {"right direction", SceneKind::vec3, false, false, form_vectors},
+          {"zoom", SceneKind::number, false, false, form_vectors},
+          {"look at", SceneKind::vec3, false, true, form_look_at},
+          {"up", SceneKind::vec3, false, true, form_look_at},
+          {"fov", SceneKind::number, false, true, form_look_at}}},
         {"<Screen>",
          "screen",
-         3,
-         {{"width", SceneKind::integer}, {"height", SceneKind::integer}, {"depth", SceneKind::integer}}},
+         8,
+         {{"width", SceneKind::integer},
+          {"height", SceneKind::integer},
+          {"depth", SceneKind::integer},
+          {"samples", SceneKind::integer, true, true},
+          {"jitter", SceneKind::on_off, true, true},
+          {"seed", SceneKind::integer, true, true},
+          {"background", SceneKind::vec3, true, true},
+          {"shadows", SceneKind::word, true, true}}},
         {"<Light>", "light", 2, {{"position", SceneKind::vec3}, {"color", SceneKind::vec3}}},
         {"<Material>",
          "material",
-         5,
+         9,
          {{"shininess", SceneKind::number},
           {"specular", SceneKind::number},
           {"reflection", SceneKind::number},
           {"refraction", SceneKind::number},
-          {"transparency", SceneKind::number}}},
+          {"transparency", SceneKind::number},
+          {"checker", SceneKind::vec3, true, true},
+          {"checker size", SceneKind::number, true, true},
+          {"fresnel", SceneKind::on_off, true, true},
+          {"absorption", SceneKind::vec3, true, true}}},
         {"<Sphere>",
          "sphere",
          4,
@@ -73,35 +120,61 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"material", SceneKind::integer}}},
         {"<Triangle>",
          "triangle",
-         3,
-         {{"vertices", SceneKind::vertices}, {"color", SceneKind::vec3}, {"material", SceneKind::integer}}},
+         4,
+         {{"vertices", SceneKind::vertices},
+          {"color", SceneKind::vec3},
+          {"material", SceneKind::integer},
+          {"normals", SceneKind::vertices, true, true}}},
         {"<Mesh>",
          "mesh",
-         6,
+         8,
          {{"file", SceneKind::text},
           {"material", SceneKind::integer},
           {"color", SceneKind::vec3, true},
           {"position", SceneKind::vec3, true},
           {"scale", SceneKind::vec3_or_number, true},
-          {"rotation", SceneKind::vec3, true}}},
+          {"rotation", SceneKind::vec3, true},
+          {"smooth", SceneKind::on_off, true, true},
+          {"texture", SceneKind::text, true, true}}},
+        {"<AreaLight>",
+         "area light",
+         6,
+         {{"corner", SceneKind::vec3},
+          {"edge1", SceneKind::vec3},
+          {"edge2", SceneKind::vec3},
+          {"color", SceneKind::vec3},
+          {"samples", SceneKind::integer_pair},
+          {"jitter", SceneKind::on_off, true}}},
     };
     return specs[tag];
 }
 
-/// The block's keys, comma-separated; only the required ones when `required_only`.
-inline std::string scene_key_list(const SceneTagSpec& spec, bool required_only = false) {
+/// True when a file of `version` may use key `key` (1.2 keys only in 1.2 files).
+inline bool scene_key_allowed(const SceneKey& key, int version) { return !key.v12 || version >= k_scene_v12; }
+
+/// The block's keys a file of `version` may use, comma-separated; only the required ones
+/// when `required_only` (for <Camera>: those of `form`, with position).
+inline std::string scene_key_list(const SceneTagSpec& spec, bool required_only = false, int version = k_scene_v10,
+                                  int form = form_vectors) {
     std::string out;
-    for (int k = 0; k < spec.key_count; ++k)
-        if (!required_only || !spec.keys[k].optional) out += (out.empty() ? "" : ", ") + std::string(spec.keys[k].name);
+    for (int k = 0; k < spec.key_count; ++k) {
+        const SceneKey& key = spec.keys[k];
+        if (!scene_key_allowed(key, version)) continue;
+        if (required_only && (key.optional || (key.form != form_any && key.form != form))) continue;
+        out += (out.empty() ? "" : ", ") + std::string(key.name);
+    }
     return out;
 }
 
-/// Number of block types a file of this version may use (<Mesh> from 1.1 on).
-inline int scene_tag_count(bool v11) { return v11 ? tag_count : tag_mesh; }
+/// Number of block types a file of this version may use (<Mesh> from 1.1 on, <AreaLight>
+/// from 1.2 on).
+inline int scene_tag_count(int version) {
+    return version >= k_scene_v12 ? tag_count : version >= k_scene_v11 ? tag_area_light : tag_mesh;
+}
 
-inline std::string scene_tag_list(bool v11) {
+inline std::string scene_tag_list(int version) {
     std::string out;
-    for (int t = 0; t < scene_tag_count(v11); ++t) out += (t ? ", " : "") + std::string(scene_tag_spec(t).tag);
+    for (int t = 0; t < scene_tag_count(version); ++t) out += (t ? ", " : "") + std::string(scene_tag_spec(t).tag);
     return out;
 }
 
@@ -113,7 +186,8 @@ struct SceneField {
     int line = 0;
     Vec3 v[3];
     float number = 0.0f;
-    long long integer = 0;
+    long long integer = 0;  ///< also 1/0 for on/off, the first of an integer pair
+    long long integer2 = 0; ///< the second of an integer pair
     std::string_view text;  ///< the value as written, for messages
 };
 
@@ -195,7 +269,10 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
         case tag_camera:
             if (key == "zoom") {
                 if (!(f.number > 0.0f)) ctx.fail("camera zoom must be > 0, got " + got);
-            } else if (key != "position") {
+            } else if (key == "fov") {
+                if (!(f.number > 0.0f && f.number < 180.0f))
+                    ctx.fail("camera fov (vertical field of view in degrees) must be > 0 and < 180, got " + got);
+            } else if (key != "position" && key != "look at") {
                 const Vec3& v = f.v[0];
                 if (v.x == 0.0f && v.y == 0.0f && v.z == 0.0f)
                     ctx.fail("camera " + key + " must be a non-zero vector, got " + got);
@@ -204,11 +281,34 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
         case tag_screen: {
             const long long lo = key == "depth" ? 0 : 1;
             const long long hi = key == "depth" ? k_max_depth : k_max_image_side;
-            if (f.integer < lo || f.integer > hi)
-                ctx.fail("screen " + key + " must be " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
-                         got);
+            if (key == "samples") {
+                if (sample_grid_side(static_cast<int>(std::max(-1LL, std::min<long long>(f.integer, k_max_samples + 1)))) == 0)
+                    ctx.fail("screen samples must be a square k*k in 1.." + std::to_string(k_max_samples) +
+                             " (1, 4, 9, 16, ...), got " + got);
+            } else if (key == "seed") {
+                if (f.integer < 0 || f.integer > 4294967295LL)
+                    ctx.fail("screen seed must be an integer in 0..4294967295, got " + got);
+            } else if (key == "background") {
+                nonneg3("screen background");
+            } else if (key == "shadows") {
+                if (f.text != "hard" && f.text != "filtered")
+                    ctx.fail("screen shadows must be 'hard' or 'filtered', got " + scene_quote(f.text));
+            } else if (key == "width" || key == "height" || key == "depth") {
+                if (f.integer < lo || f.integer > hi)
+                    ctx.fail("screen " + key + " must be " + std::to_string(lo) + ".." + std::to_string(hi) +
+                             ", got " + got);
+            }
             break;
         }
+        case tag_area_light:
+            if (key == "color") nonneg3("area light color");
+            if (key == "samples") {
+                const long long hi = k_max_area_light_side;
+                if (f.integer < 1 || f.integer > hi || f.integer2 < 1 || f.integer2 > hi)
+                    ctx.fail("area light samples must be two integers n1, n2 in 1.." + std::to_string(hi) + ", got " +
+                             got);
+            }
+            break;
         case tag_light:
             if (key == "color") nonneg3("light color");
             break;
@@ -217,6 +317,13 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
                 if (f.number < 0.0f) ctx.fail("material " + key + " must be >= 0, got " + got);
             } else if (key == "refraction") {
                 if (!(f.number > 0.0f)) ctx.fail("material refraction (index of refraction) must be > 0, got " + got);
+            } else if (key == "checker") {
+                nonneg3("material checker");
+            } else if (key == "checker size") {
+                if (!(f.number > 0.0f)) ctx.fail("material checker size must be > 0, got " + got);
+            } else if (key == "absorption") {
+                nonneg3("material absorption");
+            } else if (key == "fresnel") {
             } else if (f.number < 0.0f || f.number > 1.0f) {
                 ctx.fail("material " + key + " must be in [0, 1], got " + got);
             }
@@ -230,6 +337,7 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
                 if (!(v.x > 0.0f && v.y > 0.0f && v.z > 0.0f)) ctx.fail("mesh scale must be > 0, got " + got);
             }
             if (key == "file" && f.text.empty()) ctx.fail("mesh file must name an OBJ file");
+            if (key == "texture" && f.text.empty()) ctx.fail("mesh texture must name a PNG or JPEG file");
             break;
         case tag_sphere:
         case tag_triangle: {
@@ -238,6 +346,12 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
             if (key == "color") nonneg3(tag == tag_sphere ? "sphere color" : "triangle color");
             if (key == "material" && f.integer < 1)
                 ctx.fail(std::string(noun) + " material must be >= 1 (materials are numbered from 1), got " + got);
+            if (key == "normals") {
+                for (int v = 0; v < 3; ++v)
+                    if (f.v[v].x == 0.0f && f.v[v].y == 0.0f && f.v[v].z == 0.0f)
+                        ctx.fail(std::string("triangle normal ") + static_cast<char>('A' + v) +
+                                 " must be a non-zero vector, got " + got);
+            }
             if (key == "vertices") {
                 const Vec3 n = glm::cross(f.v[1] - f.v[0], f.v[2] - f.v[0]);  // as triangle_normal does
                 const float len2 = glm::dot(n, n);

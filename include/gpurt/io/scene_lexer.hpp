@@ -48,9 +48,6 @@ inline std::string scene_squeeze(std::string_view s) {
 
 /// `s` as shown in a message: at most ~60 bytes (never cutting a UTF-8 sequence),
 /// control bytes as \xNN so that a binary file cannot garble a terminal.
-
-/// `s` as shown in a message: at most ~60 bytes (never cutting a UTF-8 sequence),
-/// control bytes as \xNN so that a binary file cannot garble a terminal.
 inline std::string scene_show(std::string_view s) { return show_text(s); }
 inline std::string scene_quote(std::string_view s) { return "'" + scene_show(s) + "'"; }
 
@@ -189,6 +186,10 @@ public:
                             "line holds a NUL byte (\\x00): a scene file is text, and a NUL would cut a value short: " +
                                 scene_quote(scene_trim(l)));
             if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+            if (comments) {
+                const std::size_t hash = l.find('#');
+                if (hash != std::string_view::npos) l = l.substr(0, hash);
+            }
             if (scene_trim(l).empty()) continue;
             out = l;
             return true;
@@ -196,6 +197,9 @@ public:
         return false;
     }
     int line() const { return line_; }  ///< number of the line last returned (or the last line)
+    /// Version 1.2 (SPEC §8.0): a '#' starts a comment that runs to the end of its line; a
+    /// line that is only a comment is skipped like a blank one. Set after the version line.
+    bool comments = false;
 
 private:
     std::string_view all_;
