@@ -629,7 +629,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
     const unsigned long long defined[3] = {defined_lights, defined_objects, defined_materials};
     const char* singular[3] = {"light", "object", "material"};
     for (int h = 0; h < 3; ++h)
-        if (defined[h] != header[h])
+        if (given[h] && defined[h] != header[h])
             GPURT_THROW(InputError, name, 0,
                         "header says " + scene_plural(header[h], singular[h], header_nouns[h]) + ", file defines " +
                             std::to_string(defined[h]));
