@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -717,4 +718,50 @@ TEST(Scene12, A12FileWithoutFeaturesReadsAs11) {
     EXPECT_TRUE(b.area_lights.empty());
     EXPECT_TRUE(b.triangle_shading.empty());
     EXPECT_TRUE(b.textures.empty());
+}
+
+// ---- the writer (io/scene_writer.hpp) -----------------------------------------------------
+
+TEST(Scene12, WriterRoundTripsEvery12Feature) {
+    const std::string tail =
+        "<Light>\nposition: 0, 9, 0\ncolor: 1, 1, 1\n<end>\n"
+        "<AreaLight>\ncorner: -1, 5, -1\nedge1: 2, 0, 0\nedge2: 0, 0, 2\ncolor: 2, 2, 1.5\nsamples: 4, 3\njitter: on\n"
+        "<end>\n<Material>\nshininess: 1\nspecular: 0\nreflection: 0.1\nrefraction: 1.33\ntransparency: 0.9\n"
+        "fresnel: on\nabsorption: 0.1, 0.2, 0.3\n<end>\n" +
+        std::string(k_sphere) +
+        "<Triangle>\nvertices: 0, 0, 0; 1, 0, 0; 0, 1, 0\ncolor: 1, 1, 1\nmaterial: 2\nnormals: 0, 0, 2; 3, 0, 4; "
+        "0.1, 0.2, 0.3\n<end>\n";
+    const Scene a = parse(s12("samples: 9\njitter: on\nseed: 77\nbackground: 0.5, 0.25, 0\nshadows: filtered\n",
+                              "checker: 0.1, 0.2, 0.3\nchecker size: 0.5\n", tail));
+    const std::string text = gpurt::scene_to_text(a);
+    EXPECT_EQ(text.rfind("scene file version 1.2\n", 0), 0u);
+    const Scene b = parse(text, "written.txt");
+    EXPECT_EQ(gpurt::scene_to_text(b), text);
+    EXPECT_EQ(b.settings.samples, 9);
+    EXPECT_TRUE(b.settings.jitter);
+    EXPECT_EQ(b.settings.seed, 77u);
+    expect_vec(b.settings.background, 0.5f, 0.25f, 0, 0);
+    EXPECT_TRUE(b.settings.filtered_shadows);
+    ASSERT_EQ(b.area_lights.size(), 1u);
+    EXPECT_EQ(std::memcmp(&a.area_lights[0], &b.area_lights[0], sizeof(gpurt::AreaLight)), 0);
+    ASSERT_EQ(b.materials.size(), 2u);
+    for (int m = 0; m < 2; ++m) EXPECT_EQ(std::memcmp(&a.materials[m], &b.materials[m], sizeof(gpurt::Material)), 0);
+    ASSERT_EQ(b.triangle_shading.size(), 1u);
+    const gpurt::TriangleShading &p = a.triangle_shading[0], &q = b.triangle_shading[0];
+    expect_vec(q.na, p.na.x, p.na.y, p.na.z, 1e-7f);
+    expect_vec(q.nb, p.nb.x, p.nb.y, p.nb.z, 1e-7f);
+    expect_vec(q.nc, p.nc.x, p.nc.y, p.nc.z, 1e-7f);
+    EXPECT_EQ(b.triangles[0].shading, 1u);
+    expect_vec(b.camera.dir, a.camera.dir.x, a.camera.dir.y, a.camera.dir.z, 0);
+    EXPECT_EQ(b.camera.zoom, a.camera.zoom);
+    // A scene without 1.2 features is still written as 1.0.
+    EXPECT_EQ(gpurt::scene_to_text(parse(s12("", "", k_sphere))).rfind("scene file version 1.0\n", 0), 0u);
+}
+
+TEST(Scene12, WriterRefusesTexturedTriangles) {
+    const std::string dir = temp_dir();
+    write_file(dir + "/tex.png", two_by_two_png());
+    write_file(dir + "/uv1.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+    const Scene s = parse(mesh_scene("file: uv1.obj\ntexture: tex.png\n"), dir + "/scene.txt");
+    EXPECT_THROW(gpurt::scene_to_text(s), gpurt::UsageError);
 }

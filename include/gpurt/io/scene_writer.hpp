@@ -1,7 +1,8 @@
 #pragma once
 /// \file io/scene_writer.hpp
-/// Writes a gpurt::Scene as scene file version 1.0 text (SPEC §1), so generated scenes
-/// (io/scene_generator.hpp, `gpurt bench --write-scene`) can be rendered and looked at.
+/// Writes a gpurt::Scene as scene file text, so generated scenes (io/scene_generator.hpp,
+/// `gpurt bench --write-scene`) can be rendered and looked at: version 1.0 (SPEC §1) when the
+/// scene uses nothing of version 1.2, else version 1.2 (SPEC §8) with its keys and blocks.
 /// Numbers are printed with 9 significant digits, which read back as the same floats.
 /// Host-only.
 #include "gpurt/error.hpp"
@@ -26,17 +27,44 @@ inline std::string scene_vec(const Vec3& v) {
     return scene_float(v.x) + ", " + scene_float(v.y) + ", " + scene_float(v.z);
 }
 
+inline bool scene_nonzero(const Vec3& v) { return v.x != 0.0f || v.y != 0.0f || v.z != 0.0f; }
+
+/// True when `scene` uses a feature of version 1.2 (SPEC §8) that the text must say.
+inline bool scene_needs_v12(const Scene& scene) {
+    const RenderSettings& r = scene.settings;
+    if (r.samples != 1 || r.jitter || r.seed != 0 || scene_nonzero(r.background) || r.filtered_shadows) return true;
+    if (!scene.area_lights.empty()) return true;
+    for (const Material& m : scene.materials)
+        if (m.checker_size > 0.0f || m.flags != 0 || scene_nonzero(m.absorption)) return true;
+    for (const Triangle& t : scene.triangles)
+        if (t.shading != 0) return true;
+    return false;
+}
+
 }  // namespace detail
 
-/// Scene file v1.0 text of `scene`: header, <Camera> (the scene's camera, image size in
+/// Scene file text of `scene`: header, <Camera> (the scene's camera, image size in
 /// <Screen>), lights, materials (numbered from 1), spheres, triangles. The BVH and epsilon
-/// are not part of the format (the reader recomputes epsilon).
+/// are not part of the format (the reader recomputes epsilon). Version 1.0 unless the scene
+/// uses a 1.2 feature: then version 1.2, with the <Screen> keys that differ from their
+/// defaults, <AreaLight> blocks, the material keys that are on, and `normals` of triangles
+/// with vertex normals. A triangle with texture coordinates cannot be written (a texture
+/// is a <Mesh> key, with the OBJ file's vt): UsageError.
 inline std::string scene_to_text(const Scene& scene) {
     using detail::scene_float;
     using detail::scene_vec;
+    const bool v12 = detail::scene_needs_v12(scene);
+    for (const Triangle& t : scene.triangles)
+        if (t.shading != 0) {
+            if (t.shading > scene.triangle_shading.size())
+                GPURT_THROW(UsageError, "scene_to_text: a triangle's shading index is out of range");
+            if (scene.triangle_shading[t.shading - 1].flags & k_shade_uv)
+                GPURT_THROW(UsageError, "scene_to_text: textured triangles cannot be written as a scene file (a "
+                                        "texture needs its <Mesh> and OBJ file)");
+        }
     std::string s;
-    s += "scene file version 1.0\n";
-    s += "Number of lights: " + std::to_string(scene.lights.size()) + "\n";
+    s += v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
+    s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size()) + "\n";
     s += "Number of objects: " + std::to_string(scene.spheres.size() + scene.triangles.size()) + "\n";
     s += "Number of materials: " + std::to_string(scene.materials.size()) + "\n\n";
 
@@ -49,7 +77,24 @@ inline std::string scene_to_text(const Scene& scene) {
     s += "zoom: " + scene_float(c.zoom) + "\n<end>\n\n";
 
     s += "<Screen>\nwidth: " + std::to_string(c.width) + "\nheight: " + std::to_string(c.height) +
-         "\ndepth: " + std::to_string(scene.settings.depth) + "\n<end>\n\n";
+         "\ndepth: " + std::to_string(scene.settings.depth) + "\n";
+    const RenderSettings& rs = scene.settings;
+    if (rs.samples != 1) s += "samples: " + std::to_string(rs.samples) + "\n";
+    if (rs.jitter) s += "jitter: on\n";
+    if (rs.seed != 0) s += "seed: " + std::to_string(rs.seed) + "\n";
+    if (detail::scene_nonzero(rs.background)) s += "background: " + scene_vec(rs.background) + "\n";
+    if (rs.filtered_shadows) s += "shadows: filtered\n";
+    s += "<end>\n\n";
+    for (const AreaLight& a : scene.area_lights) {
+        s += "<AreaLight>\n";
+        s += "corner: " + scene_vec(a.corner) + "\n";
+        s += "edge1: " + scene_vec(a.edge1) + "\n";
+        s += "edge2: " + scene_vec(a.edge2) + "\n";
+        s += "color: " + scene_vec(a.color) + "\n";
+        s += "samples: " + std::to_string(a.n1) + ", " + std::to_string(a.n2) + "\n";
+        if (a.jitter) s += "jitter: on\n";
+        s += "<end>\n\n";
+    }
 
     if (!scene.lights.empty()) {
         s += "<Light>\n";
@@ -67,7 +112,12 @@ inline std::string scene_to_text(const Scene& scene) {
         s += "specular: " + scene_float(m.specular) + "\n";
         s += "reflection: " + scene_float(m.reflection) + "\n";
         s += "refraction: " + scene_float(m.refraction) + "\n";
-        s += "transparency: " + scene_float(m.transparency) + "\n<end>\n";
+        s += "transparency: " + scene_float(m.transparency) + "\n";
+        if (m.checker_size > 0.0f)
+            s += "checker: " + scene_vec(m.checker) + "\nchecker size: " + scene_float(m.checker_size) + "\n";
+        if (m.flags & k_material_fresnel) s += "fresnel: on\n";
+        if (detail::scene_nonzero(m.absorption)) s += "absorption: " + scene_vec(m.absorption) + "\n";
+        s += "<end>\n";
     }
     if (!scene.materials.empty()) s += "\n";
     if (!scene.spheres.empty()) {
@@ -90,6 +140,11 @@ inline std::string scene_to_text(const Scene& scene) {
             s += "vertices: " + scene_vec(t.a) + "; " + scene_vec(t.b) + "; " + scene_vec(t.c) + "\n";
             s += "color: " + scene_vec(t.color) + "\n";
             s += "material: " + std::to_string(t.material + 1) + "\n";
+            if (t.shading != 0) {
+                const TriangleShading& sh = scene.triangle_shading[t.shading - 1];
+                if (sh.flags & k_shade_normals)
+                    s += "normals: " + scene_vec(sh.na) + "; " + scene_vec(sh.nb) + "; " + scene_vec(sh.nc) + "\n";
+            }
         }
         s += "<end>\n";
     }
