@@ -3,7 +3,8 @@
 #   OUT/scene  scenes/*.txt, tests/cli/data/*, every scene text of tests/unit/test_scene_file.cpp
 #              (written out by the fuzz_dump_unit_cases helper) and version-1.1 <Mesh> scenes
 #              naming the meshes of fuzz/meshes (mesh paths with a '/' are made bare file
-#              names: fuzz_scene refuses inputs with a '/');
+#              names: fuzz_scene refuses inputs with a '/') and version-1.2 scenes using every
+#              new key and block (fuzz/meshes/uv.obj and tex.png for smooth and texture);
 #   OUT/obj    fuzz/meshes/*.obj (with its MTL after a "#MTL" line), hand-made small OBJ files
 #              with the features tinyobjloader parses, and the first 8 KiB of the shared meshes.
 # The fuzzers then minimize these into fuzz/corpus/ (docs/robustness.md, "Fuzzing").
@@ -63,6 +64,73 @@ printf '%s\n<Mesh>\nfile: tri.obj\nmaterial: 1\n<next>\nfile: cube.obj\nmaterial
 printf '%s\n<Mesh>\nfile: cube.obj\nmaterial: 1\nscale: 1, 2, 0.5\n<end>\n<Triangle>\nvertices: 0, 0, 0; 1, 0, 0; 0, 1, 0\ncolor: 1, 0, 0\nmaterial: 1\n<end>\n' "$header" >"$out/scene/mesh_and_triangle.txt"
 printf '%s\n<Mesh>\nfile: missing.obj\nmaterial: 1\n<end>\n' "$header" >"$out/scene/mesh_missing.txt"
 printf '%s\n<Mesh>\nfile: colors.mtl\nmaterial: 3\n<end>\n' "$header" >"$out/scene/mesh_bad.txt"
+
+# version 1.2 (SPEC §8): comments, no counts, the look-at camera, every new key and block
+v12='scene file version 1.2
+# no counts: they are optional
+<Camera>
+position: 0, 1, 10   # look-at form
+look at: 0, 0, 0
+up: 0, 1, 0
+fov: 40
+<end>
+<Screen>
+width: 32
+height: 24
+depth: 4
+samples: 4
+jitter: on
+seed: 4294967295
+background: 0.1, 0.2, 0.3
+shadows: filtered
+<end>
+<Light>
+position: 5, 5, 5
+color: 1, 1, 1
+<end>
+<AreaLight>
+corner: -1, 4, -1
+edge1: 2, 0, 0
+edge2: 0, 0, 2
+color: 1, 1, 1
+samples: 3, 2
+jitter: on
+<end>
+<Material>
+shininess: 10
+specular: 0.5
+reflection: 0
+refraction: 1.5
+transparency: 0.9
+fresnel: on
+absorption: 0.1, 0.2, 0
+<end>
+<Material>
+shininess: 0
+specular: 0
+reflection: 0
+refraction: 1
+transparency: 0
+checker: 0.1, 0.1, 0.1
+checker size: 0.5
+<end>
+<Sphere>
+position: 0, 0, -3
+radius: 1
+color: 1, 1, 1
+material: 1
+<end>
+<Triangle>
+vertices: -5, -1, -5; 5, -1, -5; 0, -1, 5
+color: 0.9, 0.9, 0.9
+material: 2
+normals: 0, 1, 0; 0.1, 1, 0; 0, 1, 0.1
+<end>'
+printf '%s\n<Mesh>\nfile: uv.obj\nmaterial: 2\nsmooth: on\ntexture: tex.png\n<next>\nfile: tri.obj\nmaterial: 1\n<end>\n' "$v12" >"$out/scene/v12_all.txt"
+printf '%s\n<Mesh>\nfile: uv.obj\nmaterial: 1\ntexture: missing.png\n<end>\n' "$v12" >"$out/scene/v12_texture_missing.txt"
+printf '%s\n<Mesh>\nfile: cube.obj\nmaterial: 1\nsmooth: on\ntexture: cube.obj\n<end>\n' "$v12" >"$out/scene/v12_texture_not_image.txt"
+printf 'scene file version 1.2\nNumber of lights: 0\nNumber of materials: 0\n<Camera>\nposition: 0, 0, 0\nlook at: 0, 0, 0\nup: 0, 1, 0\nfov: 90\n<end>\n<Screen>\nwidth: 4\nheight: 4\ndepth: 0\n<end>\n' >"$out/scene/v12_same_point.txt"
+printf 'scene file version 1.1\nNumber of lights: 0\nNumber of objects: 0\nNumber of materials: 0\n<AreaLight>\n<end>\n' >"$out/scene/v11_arealight.txt"
 
 # ---- OBJ ----
 for f in "$src"/fuzz/meshes/*.obj; do cp "$f" "$out/obj/meshes_$(basename "$f")"; done
