@@ -291,12 +291,17 @@ test_help_texts() {
     expect_rc 0
     expect_stdout_has "format 1.0, 1.1 or 1.2" "two lights"
     grep -q "camera, light and floor" stdout.txt && fail "render --help says the quick look has one light"
-    # The reader reads exactly those two versions.
+    # The reader reads exactly those three versions; a 1.2 file without 1.2 features is the 1.0 image.
     sed 's/^scene file version 1.0$/scene file version 1.1/' "$DATA/small.txt" >v11.txt
     run render v11.txt -o v11.png --device cpu
     expect_rc 0
     sed 's/^scene file version 1.0$/scene file version 1.2/' "$DATA/small.txt" >v12.txt
     run render v12.txt -o v12.png --device cpu
+    expect_rc 0
+    run render "$DATA/small.txt" -o v10.png --device cpu
+    cmp -s v10.png v12.png || fail "the same file marked 1.2 renders differently from 1.0"
+    sed 's/^scene file version 1.0$/scene file version 1.3/' "$DATA/small.txt" >v13.txt
+    run render v13.txt -o v13.png --device cpu
     expect_rc 2
     if [[ ${HAS_BENCH:-0} == 1 ]]; then
         run bench --help

@@ -9,10 +9,9 @@
 // total internal reflections — the same at ±0.01 pixel) must agree within 1/255, and at least
 // half of the pixels must be stable.
 //
-// Until gpurt reads version 1.2, its reader refuses these files with a message naming "1.2":
-// the 1.2 tests then SKIP (they carry the ctest label `spec12`). The `plain` tests run the same
-// comparison today on version 1.0 text from the same generator (no §8 keys), which checks the
-// generator, the comparison and the stability rule against the current reader.
+// The 1.2 tests carry the ctest label `spec12`. The `plain` tests run the same comparison on
+// version 1.0 text from the same generator (no §8 keys): the generator, the comparison and the
+// stability rule checked against the thesis's format.
 #define STB_IMAGE_IMPLEMENTATION
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -100,8 +99,7 @@ struct Outcome {
 
 enum class Mode { v12, v12_mesh, plain };
 
-/// Renders seed `seed` both ways and compares; skips when gpurt's reader refuses the file's
-/// version 1.2 (a message naming "1.2").
+/// Renders seed `seed` both ways and compares.
 void compare_seed(std::uint64_t seed, Mode mode) {
     random12::Options opt;
     opt.mesh = mode == Mode::v12_mesh;
@@ -116,10 +114,7 @@ void compare_seed(std::uint64_t seed, Mode mode) {
     try {
         scene = gpurt::parse_scene_text(generated.text, scene_path);
     } catch (const gpurt::InputError& e) {
-        const std::string what = e.what();
-        if (mode != Mode::plain && what.find("1.2") != std::string::npos)
-            GTEST_SKIP() << "gpurt's reader does not read version 1.2 yet: " << what;
-        FAIL() << "gpurt refuses random scene " << seed << ": " << what << "\n" << generated.text;
+        FAIL() << "gpurt refuses random scene " << seed << ": " << e.what() << "\n" << generated.text;
     }
     gpurt::Film film;
     gpurt::CpuRenderOptions ro;

@@ -271,7 +271,7 @@ inline std::map<std::string, V3> read_mtl(const std::string& path) {
 }
 
 /// A tiny OBJ reader: v, vt, vn, f (v, v/vt, v//vn, v/vt/vn; negative indices count back;
-/// polygons fan-triangulated), mtllib/usemtl for Kd colours. Appends the placed triangles.
+/// quads split along the shorter diagonal, larger polygons fan-triangulated), mtllib/usemtl for Kd colours. Appends the placed triangles.
 inline void add_obj_mesh(World& w, const std::string& obj_path, const Placement& place, bool has_color, V3 color,
                          int mat, bool smooth, int texture) {
     std::ifstream f(obj_path, std::ios::binary);
@@ -335,8 +335,22 @@ inline void add_obj_mesh(World& w, const std::string& obj_path, const Placement&
                 }
                 poly.push_back({index(parts[0], v.size()), index(parts[1], vt.size()), index(parts[2], vn.size())});
             }
+            const V3 fc_color = has_color ? color : current;
+            if (poly.size() == 4) {
+                // docs/scene-format.md: a quad is split along its shorter diagonal (object space):
+                // 0-2 gives (0, 1, 2), (0, 2, 3); else (0, 1, 3), (1, 2, 3).
+                const V3 d02 = v.at(poly[2].v) - v.at(poly[0].v), d13 = v.at(poly[3].v) - v.at(poly[1].v);
+                if (dot(d02, d02) < dot(d13, d13)) {
+                    faces.push_back({{poly[0], poly[1], poly[2]}, fc_color});
+                    faces.push_back({{poly[0], poly[2], poly[3]}, fc_color});
+                } else {
+                    faces.push_back({{poly[0], poly[1], poly[3]}, fc_color});
+                    faces.push_back({{poly[1], poly[2], poly[3]}, fc_color});
+                }
+                continue;
+            }
             for (std::size_t k = 1; k + 1 < poly.size(); ++k)
-                faces.push_back({{poly[0], poly[k], poly[k + 1]}, has_color ? color : current});
+                faces.push_back({{poly[0], poly[k], poly[k + 1]}, fc_color});
         }
     }
     std::vector<V3> world_v(v.size());
