@@ -48,12 +48,12 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 /// (UsageError), a missing or unwritable folder or a folder as OUT (IoError); docs/cli.md.
 void check_output_path(const RenderOptions& opt) { resolve_output_options(opt.output, opt.output_path); }
 
-/// The output options of OUT's format (resolve_output_options, docs/cli.md).
 bool is_obj_path(const std::string& path);
 
-/// A quick look (an OBJ model, no scene file) is written sRGB-encoded unless --encoding says
-/// otherwise: a picture for a screen; a scene file keeps the thesis's linear bytes (SPEC §8.7).
-OutputOptions output_options(const RenderOptions& opt) {
+/// The output flags in effect: a quick look (an OBJ model, no scene file) is written
+/// sRGB-encoded unless --encoding says otherwise (a picture for a screen); a scene file keeps
+/// the thesis's linear bytes (SPEC §8.7).
+OutputFlags output_flags(const RenderOptions& opt) {
     OutputFlags flags = opt.output;
     if (flags.encoding.empty() && is_obj_path(opt.scene_path)) {
         try {
@@ -62,8 +62,11 @@ OutputOptions output_options(const RenderOptions& opt) {
             // an unknown extension: resolve_output_options reports it, after the folder checks
         }
     }
-    return resolve_output_options(flags, opt.output_path);
+    return flags;
 }
+
+/// The output options of OUT's format (resolve_output_options over output_flags).
+OutputOptions output_options(const RenderOptions& opt) { return resolve_output_options(output_flags(opt), opt.output_path); }
 
 /// Writes the render to OUT in its format, atomically: the bytes the GPU converted, or the
 /// film; a SIGINT/SIGTERM that has arrived by the time the data is on disk abandons the write
@@ -173,7 +176,7 @@ void print_stats(const RenderOptions& opt, const Scene& scene, const Camera& cam
           count(scene.triangles.size(), "triangle", "triangles").c_str(),
           count(scene.lights.size(), "light", "lights").c_str(), cam.width, cam.height, settings.depth);
     print("device      %s\n", device_text.c_str());
-    print("output      %s: %s\n", opt.output_path.c_str(), describe_output(opt.output, opt.output_path).c_str());
+    print("output      %s: %s\n", opt.output_path.c_str(), describe_output(output_flags(opt), opt.output_path).c_str());
     print("read        %10.3f ms\n", read_ms);
     print("accel       %10.3f ms (%s%s)\n", accel_ms, opt.accel.c_str(),
           scene.bvh.nodes.empty() ? "" : (", " + std::to_string(scene.bvh.nodes.size()) + " nodes").c_str());

@@ -433,6 +433,22 @@ test_camera_options() {
     done
 }
 
+# The quick look (issue 12 item 4): an OBJ alone renders smooth, 2 x 2 samples a pixel,
+# sRGB-encoded unless --encoding says otherwise; --spp overrides its samples.
+test_quick_look() {
+    local obj=$DATA/../../unit/data/meshes/tetra.obj
+    run render "$obj" -o q.png --size 40x30 --stats --device cpu
+    expect_rc 0
+    expect_stdout_has "8-bit srgb"
+    grep -Eq '^rays +primary +4800$' stdout.txt || fail "expected 40*30*4 primary rays: $(grep primary stdout.txt)"
+    run render "$obj" -o l.png --size 40x30 --stats --device cpu --encoding linear --spp 1
+    expect_rc 0
+    expect_stdout_has "8-bit linear"
+    grep -Eq '^rays +primary +1200$' stdout.txt || fail "--spp 1 did not override: $(grep primary stdout.txt)"
+    cmp -s q.png l.png && fail "sRGB and linear quick looks are the same file"
+    true
+}
+
 test_depth_and_stats() {
     run render "$DATA/small.txt" -o d0.png --size 40x30 --depth 0 --stats
     expect_rc 0

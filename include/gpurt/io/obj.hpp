@@ -601,11 +601,14 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
 /// more than 3 × opt.max_triangles vertices or a face of more than k_max_face_vertices —
 /// all counted before parsing — or MTL libraries of more than k_max_mesh_materials), and
 /// Cancelled when opt.control says stop. Faces with a zero-area triangle are dropped.
-inline std::vector<Triangle> load_obj(const std::string& path, const ObjLoadOptions& opt = {}) {
+/// With `shading`, smooth or textured faces also get their TriangleShading records, appended
+/// there and numbered from `shading_base` (place_obj_mesh).
+inline std::vector<Triangle> load_obj(const std::string& path, const ObjLoadOptions& opt = {},
+                                      std::vector<TriangleShading>* shading = nullptr, std::size_t shading_base = 0) {
     InputFile file(path, detail::obj_spec());
     detail::MtlCache mtl_cache;
     const ObjMesh mesh = parse_obj_file(file, path, opt.max_triangles, opt.control, mtl_cache, opt.opened_files);
-    return place_obj_mesh(mesh, opt, path);
+    return place_obj_mesh(mesh, opt, path, shading, shading_base);
 }
 
 }  // namespace gpurt

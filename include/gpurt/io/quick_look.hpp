@@ -1,8 +1,10 @@
 #pragma once
 /// \file io/quick_look.hpp
 /// The scene of `gpurt render model.obj`: a mesh on its own, framed by a default camera,
-/// lit by one light, standing on a slightly reflective floor. A quick look at a model, with
-/// no scene file to write.
+/// lit by two lights, standing on a slightly reflective floor. A quick look at a model, with
+/// no scene file to write. It uses what scene format 1.2 gives: smooth shading (the model's
+/// normals, or normals computed from its faces), 2 × 2 samples a pixel; the program writes it
+/// sRGB-encoded (docs/cli.md).
 #include "gpurt/io/obj.hpp"
 #include "gpurt/scene.hpp"
 
@@ -12,8 +14,10 @@
 namespace gpurt {
 
 /// Builds the quick-look scene around the triangles of OBJ file `path`: 1280×720 (or
-/// width × height), depth 2, vertical field of view 40°, looking at the model's bounding box
-/// centre from the front (+z), a little to the right and above, the whole box in view.
+/// width × height), depth 2, 2 × 2 samples, smooth shading, vertical field of view 40°,
+/// looking at the model's bounding box centre from its front — +z, the side OBJ and glTF
+/// models face by convention — in a three-quarter view (30° to the right, 20° above), the
+/// whole bounding sphere in view.
 /// `control` can cancel the read (Cancelled); errors are load_obj's.
 inline Scene quick_look_scene(const std::string& path, int width = 1280, int height = 720,
                               const ReadControl& control = {}) {
@@ -27,7 +31,8 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     opt.max_triangles = k_max_objects - 2;
     opt.control = control;
     opt.opened_files = &scene.input_files;
-    scene.triangles = load_obj(path, opt);
+    opt.smooth = true;
+    scene.triangles = load_obj(path, opt, &scene.triangle_shading, 0);
 
     Aabb box = Aabb::empty();
     for (const Triangle& t : scene.triangles) {
@@ -58,6 +63,7 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     cam.height = height;
     cam.zoom = 0.5f * static_cast<float>(height) / std::tan(half_fov);
     scene.settings.depth = 2;
+    scene.settings.samples = 4;  // 2 × 2, not jittered: the same image every time
 
     // Floor: a large square just under the box, two triangles facing up.
     const float y = box.lo.y - 1e-3f * radius, s = 20.0f * radius;
