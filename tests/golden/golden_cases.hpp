@@ -20,6 +20,14 @@ inline constexpr Case k_cases[] = {
     {"whitted", 400, 300},
     {"many", 350, 350},
     {"refraction", 400, 250},
+    // Version 1.2 (SPEC §8): one scene per feature that the independent tracer renders in
+    // reasonable time (the bunny scenes are left to the GPU suite).
+    {"antialias", 240, 160},
+    {"background", 200, 150},
+    {"area_light", 200, 150},
+    {"checker", 200, 150},
+    {"texture", 200, 150},
+    {"glass", 240, 150},
 };
 
 /// The scene's view at another image size, as the CLI's --size does it: the zoom (in

@@ -92,7 +92,19 @@ protected:
     }
     independent::World world() const {
         const golden::Case& c = GetParam();
-        return independent::resized(independent::load_world(golden::scene_path(k_source_dir, c)), c.width, c.height);
+        // Textures (SPEC §8.5) are decoded by stb_image for the independent reader too.
+        independent::image_decoder() = [](const std::string& path, int& w, int& h, std::vector<unsigned char>& rgb) {
+            int n = 0;
+            unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+            if (!data) return false;
+            rgb.assign(data, data + static_cast<std::size_t>(w) * h * 3);
+            stbi_image_free(data);
+            return true;
+        };
+        independent::World w =
+            independent::resized(independent::load_world(golden::scene_path(k_source_dir, c)), c.width, c.height);
+        independent::image_decoder() = nullptr;
+        return w;
     }
 };
 
@@ -104,22 +116,18 @@ struct Probe {
 };
 
 Probe probe(const independent::Tracer& t, int i, int j) {
-    const auto centre = t.pixel_at(i + 0.5, j + 0.5);
-    Probe p{{independent::Tracer::to_byte(centre.color.x), independent::Tracer::to_byte(centre.color.y),
-             independent::Tracer::to_byte(centre.color.z)},
-            true,
-            centre.kind};
-    // ±0.1 pixel finds silhouettes and shadow edges, of the pixel's own surface and of every
-    // surface its reflected, refracted and shadow rays meet. (Offsets of ±0.002 pixel, some
-    // ten float ulps of the ray direction, were tried as well and excluded no further pixel.)
-    static const double k_off[4][2] = {{-0.1, -0.1}, {0.1, -0.1}, {-0.1, 0.1}, {0.1, 0.1}};
-    for (const auto& o : k_off) {
-        if (t.pixel_at(i + 0.5 + o[0], j + 0.5 + o[1]).path != centre.path) {
-            p.stable = false;
-            break;
-        }
-    }
-    return p;
+    // The mean of the pixel's samples (SPEC §8.1; one sample at the centre before 1.2).
+    // ±0.1 pixel around every sample finds silhouettes and shadow edges, of the pixel's own
+    // surface and of every surface its reflected, refracted and shadow rays meet. (Offsets of
+    // ±0.002 pixel, some ten float ulps of the ray direction, were tried as well and excluded no
+    // further pixel.)
+    // Several samples a pixel: ±0.01 pixel per sample (as tests/golden/test_independent_12.cpp),
+    // else a 16-sample pixel on a fine checker is almost never stable.
+    const independent::Tracer::Pixel px = t.pixel(i, j, t.grid_side() > 1 ? 0.01 : 0.1);
+    return Probe{{independent::Tracer::to_byte(px.color.x), independent::Tracer::to_byte(px.color.y),
+                  independent::Tracer::to_byte(px.color.z)},
+                 px.stable,
+                 px.kind};
 }
 
 /// Renders the case with the CPU renderer (through a BVH when `bvh`) and compares it with
