@@ -170,13 +170,20 @@ run_suite() {
     local s name accel
     for s in scenes/*.txt; do
         name=$(basename "$s" .txt)
-        for accel in bvh none; do
+        # Meshes only through the BVH (brute force over 10^5 triangles on the CPU takes hours);
+        # the showpiece smaller and at 4 samples (the full frame is ~10^9 rays for the CPU).
+        local accels="bvh none" extra=""
+        grep -q "^<Mesh>" "$s" && accels="bvh"
+        [ "$name" = showpiece ] && extra="--size 480x360 --spp 4"
+        for accel in $accels; do
             local tag="$name-$accel"
-            if ! "$bin/gpurt" render "$s" -o "$work/$tag-gpu.png" --device gpu --accel $accel --stats >"$work/$tag-gpu.log" 2>&1; then
+            # shellcheck disable=SC2086
+            if ! "$bin/gpurt" render "$s" -o "$work/$tag-gpu.png" --device gpu --accel $accel --stats $extra >"$work/$tag-gpu.log" 2>&1; then
                 if grep -q "\.obj" "$work/$tag-gpu.log"; then row "cli $name" "skipped (mesh file absent)"; break; fi
                 row "cli $tag" "GPU RENDER FAILED: $(tail -1 "$work/$tag-gpu.log")"; continue
             fi
-            "$bin/gpurt" render "$s" -o "$work/$tag-cpu.png" --device cpu --accel $accel --stats >"$work/$tag-cpu.log" 2>&1 ||
+            # shellcheck disable=SC2086
+            "$bin/gpurt" render "$s" -o "$work/$tag-cpu.png" --device cpu --accel $accel --stats $extra >"$work/$tag-cpu.log" 2>&1 ||
                 { row "cli $tag" "CPU RENDER FAILED"; continue; }
             read -r px ex w1 mx < <(png_diff "$work/$tag-gpu.png" "$work/$tag-cpu.png")
             local pct gpu_t cpu_t gr cr
