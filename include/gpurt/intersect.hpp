@@ -101,6 +101,7 @@ GPURT_HD GPURT_INLINE int sphere_crossings(const Ray& ray, const Vec3& center, f
     if (!(t_h2 >= 0.0f)) return 0;
     const float t_h = sqrt_f(t_h2);
     const float t_near = t_c - t_h, t_far = t_c + t_h;
+    if (t_h == 0.0f) return t_near > ray.t_min && t_near < ray.t_max ? 1 : 0;  // tangent: one crossing
     return (t_near > ray.t_min && t_near < ray.t_max ? 1 : 0) + (t_far > ray.t_min && t_far < ray.t_max ? 1 : 0);
 }
 

@@ -40,12 +40,14 @@ GPURT_HD GPURT_INLINE bool absorbs(const Material& m) {
 /// a checker.
 GPURT_HD GPURT_INLINE Vec3 checker_color(const Material& m, const Vec3& own, const Vec3& p) {
     if (!(m.checker_size > 0.0f)) return own;
-    // The parity of ⌊x/f⌋ as fmod(⌊x/f⌋, 2) ∈ {−1, 0, 1}: exact for any float, no integer
-    // overflow for far points.
+    // The parity of ⌊x/f⌋ as fmod(⌊x/f⌋, 2) ∈ {−1, 0, 1}, kept in floats: exact for any float,
+    // and no cast of a value that may be infinite or NaN (x/f overflowing for a tiny f), which
+    // host and device would convert differently.
     const float f = m.checker_size;
-    const int sum = static_cast<int>(fmod_f(floor_f(p.x / f), 2.0f)) + static_cast<int>(fmod_f(floor_f(p.y / f), 2.0f)) +
-                    static_cast<int>(fmod_f(floor_f(p.z / f), 2.0f));
-    return (sum & 1) == 0 ? own : m.checker;
+    const bool odd_x = fmod_f(floor_f(p.x / f), 2.0f) != 0.0f;
+    const bool odd_y = fmod_f(floor_f(p.y / f), 2.0f) != 0.0f;
+    const bool odd_z = fmod_f(floor_f(p.z / f), 2.0f) != 0.0f;
+    return (odd_x != odd_y) == odd_z ? own : m.checker;
 }
 
 }  // namespace gpurt

@@ -32,6 +32,11 @@ GPURT_HD GPURT_INLINE std::uint32_t wrap_index(long long a, std::uint32_t n) {
 /// y = (1 − v)·H − 0.5, the four texels ⌊x⌋, ⌊x⌋+1 × ⌊y⌋, ⌊y⌋+1 modulo W and H (the image
 /// repeats), weighted by the fractions of x and y. Texels are linear already.
 GPURT_HD GPURT_INLINE Vec3 sample_texture(const Texture& t, const Vec3* texels, float u, float v) {
+    if (t.width == 0 || t.height == 0) return Vec3(0.0f);
+    // The image repeats, so whole periods of u and v are dropped first: the same texels and
+    // weights, and a coordinate like 1e30 keeps its fraction instead of overflowing u·W.
+    u -= floor_f(u);
+    v -= floor_f(v);
     const float x = u * static_cast<float>(t.width) - 0.5f;
     const float y = (1.0f - v) * static_cast<float>(t.height) - 0.5f;
     const float x0f = floor_f(x), y0f = floor_f(y);

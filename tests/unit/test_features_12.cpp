@@ -282,3 +282,22 @@ TEST(Features12, BackgroundOnMisses) {
     // The mirror sends the ray back: 0.5 of the background.
     expect_vec(trace_tree(make_view(s), s.settings, ray(Vec3(0, 0, -5), Vec3(0, 0, 1)), counts), 0.1, 0.2, 0.3);
 }
+
+// Edge cases a legal file can reach (review): a checker whose x/f overflows to infinity, a
+// texture coordinate far outside [0, 1], a shadow ray tangent to a glass sphere.
+TEST(Features12, EdgeCasesStayDefined) {
+    Material m{1.0f, 0.0f, 0.0f, 1.0f, 0.0f};
+    m.checker_size = 1e-30f;
+    m.checker = Vec3(1, 0, 0);
+    // x/f = inf: fmod(inf, 2) is NaN, which counts as odd; y/f and z/f are even integers.
+    expect_vec(checker_color(m, Vec3(0, 0, 1), Vec3(1e9f, 0.0f, 0.0f)), 1, 0, 0);
+    const Vec3 texels[4] = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(1, 1, 1)};
+    const Texture t{2, 2, 0, 0};
+    const Vec3 far = sample_texture(t, texels, 1e30f + 0.25f, 0.75f);  // 1e30 + 0.25 is 1e30: u ≡ 0
+    const Vec3 near = sample_texture(t, texels, 0.0f, 0.75f);
+    expect_vec(far, near.x, near.y, near.z);
+    EXPECT_TRUE(std::isfinite(sample_texture(t, texels, 3.0e38f, -3.0e38f).x));
+    // Tangent to a sphere: one crossing (τ, not τ²).
+    EXPECT_EQ(sphere_crossings(Ray{Vec3(-5, 1, 0), 0.0f, Vec3(1, 0, 0), 10.0f}, Vec3(0.0f), 1.0f), 1);
+    EXPECT_EQ(sphere_crossings(Ray{Vec3(-5, 0, 0), 0.0f, Vec3(1, 0, 0), 10.0f}, Vec3(0.0f), 1.0f), 2);
+}

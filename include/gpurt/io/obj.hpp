@@ -472,7 +472,9 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
 /// With opt.smooth or a texture (version 1.2, SPEC §8.5) the triangles that get vertex normals
 /// or texture coordinates also get a TriangleShading record, appended to `*shading`
 /// (required then); a triangle's `shading` is `shading_base` + 1 + its record's index in
-/// `*shading`, so pass the size of the scene's triangle_shading before the call. Smooth
+/// `*shading`: pass 0 when `shading` is the scene's own triangle_shading (its earlier records
+/// are counted by the index already), or the number of records that will precede a separate
+/// vector appended to the scene's later. Smooth
 /// normals: a face whose three corners carry a usable vn (finite, non-zero once placed) uses
 /// them, transformed by the inverse transpose of the placement (MeshTransform::normal) and
 /// normalized; the other faces use, per corner, normalize(sum of (B-A)x(C-A) of the placed
