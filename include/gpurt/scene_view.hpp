@@ -9,6 +9,7 @@
 #include "gpurt/light.hpp"
 #include "gpurt/material.hpp"
 #include "gpurt/sphere.hpp"
+#include "gpurt/spot_light.hpp"
 #include "gpurt/texture.hpp"
 #include "gpurt/triangle.hpp"
 #include "gpurt/triangle_shading.hpp"
@@ -37,6 +38,11 @@ struct SceneView {
     std::uint32_t triangle_shading_count;
     std::uint32_t texture_count;
     std::uint32_t texel_count;
+    // Spot and directional lights (spot_light.hpp; scene format 1.2, glTF); counts 0 without.
+    const SpotLight* spot_lights;
+    const DirectionalLight* directional_lights;
+    std::uint32_t spot_light_count;
+    std::uint32_t directional_light_count;
 };
 static_assert(std::is_trivially_copyable<SceneView>::value, "SceneView is passed by value to kernels");
 

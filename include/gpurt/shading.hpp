@@ -2,7 +2,8 @@
 /// \file shading.hpp
 /// Local illumination at a hit: diffuse (§2.3.3) and specular (§2.3.4) terms of every
 /// point light that a shadow ray reaches (SPEC §4), area lights as grids of point lights
-/// (SPEC §8.3), hard or filtered shadows (SPEC §8.6). No ambient term.
+/// (SPEC §8.3), spot and directional lights (spot_light.hpp), hard or filtered shadows
+/// (SPEC §8.6). No ambient term.
 #include "gpurt/intersect.hpp"
 #include "gpurt/refraction.hpp"
 #include "gpurt/render_settings.hpp"
@@ -25,24 +26,19 @@ struct RayCounts {
     }
 };
 
-/// Diffuse and specular light of one point light source at `light_pos` with color
-/// `light_color`, its shadow ray from `origin` (SPEC §4, §8.6): 0 when n·L ≤ 0 (no shadow ray
-/// then), else visible · [C_o ⊙ C_L · n·L + k_s · C_L · max(0, R·L)^shininess] where visible is
-/// 1 or 0 (hard shadows) or the transmittance of the shadow ray (filtered).
-GPURT_HD GPURT_INLINE Vec3 light_term(const SceneView& scene, bool filtered, const Vec3& p, const Vec3& origin,
-                                      const Vec3& n, const Vec3& r, const Vec3& color, const Material& m,
-                                      const Vec3& light_pos, const Vec3& light_color, std::uint64_t& shadow_rays) {
-    const Vec3 to_light = light_pos - p;
-    const float dist = glm::length(to_light);
-    if (!(dist > 0.0f)) return Vec3(0.0f);
-    const Vec3 l = to_light * (1.0f / dist);
+/// Diffuse and specular light of a light seen from hit point p in unit direction `l`, its
+/// shadow ray from `origin` along `shadow_dir` (unit) up to `shadow_len` (infinity for a light
+/// at infinity) (SPEC §4, §8.6): 0 when n·L ≤ 0 (no shadow ray then), else visible ·
+/// [C_o ⊙ C_L · n·L + k_s · C_L · max(0, R·L)^shininess] where visible is 1 or 0 (hard
+/// shadows) or the transmittance of the shadow ray (filtered).
+GPURT_HD GPURT_INLINE Vec3 light_term_toward(const SceneView& scene, bool filtered, const Vec3& l, const Vec3& origin,
+                                             const Vec3& shadow_dir, float shadow_len, const Vec3& n, const Vec3& r,
+                                             const Vec3& color, const Material& m, const Vec3& light_color,
+                                             std::uint64_t& shadow_rays) {
     const float n_dot_l = glm::dot(n, l);
     if (!(n_dot_l > 0.0f)) return Vec3(0.0f);
     ++shadow_rays;
-    // From the offset origin to the light itself: objects beyond it cast no shadow.
-    const Vec3 origin_to_light = light_pos - origin;
-    const float shadow_len = glm::length(origin_to_light);
-    const Ray shadow{origin, 0.0f, origin_to_light * (1.0f / shadow_len), shadow_len};
+    const Ray shadow{origin, 0.0f, shadow_dir, shadow_len};
     float visible = 1.0f;
     if (filtered) {
         visible = transmittance(scene, shadow);
@@ -55,9 +51,48 @@ GPURT_HD GPURT_INLINE Vec3 light_term(const SceneView& scene, bool filtered, con
     return filtered ? visible * lit : lit;
 }
 
+/// light_term_toward of one point light source at `light_pos` with color `light_color`; the
+/// shadow ray goes from the offset origin to the light itself: objects beyond it cast no shadow.
+GPURT_HD GPURT_INLINE Vec3 light_term(const SceneView& scene, bool filtered, const Vec3& p, const Vec3& origin,
+                                      const Vec3& n, const Vec3& r, const Vec3& color, const Material& m,
+                                      const Vec3& light_pos, const Vec3& light_color, std::uint64_t& shadow_rays) {
+    const Vec3 to_light = light_pos - p;
+    const float dist = glm::length(to_light);
+    if (!(dist > 0.0f)) return Vec3(0.0f);
+    const Vec3 l = to_light * (1.0f / dist);
+    if (!(glm::dot(n, l) > 0.0f)) return Vec3(0.0f);
+    const Vec3 origin_to_light = light_pos - origin;
+    const float shadow_len = glm::length(origin_to_light);
+    return light_term_toward(scene, filtered, l, origin, origin_to_light * (1.0f / shadow_len), shadow_len, n, r,
+                             color, m, light_color, shadow_rays);
+}
+
+/// A spot light (spot_light.hpp) is a point light whose color is scaled by spot_factor of the
+/// direction from the light to p; a point outside its cone costs no shadow ray.
+GPURT_HD GPURT_INLINE Vec3 spot_light_term(const SceneView& scene, bool filtered, const Vec3& p, const Vec3& origin,
+                                           const Vec3& n, const Vec3& r, const Vec3& color, const Material& m,
+                                           const SpotLight& light, std::uint64_t& shadow_rays) {
+    const Vec3 from_light = p - light.position;
+    const float dist = glm::length(from_light);
+    if (!(dist > 0.0f)) return Vec3(0.0f);
+    const float f = spot_factor(light, from_light * (1.0f / dist));
+    if (!(f > 0.0f)) return Vec3(0.0f);
+    return light_term(scene, filtered, p, origin, n, r, color, m, light.position, f * light.color, shadow_rays);
+}
+
+/// A directional light (spot_light.hpp): L = −direction everywhere, and the shadow ray runs
+/// to infinity (anything along it casts a shadow).
+GPURT_HD GPURT_INLINE Vec3 directional_light_term(const SceneView& scene, bool filtered, const Vec3& origin,
+                                                  const Vec3& n, const Vec3& r, const Vec3& color, const Material& m,
+                                                  const DirectionalLight& light, std::uint64_t& shadow_rays) {
+    const Vec3 l = -light.direction;
+    return light_term_toward(scene, filtered, l, origin, l, infinity_f(), n, r, color, m, light.color, shadow_rays);
+}
+
 /// local = Σ_lights visible · [C_o ⊙ C_L · max(0, n·L) + k_s · C_L · max(0, R·L)^shininess]
 /// over the point lights, then every area light as its n1 × n2 point lights of color / (n1·n2)
-/// (SPEC §8.3, points from area_light.hpp for the ray tree of `id`). `p` is the hit point, `n`
+/// (SPEC §8.3, points from area_light.hpp for the ray tree of `id`), then the spot and the
+/// directional lights (spot_light.hpp). `p` is the hit point, `n`
 /// the facing (shading) unit normal, `r` the mirror direction of the view ray, `origin` the
 /// offset point P + ε·n where shadow rays start. A light with n·L ≤ 0 adds nothing and costs
 /// no shadow ray. `shadow_rays` is incremented per shadow ray.
@@ -80,6 +115,11 @@ GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const RenderSetti
             }
         }
     }
+    for (std::uint32_t k = 0; k < scene.spot_light_count; ++k)
+        sum += spot_light_term(scene, filtered, p, origin, n, r, color, m, scene.spot_lights[k], shadow_rays);
+    for (std::uint32_t k = 0; k < scene.directional_light_count; ++k)
+        sum += directional_light_term(scene, filtered, origin, n, r, color, m, scene.directional_lights[k],
+                                      shadow_rays);
     return sum;
 }
 

@@ -28,6 +28,8 @@ public:
         d_triangle_shading_.upload(host.triangle_shading, host.triangle_shading_count);
         d_textures_.upload(host.textures, host.texture_count);
         d_texels_.upload(host.texels, host.texel_count);  // textures are uploaded once, as linear texels
+        d_spot_lights_.upload(host.spot_lights, host.spot_light_count);
+        d_directional_lights_.upload(host.directional_lights, host.directional_light_count);
         view_ = host;                       // counts and epsilon from the host view ...
         view_.spheres = d_spheres_.data();  // ... pointers to the device copies
         view_.triangles = d_triangles_.data();
@@ -40,6 +42,8 @@ public:
         view_.triangle_shading = d_triangle_shading_.data();
         view_.textures = d_textures_.data();
         view_.texels = d_texels_.data();
+        view_.spot_lights = d_spot_lights_.data();
+        view_.directional_lights = d_directional_lights_.data();
     }
 
     /// The view kernels trace; its pointers are device pointers, valid while *this lives.
@@ -49,7 +53,8 @@ public:
     std::size_t bytes() const {
         return d_spheres_.bytes() + d_triangles_.bytes() + d_materials_.bytes() + d_lights_.bytes() +
                d_bvh_nodes_.bytes() + d_bvh_prims_.bytes() + d_leaf_prims_.bytes() + d_area_lights_.bytes() +
-               d_triangle_shading_.bytes() + d_textures_.bytes() + d_texels_.bytes();
+               d_triangle_shading_.bytes() + d_textures_.bytes() + d_texels_.bytes() + d_spot_lights_.bytes() +
+               d_directional_lights_.bytes();
     }
 
 private:
@@ -64,6 +69,8 @@ private:
     DeviceBuffer<TriangleShading> d_triangle_shading_;
     DeviceBuffer<Texture> d_textures_;
     DeviceBuffer<Vec3> d_texels_;
+    DeviceBuffer<SpotLight> d_spot_lights_;
+    DeviceBuffer<DirectionalLight> d_directional_lights_;
     SceneView view_{};
 };
 

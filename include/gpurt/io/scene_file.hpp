@@ -214,7 +214,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             GPURT_THROW(InputError, name, line,
                         std::string("the file defines more ") + header_nouns[h] + " than the limit of " +
                             std::to_string(header_limits[h]) +
-                            (h == 0 ? " (point and area lights together)" : ""));
+                            (h == 0 ? " (point, area, spot and directional lights together)" : ""));
         return defined <= header[h];
     };
 
@@ -418,6 +418,30 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                 if (count_defined(defined_lights, 0, object_line)) scene.area_lights.push_back(a);
                 break;
             }
+            case tag_spot_light: {  // spot_light.hpp
+                SpotLight l{};
+                l.position = fields["position"].v[0];
+                l.direction = scene_normalize(fields["direction"].v[0]);
+                l.color = fields["color"].v[0];
+                const float outer = fields["angle"].number;
+                const float inner = fields["inner angle"].set ? fields["inner angle"].number : outer;
+                if (inner > outer)
+                    GPURT_THROW(InputError, name, fields["inner angle"].line,
+                                "spot light inner angle must be <= angle (the outer cone), got " +
+                                    scene_show(fields["inner angle"].text) + " > " + scene_show(fields["angle"].text));
+                const double k = 3.14159265358979323846 / 180.0;
+                l.cos_outer = static_cast<float>(std::cos(outer * k));
+                l.cos_inner = static_cast<float>(std::cos(inner * k));
+                if (count_defined(defined_lights, 0, object_line)) scene.spot_lights.push_back(l);
+                break;
+            }
+            case tag_directional_light: {
+                DirectionalLight l{};
+                l.direction = scene_normalize(fields["direction"].v[0]);
+                l.color = fields["color"].v[0];
+                if (count_defined(defined_lights, 0, object_line)) scene.directional_lights.push_back(l);
+                break;
+            }
             case tag_material: {
                 Material m{};
                 m.shininess = fields["shininess"].number;
@@ -507,8 +531,9 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                             "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(version) + ")" +
                                 (t == "<Mesh>" && version < k_scene_v11
                                      ? std::string("; <Mesh> needs 'scene file version 1.1'")
-                                 : t == "<AreaLight>" && version < k_scene_v12
-                                     ? std::string("; <AreaLight> needs 'scene file version 1.2'")
+                                 : (t == "<AreaLight>" || t == "<SpotLight>" || t == "<DirectionalLight>") &&
+                                           version < k_scene_v12
+                                     ? "; " + std::string(t) + " needs 'scene file version 1.2'"
                                      : scene_suggestion(t, tags)));
             }
             if (tag >= 0)

@@ -46,7 +46,7 @@ struct SceneKey {
 };
 
 /// The block types of SPEC §1 and their keys, in the order the docs list them; <Mesh> from
-/// version 1.1, <AreaLight> from 1.2.
+/// version 1.1, <AreaLight>, <SpotLight> and <DirectionalLight> from 1.2.
 enum SceneTag {
     tag_camera,
     tag_screen,
@@ -56,6 +56,8 @@ enum SceneTag {
     tag_triangle,
     tag_mesh,
     tag_area_light,
+    tag_spot_light,
+    tag_directional_light,
     tag_count
 };
 
@@ -145,6 +147,15 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"color", SceneKind::vec3},
           {"samples", SceneKind::integer_pair},
           {"jitter", SceneKind::on_off, true}}},
+        {"<SpotLight>",
+         "spot light",
+         5,
+         {{"position", SceneKind::vec3},
+          {"direction", SceneKind::vec3},
+          {"color", SceneKind::vec3},
+          {"angle", SceneKind::number},
+          {"inner angle", SceneKind::number, true}}},
+        {"<DirectionalLight>", "directional light", 2, {{"direction", SceneKind::vec3}, {"color", SceneKind::vec3}}},
     };
     return specs[tag];
 }
@@ -312,6 +323,19 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
         case tag_light:
             if (key == "color") nonneg3("light color");
             break;
+        case tag_spot_light:
+        case tag_directional_light: {
+            const char* noun = tag == tag_spot_light ? "spot light" : "directional light";
+            if (key == "color") nonneg3(tag == tag_spot_light ? "spot light color" : "directional light color");
+            if (key == "direction") {
+                const Vec3& v = f.v[0];
+                if (v.x == 0.0f && v.y == 0.0f && v.z == 0.0f)
+                    ctx.fail(std::string(noun) + " direction must be a non-zero vector, got " + got);
+            }
+            if ((key == "angle" || key == "inner angle") && !(f.number >= 0.0f && f.number <= 90.0f))
+                ctx.fail("spot light " + key + " (degrees from the axis) must be in 0..90, got " + got);
+            break;
+        }
         case tag_material:
             if (key == "shininess" || key == "specular") {
                 if (f.number < 0.0f) ctx.fail("material " + key + " must be >= 0, got " + got);

@@ -8,7 +8,9 @@
 #include "gpurt/error.hpp"
 #include "gpurt/scene.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -33,7 +35,7 @@ inline bool scene_nonzero(const Vec3& v) { return v.x != 0.0f || v.y != 0.0f || 
 inline bool scene_needs_v12(const Scene& scene) {
     const RenderSettings& r = scene.settings;
     if (r.samples != 1 || r.jitter || r.seed != 0 || scene_nonzero(r.background) || r.filtered_shadows) return true;
-    if (!scene.area_lights.empty()) return true;
+    if (!scene.area_lights.empty() || !scene.spot_lights.empty() || !scene.directional_lights.empty()) return true;
     for (const Material& m : scene.materials)
         if (m.checker_size > 0.0f || m.flags != 0 || scene_nonzero(m.absorption)) return true;
     for (const Triangle& t : scene.triangles)
@@ -64,7 +66,8 @@ inline std::string scene_to_text(const Scene& scene) {
         }
     std::string s;
     s += v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
-    s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size()) + "\n";
+    s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() +
+                                             scene.directional_lights.size()) + "\n";
     s += "Number of objects: " + std::to_string(scene.spheres.size() + scene.triangles.size()) + "\n";
     s += "Number of materials: " + std::to_string(scene.materials.size()) + "\n\n";
 
@@ -94,6 +97,22 @@ inline std::string scene_to_text(const Scene& scene) {
         s += "samples: " + std::to_string(a.n1) + ", " + std::to_string(a.n2) + "\n";
         if (a.jitter) s += "jitter: on\n";
         s += "<end>\n\n";
+    }
+    for (const SpotLight& l : scene.spot_lights) {
+        const double k = 180.0 / 3.14159265358979323846;
+        s += "<SpotLight>\n";
+        s += "position: " + scene_vec(l.position) + "\n";
+        s += "direction: " + scene_vec(l.direction) + "\n";
+        s += "color: " + scene_vec(l.color) + "\n";
+        s += "angle: " + scene_float(static_cast<float>(std::acos(std::clamp(l.cos_outer, -1.0f, 1.0f)) * k)) + "\n";
+        if (l.cos_inner != l.cos_outer)
+            s += "inner angle: " +
+                 scene_float(static_cast<float>(std::acos(std::clamp(l.cos_inner, -1.0f, 1.0f)) * k)) + "\n";
+        s += "<end>\n\n";
+    }
+    for (const DirectionalLight& l : scene.directional_lights) {
+        s += "<DirectionalLight>\n";
+        s += "direction: " + scene_vec(l.direction) + "\ncolor: " + scene_vec(l.color) + "\n<end>\n\n";
     }
 
     if (!scene.lights.empty()) {
