@@ -54,6 +54,10 @@ find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)  # io/obj.hpp (OBJ meshes)
 find_path(GPURT_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)  # io/exr.hpp (.exr output; Debian: libopenexr-dev)
+# io/gltf.hpp (glTF 2.0 models): Debian's libtinygltf-dev ships tinygltf compiled, as
+# libtinygltf.so with its JSON parser and stb_image inside; <tiny_gltf.h> then only declares.
+find_package(TinyGLTF CONFIG REQUIRED)
+find_path(GPURT_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 
 # Sanitized build (docs/robustness.md): every C++ compile and link of this project, any
 # sanitizer report fails the program (no recovery).
@@ -74,7 +78,7 @@ endif()
 # ---- the header-only library -----------------------------------------------------------
 # gpurt::core: the GPURT_HD core (math, geometry, camera, shading, traversal, the pixel
 # path, the scene model), GLM only. gpurt::io: the readers and writers of include/gpurt/io/
-# (tinyobjloader, stb). gpurt::gpurt: both, with the threads of the CPU renderer and the
+# (tinyobjloader, tinygltf, stb). gpurt::gpurt: both, with the threads of the CPU renderer and the
 # BVH builder (cpu/, render/) and the CUDA layer (cuda/, for nvcc). docs/design.md says
 # which header is in which.
 include(GNUInstallDirs)  # before the targets: their INSTALL_INTERFACE names CMAKE_INSTALL_INCLUDEDIR
@@ -94,7 +98,7 @@ add_library(gpurt_io INTERFACE)
 add_library(gpurt::io ALIAS gpurt_io)
 set_target_properties(gpurt_io PROPERTIES EXPORT_NAME io)
 target_include_directories(gpurt_io SYSTEM INTERFACE $<BUILD_INTERFACE:${GPURT_STB_INCLUDE_DIR}>)
-target_link_libraries(gpurt_io INTERFACE gpurt_core tinyobjloader::tinyobjloader)
+target_link_libraries(gpurt_io INTERFACE gpurt_core tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF)
 
 add_library(gpurt INTERFACE)
 add_library(gpurt::gpurt ALIAS gpurt)

@@ -50,7 +50,7 @@ void check_output_path(const RenderOptions& opt) { resolve_output_options(opt.ou
 
 bool is_obj_path(const std::string& path);
 
-/// The output flags in effect: a quick look (an OBJ model, no scene file) is written
+/// The output flags in effect: a quick look (an OBJ or glTF model, no scene file) is written
 /// sRGB-encoded unless --encoding says otherwise (a picture for a screen); a scene file keeps
 /// the thesis's linear bytes (SPEC §8.7).
 OutputFlags output_flags(const RenderOptions& opt) {
@@ -154,8 +154,10 @@ std::string fetch_hint(const std::string& scene_path, const std::string& message
     return "; this mesh is not in the repository: run " + script + " to fetch it";
 }
 
-/// True for a path ending in ".obj" (any case): `gpurt render model.obj` renders a quick look.
+/// True for a path ending in ".obj", ".gltf" or ".glb" (any case): `gpurt render model.obj`
+/// (or model.glb) renders a quick look.
 bool is_obj_path(const std::string& path) {
+    if (is_gltf_path(path)) return true;
     if (path.size() < 4) return false;
     std::string ext = path.substr(path.size() - 4);
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -243,7 +245,7 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     SceneReadOptions read_opt;
     read_opt.control.cancel = [] { return interrupt_signal() != 0; };
     try {
-        p.scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path, 1280, 720, read_opt.control)
+        p.scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path, 1280, 720, read_opt.control, &warnings)
                                               : read_scene_file(opt.scene_path, &warnings, read_opt);
     } catch (const Cancelled&) {
         return interrupt_signal();

@@ -148,6 +148,17 @@ struct Tri {
 struct Lamp {
     V3 pos, color;
 };
+/// docs/scene-format.md, <SpotLight>: a point light times t², t = clamp((cos θ − cos outer) /
+/// (cos inner − cos outer), 0, 1), θ the angle between the axis and the way to the point; a
+/// hard edge (1 inside, 0 outside) when the angles are equal.
+struct SpotLamp {
+    V3 pos, axis, color;  // axis unit
+    double outer_deg = 45, inner_deg = 45;
+};
+/// <DirectionalLight>: light travelling along unit `dir`, from infinitely far.
+struct SunLamp {
+    V3 dir, color;
+};
 /// SPEC §8.3: shades as n1·n2 point lights of color/(n1·n2).
 struct AreaLamp {
     V3 corner, edge1, edge2, color;
@@ -173,6 +184,8 @@ struct World {
     std::vector<Mat> mats;
     std::vector<Lamp> lamps;
     std::vector<AreaLamp> area_lamps;
+    std::vector<SpotLamp> spot_lamps;
+    std::vector<SunLamp> sun_lamps;
     std::vector<Texture> textures;
     double eps = 0;  // 1e-4 × diagonal of the primitives' bounding box (SPEC §2)
 };
@@ -447,6 +460,16 @@ inline World parse_world(const std::string& text, const std::string& name = "") 
             w.filtered_shadows = raw("shadows") && *raw("shadows") == "filtered";
         } else if (tag == "<Light>") {
             w.lamps.push_back({v3(get("position")), v3(get("color"))});
+        } else if (tag == "<SpotLight>") {
+            SpotLamp l;
+            l.pos = v3(get("position"));
+            l.axis = unit(v3(get("direction")));
+            l.color = v3(get("color"));
+            l.outer_deg = get("angle").at(0);
+            l.inner_deg = raw("inner angle") ? get("inner angle").at(0) : l.outer_deg;
+            w.spot_lamps.push_back(l);
+        } else if (tag == "<DirectionalLight>") {
+            w.sun_lamps.push_back({unit(v3(get("direction"))), v3(get("color"))});
         } else if (tag == "<AreaLight>") {
             AreaLamp a;
             a.corner = v3(get("corner"));
@@ -689,7 +712,10 @@ public:
     double visibility(V3 from, V3 to, Path* path = nullptr) const {
         const V3 delta = to - from;
         const double dist = len(delta);
-        const V3 d = (1.0 / dist) * delta;
+        return visibility_along(from, (1.0 / dist) * delta, dist, path);
+    }
+    /// From `from` along unit d up to dist (1e300: to infinity, a directional light).
+    double visibility_along(V3 from, V3 d, double dist, Path* path = nullptr) const {
         if (!w_.filtered_shadows) {
             const bool blocked = nearest(from, d, dist).index >= 0;
             if (path) path->add(blocked ? 0xB10Cu : 0x11u);
@@ -868,6 +894,32 @@ private:
                     shade_point(q, cl, p, above, ns, refl, color, m, local, path, any_shadow);
                 }
             }
+        }
+        const double deg = 3.14159265358979323846 / 180.0;
+        for (const SpotLamp& l : w_.spot_lamps) {
+            const double c = dot(unit(p - l.pos), l.axis);
+            const double co = std::cos(l.outer_deg * deg), ci = std::cos(l.inner_deg * deg);
+            double f;
+            if (ci > co) {
+                const double t = std::min(1.0, std::max(0.0, (c - co) / (ci - co)));
+                f = t * t;
+            } else {
+                f = c >= co ? 1.0 : 0.0;
+            }
+            path.add(f > 0 ? 0x5907u : 0x5900u);
+            if (f > 0) shade_point(l.pos, f * l.color, p, above, ns, refl, color, m, local, path, any_shadow);
+        }
+        for (const SunLamp& l : w_.sun_lamps) {
+            const V3 to = -1.0 * l.dir;
+            if (!(dot(ns, to) > 0)) {
+                path.add(0xBAC4u);
+                continue;
+            }
+            const double vis = visibility_along(above, to, 1e300, &path);
+            if (vis < 1) any_shadow = true;
+            if (vis == 0) continue;
+            local = local + vis * (dot(ns, to) * mul(color, l.color) +
+                                   (m.specular * std::pow(std::max(0.0, dot(refl, to)), m.shininess)) * l.color);
         }
 
         // Branch weights (SPEC §5, §8.6 Fresnel).

@@ -314,7 +314,7 @@ TEST(SceneMesh, DuplicateKey) {
 
 TEST(SceneMesh, OtherValueErrors) {
     EXPECT_EQ(error_of(scene_with("<Mesh>\nfile:\nmaterial: 1\n<end>\n")),
-              k_name + ":36: mesh file must name an OBJ file");
+              k_name + ":36: mesh file must name an OBJ or glTF file");
     EXPECT_EQ(error_of(scene_with("<Mesh>\nfile: tetra.obj\nmaterial: 1\ncolor: -1, 0, 0\n<end>\n")),
               k_name + ":38: mesh color components must be >= 0, got -1, 0, 0");
     EXPECT_EQ(error_of(scene_with("<Mesh>\nfile: tetra.obj\nmaterial: 1\nrotation: 90, 0\n<end>\n")),

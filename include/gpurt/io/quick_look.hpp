@@ -1,39 +1,25 @@
 #pragma once
 /// \file io/quick_look.hpp
-/// The scene of `gpurt render model.obj`: a mesh on its own, framed by a default camera,
+/// The scene of `gpurt render model.obj` (or model.glb, model.gltf): a mesh on its own, framed by a default camera,
 /// lit by two lights, standing on a slightly reflective floor. A quick look at a model, with
 /// no scene file to write. It uses what scene format 1.2 gives: smooth shading (the model's
 /// normals, or normals computed from its faces), 2 × 2 samples a pixel; the program writes it
 /// sRGB-encoded (docs/cli.md).
+#include "gpurt/io/gltf.hpp"
 #include "gpurt/io/obj.hpp"
 #include "gpurt/scene.hpp"
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace gpurt {
 
-/// Builds the quick-look scene around the triangles of OBJ file `path`: 1280×720 (or
-/// width × height), depth 2, 2 × 2 samples, smooth shading, vertical field of view 40°,
-/// looking at the model's bounding box centre from its front — +z, the side OBJ and glTF
-/// models face by convention — in a three-quarter view (30° to the right, 20° above), the
-/// whole bounding sphere in view.
-/// `control` can cancel the read (Cancelled); errors are load_obj's.
-inline Scene quick_look_scene(const std::string& path, int width = 1280, int height = 720,
-                              const ReadControl& control = {}) {
-    Scene scene;
-    // 1: the model (plastic), 2: the floor (a dim mirror).
-    scene.materials.push_back(Material{40.0f, 0.4f, 0.0f, 1.0f, 0.0f});
-    scene.materials.push_back(Material{20.0f, 0.2f, 0.3f, 1.0f, 0.0f});
-    ObjLoadOptions opt;
-    opt.material = 0;
-    opt.color = Vec3(0.75f, 0.72f, 0.68f);
-    opt.max_triangles = k_max_objects - 2;
-    opt.control = control;
-    opt.opened_files = &scene.input_files;
-    opt.smooth = true;
-    scene.triangles = load_obj(path, opt, &scene.triangle_shading, 0);
+namespace detail {
 
+/// Frames the quick look around the scene's triangles (the model's): unless `keep_camera`,
+/// the camera of quick_look_scene; the floor; unless the scene has lights, the two lights.
+inline void frame_quick_look(Scene& scene, int width, int height, bool keep_camera) {
     Aabb box = Aabb::empty();
     for (const Triangle& t : scene.triangles) {
         box.extend(t.a);
@@ -43,25 +29,27 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     const Vec3 c = box.center(), h = 0.5f * box.extent();
     const float radius = std::max(glm::length(h), 1e-6f);
 
-    // Camera: from the front (+z), 30° to the right and 20° above, far enough that the
-    // bounding sphere fits the smaller field of view.
-    const float aspect = static_cast<float>(width) / static_cast<float>(height);
     const float deg = 3.14159265358979f / 180.0f;
     const float half_fov = 20.0f * deg;
-    const float fit = radius / std::sin(std::min(half_fov, std::atan(std::tan(half_fov) * aspect)));
-    const float elev = 20.0f * deg, azim = 30.0f * deg;
-    const Vec3 d =
-        glm::normalize(Vec3(-std::sin(azim) * std::cos(elev), -std::sin(elev), -std::cos(azim) * std::cos(elev)));
-    const Vec3 right = glm::normalize(glm::cross(d, Vec3(0.0f, 1.0f, 0.0f)));
-    const Vec3 up = glm::cross(right, d);
     Camera& cam = scene.camera;
-    cam.position = c - 1.05f * fit * d;
-    cam.dir = d;
-    cam.up = up;
-    cam.right = right;
     cam.width = width;
     cam.height = height;
-    cam.zoom = 0.5f * static_cast<float>(height) / std::tan(half_fov);
+    if (!keep_camera) {
+        // Camera: from the front (+z), 30° to the right and 20° above, far enough that the
+        // bounding sphere fits the smaller field of view.
+        const float aspect = static_cast<float>(width) / static_cast<float>(height);
+        const float fit = radius / std::sin(std::min(half_fov, std::atan(std::tan(half_fov) * aspect)));
+        const float elev = 20.0f * deg, azim = 30.0f * deg;
+        const Vec3 d = glm::normalize(
+            Vec3(-std::sin(azim) * std::cos(elev), -std::sin(elev), -std::cos(azim) * std::cos(elev)));
+        const Vec3 right = glm::normalize(glm::cross(d, Vec3(0.0f, 1.0f, 0.0f)));
+        const Vec3 up = glm::cross(right, d);
+        cam.position = c - 1.05f * fit * d;
+        cam.dir = d;
+        cam.up = up;
+        cam.right = right;
+        cam.zoom = 0.5f * static_cast<float>(height) / std::tan(half_fov);
+    }
     scene.settings.depth = 2;
     scene.settings.samples = 4;  // 2 × 2, not jittered: the same image every time
 
@@ -80,9 +68,72 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     scene.triangles.push_back(f1);
 
     // One white light above, to the front right; a fainter fill light to the left.
-    scene.lights.push_back(PointLight{c + radius * Vec3(2.0f, 4.0f, 3.0f), Vec3(0.9f)});
-    scene.lights.push_back(PointLight{c + radius * Vec3(-3.0f, 2.0f, 2.0f), Vec3(0.3f)});
+    if (scene.lights.empty() && scene.spot_lights.empty() && scene.directional_lights.empty()) {
+        scene.lights.push_back(PointLight{c + radius * Vec3(2.0f, 4.0f, 3.0f), Vec3(0.9f)});
+        scene.lights.push_back(PointLight{c + radius * Vec3(-3.0f, 2.0f, 2.0f), Vec3(0.3f)});
+    }
     scene.epsilon = scene_epsilon(scene.spheres, scene.triangles);
+}
+
+}  // namespace detail
+
+/// Builds the quick-look scene around the triangles of OBJ file `path`: 1280×720 (or
+/// width × height), depth 2, 2 × 2 samples, smooth shading, vertical field of view 40°,
+/// looking at the model's bounding box centre from its front — +z, the side OBJ and glTF
+/// models face by convention — in a three-quarter view (30° to the right, 20° above), the
+/// whole bounding sphere in view. A `.gltf` or `.glb` file (io/gltf.hpp) brings its own
+/// materials (after the two of the quick look), lights and first perspective camera; the
+/// quick look's lights and camera stand in where it has none. Its warnings go to `*warnings`.
+/// `control` can cancel the read (Cancelled); errors are load_obj's or load_gltf's.
+inline Scene quick_look_scene(const std::string& path, int width = 1280, int height = 720,
+                              const ReadControl& control = {}, std::vector<std::string>* warnings = nullptr) {
+    Scene scene;
+    // 1: the model (plastic), 2: the floor (a dim mirror).
+    scene.materials.push_back(Material{40.0f, 0.4f, 0.0f, 1.0f, 0.0f});
+    scene.materials.push_back(Material{20.0f, 0.2f, 0.3f, 1.0f, 0.0f});
+    const Vec3 model_color(0.75f, 0.72f, 0.68f);
+    if (is_gltf_path(path)) {
+        GltfLoadOptions opt;
+        opt.max_triangles = k_max_objects - 2;
+        opt.control = control;
+        opt.opened_files = &scene.input_files;
+        const GltfModel model = load_gltf(path, opt);
+        if (model.light_count() > k_max_lights)
+            GPURT_THROW(InputError, path, 0,
+                        "the model has " + std::to_string(model.light_count()) + " lights, more than the limit of " +
+                            std::to_string(k_max_lights));
+        if (scene.materials.size() + model.materials.size() > k_max_materials)
+            GPURT_THROW(InputError, path, 0, "the model has more materials than the limit of " +
+                                                 std::to_string(k_max_materials));
+        if (scene.texels.size() + model.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, path, 0, "the model's textures have more than " +
+                                                 std::to_string(k_max_scene_texels) + " texels together");
+        const auto base = static_cast<std::uint32_t>(scene.materials.size());
+        scene.materials.insert(scene.materials.end(), model.materials.begin(), model.materials.end());
+        append_gltf_to_scene(scene, model, base, 0, model_color, false);
+        if (warnings) warnings->insert(warnings->end(), model.warnings.begin(), model.warnings.end());
+        if (model.camera.set) {
+            Camera cam{};
+            const Vec3 right = glm::normalize(glm::cross(model.camera.dir, model.camera.up));
+            cam.position = model.camera.position;
+            cam.dir = model.camera.dir;
+            cam.up = glm::cross(right, model.camera.dir);
+            cam.right = right;
+            cam.zoom = 0.5f * static_cast<float>(height) / std::tan(0.5f * model.camera.yfov);
+            scene.camera = cam;
+        }
+        detail::frame_quick_look(scene, width, height, model.camera.set);
+        return scene;
+    }
+    ObjLoadOptions opt;
+    opt.material = 0;
+    opt.color = model_color;
+    opt.max_triangles = k_max_objects - 2;
+    opt.control = control;
+    opt.opened_files = &scene.input_files;
+    opt.smooth = true;
+    scene.triangles = load_obj(path, opt, &scene.triangle_shading, 0);
+    detail::frame_quick_look(scene, width, height, false);
     return scene;
 }
 

@@ -12,6 +12,7 @@
 /// from the table of io/scene_keys.hpp, the file from io/read_file.hpp, meshes from io/obj.hpp.
 /// Host-only: it uses std containers and exceptions and never prints.
 #include "gpurt/error.hpp"
+#include "gpurt/io/gltf.hpp"
 #include "gpurt/io/obj.hpp"
 #include "gpurt/io/read_file.hpp"
 #include "gpurt/scene.hpp"
@@ -199,6 +200,11 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
     std::map<FileId, std::shared_ptr<const ObjMesh>> meshes;  // each OBJ file parsed once
     MtlCache mtl_cache;                                       // and each MTL file
     std::map<FileId, std::uint32_t> texture_ids;              // and each texture (its index)
+    std::map<FileId, std::shared_ptr<const GltfAsset>> gltf_assets;  // each glTF file read once
+    // The materials of glTF meshes join the scene's after all of its own (whose numbers the
+    // file fixes): until then their triangles carry k_gltf_pending | index in gltf_materials.
+    constexpr std::uint32_t k_gltf_pending = 0x80000000u;
+    std::vector<Material> gltf_materials;
     // The look-at camera (SPEC §8.0) is made at the end, when <Screen> has given the height.
     struct LookAt {
         bool set = false;
@@ -269,6 +275,53 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         }
     };
 
+    // A <Mesh> of a glTF file (io/gltf.hpp; version 1.2): read once per file, placed by the
+    // mesh transform on top of its nodes' transforms, with its own materials, textures and lights.
+    auto place_gltf_mesh = [&](std::uint32_t material, const ObjLoadOptions& obj_opt, const std::string& path,
+                               const std::string& file) {
+        const SceneField& file_field = fields["file"];
+        if (version < k_scene_v12)
+            GPURT_THROW(InputError, name, file_field.line, "a glTF mesh needs 'scene file version 1.2'");
+        if (fields["texture"].set)
+            GPURT_THROW(InputError, name, fields["texture"].line,
+                        "mesh texture is for OBJ meshes: a glTF model brings its own textures");
+        GltfLoadOptions opt;
+        opt.transform = obj_opt.transform;
+        opt.smooth = !fields["smooth"].set || fields["smooth"].integer != 0;
+        opt.control = options.control;
+        opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.object_count());
+        opt.opened_files = &scene.input_files;
+        const std::string where = "cannot load mesh " + scene_quote(file) + ": ";
+        GltfModel model;
+        try {
+            InputFile gltf(path, detail::gltf_spec());
+            std::shared_ptr<const GltfAsset>& asset = gltf_assets[gltf.id()];
+            if (!asset)
+                asset = std::make_shared<const GltfAsset>(
+                    parse_gltf_file(gltf, path, options.control, opt.opened_files));
+            model = place_gltf(*asset, opt);
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, name, file_field.line, where + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, name + ":" + std::to_string(file_field.line) + ": " + where + e.what());
+        }
+        if (scene.texels.size() + model.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, name, file_field.line,
+                        where + "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
+                            " texels together (the limit)");
+        if (gltf_materials.size() + model.materials.size() > k_max_materials)
+            GPURT_THROW(InputError, name, file_field.line,
+                        where + "the glTF meshes have more materials than the limit of " +
+                            std::to_string(k_max_materials));
+        const auto pending_base = static_cast<std::uint32_t>(gltf_materials.size());
+        gltf_materials.insert(gltf_materials.end(), model.materials.begin(), model.materials.end());
+        append_gltf_to_scene(scene, model, k_gltf_pending | pending_base, material, obj_opt.color,
+                             obj_opt.override_color);
+        if (warnings)
+            for (const std::string& w : model.warnings)
+                warnings->push_back(name + ":" + std::to_string(file_field.line) + ": " + w);
+    };
+
     // A <Mesh>: its OBJ file is opened to learn its identity (device and inode), parsed the
     // first time and placed from the parsed copy every time, however it is spelled.
     auto place_mesh = [&](std::uint32_t material) {
@@ -285,9 +338,13 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         if (fields["scale"].set) opt.transform.scale = fields["scale"].v[0];
         if (fields["rotation"].set) opt.transform.rotation_deg = fields["rotation"].v[0];
         opt.smooth = fields["smooth"].set && fields["smooth"].integer != 0;
-        if (fields["texture"].set) opt.texture = load_texture(fields["texture"]);
         const std::string file(file_field.text);
         const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
+        if (is_gltf_path(file)) {
+            place_gltf_mesh(material, opt, path, file);
+            return;
+        }
+        if (fields["texture"].set) opt.texture = load_texture(fields["texture"]);
         opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.object_count());
         const std::string where = "cannot load mesh " + scene_quote(file) + ": ";
         std::vector<Triangle> tris;
@@ -668,6 +725,26 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                             (defined_materials ? scene_plural(defined_materials, "material", "materials") + " (1.." +
                                                      std::to_string(defined_materials) + ")"
                                                : std::string("no materials")));
+    if (!gltf_materials.empty()) {  // the glTF meshes' materials, after the file's own
+        const std::size_t base = scene.materials.size();
+        if (base + gltf_materials.size() > k_max_materials)
+            GPURT_THROW(InputError, name, 0,
+                        "the scene has " + std::to_string(base) + " materials and its glTF meshes " +
+                            std::to_string(gltf_materials.size()) + ", more than the limit of " +
+                            std::to_string(k_max_materials) + " together");
+        scene.materials.insert(scene.materials.end(), gltf_materials.begin(), gltf_materials.end());
+        for (Triangle& t : scene.triangles)
+            if (t.material & k_gltf_pending) t.material = (t.material & ~k_gltf_pending) + static_cast<std::uint32_t>(base);
+    }
+    {
+        const std::size_t lights = scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() +
+                                   scene.directional_lights.size();
+        if (lights > k_max_lights)
+            GPURT_THROW(InputError, name, 0,
+                        "the scene has " + std::to_string(lights) +
+                            " lights (its glTF meshes' lights included), more than the limit of " +
+                            std::to_string(k_max_lights));
+    }
     // Meshes add many triangles per object; spheres and triangles read after a mesh could
     // still push the total past the limit.
     if (scene.object_count() > k_max_objects)

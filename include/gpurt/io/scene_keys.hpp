@@ -360,7 +360,7 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
                 const Vec3& v = f.v[0];
                 if (!(v.x > 0.0f && v.y > 0.0f && v.z > 0.0f)) ctx.fail("mesh scale must be > 0, got " + got);
             }
-            if (key == "file" && f.text.empty()) ctx.fail("mesh file must name an OBJ file");
+            if (key == "file" && f.text.empty()) ctx.fail("mesh file must name an OBJ or glTF file");
             if (key == "texture" && f.text.empty()) ctx.fail("mesh texture must name a PNG or JPEG file");
             break;
         case tag_sphere:
