@@ -3,6 +3,8 @@
 #   fuzz_obj    load_obj + tinyobjloader (compiled from its header, instrumented)
 #   fuzz_mtl    MTL libraries: the input as m.mtl beside a fixed OBJ, through load_obj
 #   fuzz_args   the gpurt command line (cli/command_line.cpp, render's and bench's options)
+#   fuzz_gltf   parse_gltf_file + place_gltf (io/gltf.hpp) + tinygltf (compiled from its header,
+#               instrumented, with nlohmann-json3-dev's parser)
 # Each is also a ctest that replays its corpus in fuzz/corpus/<target> once.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GPURT_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
@@ -17,7 +19,7 @@ find_package(CLI11 CONFIG REQUIRED)
 set(fuzz_args_sources
   ${PROJECT_SOURCE_DIR}/cli/command_line.cpp ${PROJECT_SOURCE_DIR}/cli/arguments.cpp
   ${PROJECT_SOURCE_DIR}/cli/render_options.cpp ${PROJECT_SOURCE_DIR}/bench/bench_options.cpp)
-foreach(target scene obj mtl args)
+foreach(target scene obj mtl args gltf)
   add_executable(fuzz_${target} fuzz_${target}.cpp ${fuzz_${target}_sources})
   target_compile_options(fuzz_${target} PRIVATE ${GPURT_FUZZ_FLAGS})
   target_link_options(fuzz_${target} PRIVATE ${GPURT_FUZZ_FLAGS})

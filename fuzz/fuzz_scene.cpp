@@ -5,6 +5,10 @@
 // exception, a broken invariant) is a finding. docs/robustness.md says how to run it.
 // tinyobjloader is compiled here from its header (instrumented), for the <Mesh> path.
 #define TINYOBJLOADER_IMPLEMENTATION
+// tinygltf too (a <Mesh> may name a glTF file), as fuzz_gltf.cpp compiles it.
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
 #include "gpurt/io/scene_file.hpp"
 
 #include <cmath>
@@ -33,7 +37,8 @@ void check(const gpurt::Scene& s) {
     if (s.camera.width < 1 || s.camera.width > k_max_image_side) broken("width");
     if (s.camera.height < 1 || s.camera.height > k_max_image_side) broken("height");
     if (s.settings.depth < 0 || s.settings.depth > k_max_depth) broken("depth");
-    if (s.lights.size() + s.area_lights.size() > k_max_lights) broken("light count");
+    if (s.lights.size() + s.area_lights.size() + s.spot_lights.size() + s.directional_lights.size() > k_max_lights)
+        broken("light count");
     if (sample_grid_side(s.settings.samples) == 0) broken("samples");
     if (!finite3(s.settings.background) || s.settings.background.x < 0.0f || s.settings.background.y < 0.0f ||
         s.settings.background.z < 0.0f)

@@ -6,13 +6,15 @@
 #              names: fuzz_scene refuses inputs with a '/') and version-1.2 scenes using every
 #              new key and block (fuzz/meshes/uv.obj and tex.png for smooth and texture);
 #   OUT/obj    fuzz/meshes/*.obj (with its MTL after a "#MTL" line), hand-made small OBJ files
-#              with the features tinyobjloader parses, and the first 8 KiB of the shared meshes.
+#              with the features tinyobjloader parses, and the first 8 KiB of the shared meshes;
+#   OUT/gltf   the glTF files of tests/unit/data/gltf (every feature and error of io/gltf.hpp,
+#              buffers as data URIs) and scenes/meshes/crate.glb (a .glb with an image).
 # The fuzzers then minimize these into fuzz/corpus/ (docs/robustness.md, "Fuzzing").
 set -euo pipefail
 dump=${1:?usage: make_seed_corpus.sh DUMP_UNIT_CASES OUT}
 out=${2:?usage: make_seed_corpus.sh DUMP_UNIT_CASES OUT}
 src=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-mkdir -p "$out/scene" "$out/obj"
+mkdir -p "$out/scene" "$out/obj" "$out/gltf"
 
 # ---- scenes ----
 for f in "$src"/scenes/*.txt "$src"/tests/cli/data/*; do
@@ -145,4 +147,7 @@ for m in suzanne teapot cow spot; do
     f="$src/../shared/meshes/$m.obj"
     [[ -f $f ]] && head -c 8192 "$f" >"$out/obj/shared_${m}_head.obj"
 done
-echo "seeds: $(ls "$out/scene" | wc -l) scenes, $(ls "$out/obj" | wc -l) OBJ files in $out"
+# ---- glTF ----
+cp "$src"/tests/unit/data/gltf/*.gltf "$src/scenes/meshes/crate.glb" "$out/gltf/"
+
+echo "seeds: $(ls "$out/scene" | wc -l) scenes, $(ls "$out/obj" | wc -l) OBJ files, $(ls "$out/gltf" | wc -l) glTF files in $out"

@@ -256,6 +256,12 @@ inline GltfAsset parse_gltf_file(InputFile& file, const std::string& path, const
     bool ktx2 = st.ktx2 || used("KHR_texture_basisu");
     for (const tinygltf::Image& img : m.images) ktx2 = ktx2 || img.mimeType == "image/ktx2";
     if (ktx2) missing.emplace_back("KTX2 images");
+    bool emissive = false;  // shaded by its base color only: gpurt's materials do not emit
+    for (const tinygltf::Material& mat : m.materials) {
+        emissive = emissive || mat.emissiveTexture.index >= 0;
+        for (double e : mat.emissiveFactor) emissive = emissive || e != 0.0;
+    }
+    if (emissive) missing.emplace_back("emission (emissiveFactor, emissiveTexture)");
     if (!missing.empty()) {
         std::string line = path + ": warning: not supported, left out: ";
         for (std::size_t i = 0; i < missing.size(); ++i) line += (i ? ", " : "") + missing[i];
