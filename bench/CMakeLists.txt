@@ -28,3 +28,6 @@ if(GPURT_HAS_CUDA)
 endif()
 add_executable(gpurt_bvh_build bvh_build.cpp)
 target_link_libraries(gpurt_bvh_build PRIVATE gpurt::gpurt gpurt_warnings)
+# glTF against OBJ load time of one mesh (issue 14; docs/performance.md).
+add_executable(gpurt_load_gltf load_gltf.cpp)
+target_link_libraries(gpurt_load_gltf PRIVATE gpurt::gpurt gpurt_warnings)

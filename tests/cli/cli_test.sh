@@ -449,6 +449,66 @@ test_quick_look() {
     true
 }
 
+# The quick look of a glTF model (issue 14): .glb and .gltf alike, sRGB-encoded, 2 x 2 samples,
+# the model's own textured material; the unsupported features named in one warning line.
+test_gltf_quick_look() {
+    local meshes=$SOURCE_DIR/scenes/meshes gltf=$SOURCE_DIR/tests/unit/data/gltf
+    run render "$meshes/crate.glb" -o glb.png --size 40x30 --stats --device cpu
+    expect_rc 0
+    expect_stdout_has "8-bit srgb" "14 triangles" "2 lights"
+    grep -Eq '^rays +primary +4800$' stdout.txt || fail "expected 40*30*4 primary rays: $(grep primary stdout.txt)"
+    [[ ! -s stderr.txt ]] || fail "unexpected stderr: $(cat stderr.txt)"
+    run render "$meshes/crate.gltf" -o gltf.png --size 40x30 --device cpu
+    expect_rc 0
+    cmp -s glb.png gltf.png || fail "the .glb and the .gltf of the crate render differently"
+    # The file's camera and lights (lights_camera.gltf has three) replace the quick look's.
+    run render "$gltf/lights_camera.gltf" -o lc.png --size 40x30 --device cpu
+    expect_rc 0
+    run render "$gltf/unsupported.gltf" -o u.png --size 40x30 --device cpu
+    expect_rc 0
+    [[ $(wc -l <stderr.txt) == 1 ]] || fail "expected one warning line, got: $(cat stderr.txt)"
+    expect_stderr_matches "^gpurt: .*unsupported.gltf: warning: not supported, left out: Draco mesh compression, meshopt compression, skins, morph targets, sparse accessors, KTX2 images$"
+    [[ -f u.png ]] || fail "u.png was not written"
+    run render "$gltf/modes.gltf" -o m.png --size 40x30 --device cpu -q
+    expect_rc 0
+    [[ ! -s stderr.txt ]] || fail "-q did not silence the warning"
+    true
+}
+
+# Malformed glTF models: one error line "gpurt: FILE: message", exit 2, no image.
+test_gltf_errors() {
+    local gltf=$SOURCE_DIR/tests/unit/data/gltf f
+    for f in bad_index bad_missing_bin bad_accessor bad_nan bad_inf bad_cycle bad_mesh_index bad_json; do
+        run render "$gltf/$f.gltf" -o bad.png --size 40x30 --device cpu
+        expect_rc 2
+        expect_one_error_line
+        expect_stderr_matches "^gpurt: $gltf/$f.gltf: "
+        expect_no_file bad.png
+    done
+    printf 'glTF\002\000\000\000' >trunc.glb  # a .glb cut off after its magic and version
+    run render trunc.glb -o bad.png --device cpu
+    expect_rc 2
+    expect_one_error_line
+    expect_stderr_matches "^gpurt: trunc.glb: cannot read glTF: "
+    expect_no_file bad.png
+    # Refused as an output: the image a .gltf reads is one of the inputs, and stays as it was.
+    cp "$SOURCE_DIR/scenes/meshes/crate.gltf" "$SOURCE_DIR/scenes/meshes/crate.bin" "$SOURCE_DIR/scenes/meshes/crate.png" .
+    run render crate.gltf -o crate.png --device cpu
+    expect_rc 2
+    expect_stderr_matches "is the input file"
+    cmp -s crate.png "$SOURCE_DIR/scenes/meshes/crate.png" || fail "the texture was overwritten"
+    true
+}
+
+# scenes/gltf.txt: two glTF crates by <Mesh>, a spot and a directional light.
+test_gltf_scene() {
+    run render "$SOURCE_DIR/scenes/gltf.txt" -o s.png --size 80x60 --stats --device cpu
+    expect_rc 0
+    expect_stdout_has "26 triangles"
+    [[ ! -s stderr.txt ]] || fail "unexpected stderr: $(cat stderr.txt)"
+    true
+}
+
 test_depth_and_stats() {
     run render "$DATA/small.txt" -o d0.png --size 40x30 --depth 0 --stats
     expect_rc 0

@@ -13,6 +13,9 @@ namespace golden {
 struct Case {
     const char* name;   ///< scenes/<name>.txt and tests/golden/ref/<name>.png
     int width, height;  ///< render size: half of the scene's own, to keep the test fast
+    /// The scene the independent tracer reads instead (tests/golden/twins/<twin>.txt), where
+    /// the scene uses what it cannot read: the same picture in the features it can.
+    const char* twin = nullptr;
 };
 
 inline constexpr Case k_cases[] = {
@@ -28,6 +31,9 @@ inline constexpr Case k_cases[] = {
     {"checker", 200, 150},
     {"texture", 200, 150},
     {"glass", 240, 150},
+    // A glTF 2.0 model (issue 14): the independent tracer reads its twin, the same crate as an
+    // OBJ with the texture and the <Material> that the glTF material maps to.
+    {"gltf", 200, 150, "gltf"},
 };
 
 /// The scene's view at another image size, as the CLI's --size does it: the zoom (in
@@ -42,6 +48,10 @@ inline std::string scene_path(const std::string& source_dir, const Case& c) {
     return source_dir + "/scenes/" + c.name + ".txt";
 }
 
+/// The scene the independent tracer reads for `c`.
+inline std::string independent_scene_path(const std::string& source_dir, const Case& c) {
+    return c.twin ? source_dir + "/tests/golden/twins/" + c.twin + ".txt" : scene_path(source_dir, c);
+}
 inline std::string ref_path(const std::string& source_dir, const Case& c) {
     return source_dir + "/tests/golden/ref/" + c.name + ".png";
 }

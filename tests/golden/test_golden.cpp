@@ -102,7 +102,7 @@ protected:
             return true;
         };
         independent::World w =
-            independent::resized(independent::load_world(golden::scene_path(k_source_dir, c)), c.width, c.height);
+            independent::resized(independent::load_world(golden::independent_scene_path(k_source_dir, c)), c.width, c.height);
         independent::image_decoder() = nullptr;
         return w;
     }
