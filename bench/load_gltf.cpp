@@ -4,8 +4,10 @@
 // indices, no normals, as the OBJ has none) and read back through load_gltf, as
 // `gpurt render model.glb` reads it (normals computed too). Each load is timed whole (file
 // read, parse, placement, normals), median and minimum of N runs; both must give the same
-// triangles.
-//   load_gltf MESH.obj [RUNS] [--keep FILE.glb]   (default 5 runs; the .glb goes to /tmp)
+// triangles. With --copies K (K > 1) the mesh is first repeated K times side by side (the
+// dragon's 871,414 triangles twice make 1.74 million) and written as an OBJ too, so that both
+// files hold the same K copies.
+//   load_gltf MESH.obj [RUNS] [--copies K] [--keep FILE.glb]   (5 runs; the files go to /tmp)
 #include "gpurt/io/gltf.hpp"
 #include "gpurt/io/obj.hpp"
 
@@ -96,6 +98,31 @@ Timing time_runs(int runs, F&& f) {
     return {median(ms), *std::min_element(ms.begin(), ms.end())};
 }
 
+/// `mesh` repeated `copies` times, each copy moved along x by 1.1 × the mesh's width.
+ObjMesh repeated(const ObjMesh& mesh, int copies) {
+    Vec3 lo(infinity_f()), hi(-infinity_f());
+    for (const Vec3& p : mesh.positions) lo = min_v(lo, p), hi = max_v(hi, p);
+    ObjMesh out;
+    for (int k = 0; k < copies; ++k) {
+        const auto base = static_cast<std::uint32_t>(out.positions.size());
+        const Vec3 shift(1.1f * (hi.x - lo.x) * static_cast<float>(k), 0.0f, 0.0f);
+        for (const Vec3& p : mesh.positions) out.positions.push_back(p + shift);
+        for (ObjMesh::Face f : mesh.faces) {
+            for (std::uint32_t& v : f.v) v += base;
+            out.faces.push_back(f);
+        }
+    }
+    return out;
+}
+
+void write_obj(const ObjMesh& mesh, const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) GPURT_THROW(IoError, "cannot write " + path);
+    for (const Vec3& p : mesh.positions) std::fprintf(f, "v %.9g %.9g %.9g\n", p.x, p.y, p.z);
+    for (const ObjMesh::Face& t : mesh.faces) std::fprintf(f, "f %u %u %u\n", t.v[0] + 1, t.v[1] + 1, t.v[2] + 1);
+    if (std::fclose(f) != 0) GPURT_THROW(IoError, "cannot write " + path);
+}
+
 long long file_bytes(const std::string& path) {
     struct stat st {};
     return ::stat(path.c_str(), &st) == 0 ? static_cast<long long>(st.st_size) : -1;
@@ -105,17 +132,39 @@ long long file_bytes(const std::string& path) {
 
 int main(int argc, char** argv) try {
     std::string obj, keep;
-    int runs = 5;
+    int runs = 5, copies = 1;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--keep") == 0 && i + 1 < argc) keep = argv[++i];
+        else if (std::strcmp(argv[i], "--copies") == 0 && i + 1 < argc) copies = std::max(1, std::atoi(argv[++i]));
         else if (obj.empty()) obj = argv[i];
         else runs = std::max(1, std::atoi(argv[i]));
     }
     if (obj.empty()) {
-        std::fprintf(stderr, "usage: load_gltf MESH.obj [RUNS] [--keep FILE.glb]\n");
+        std::fprintf(stderr, "usage: load_gltf MESH.obj [RUNS] [--copies K] [--keep FILE.glb]\n");
         return 2;
     }
     const std::string glb = keep.empty() ? "/tmp/gpurt_load_gltf_" + std::to_string(::getpid()) + ".glb" : keep;
+    ObjMesh mesh;
+    {
+        InputFile file(obj, detail::obj_spec());
+        detail::MtlCache cache;
+        mesh = parse_obj_file(file, obj, k_max_objects, {}, cache);
+    }
+    std::string made_obj;
+    if (copies > 1) {
+        mesh = repeated(mesh, copies);
+        made_obj = "/tmp/gpurt_load_gltf_" + std::to_string(::getpid()) + ".obj";
+        write_obj(mesh, made_obj);
+        obj = made_obj;
+    }
+    {
+        tinygltf::Model model = to_gltf(mesh);
+        tinygltf::TinyGLTF writer;
+        if (!writer.WriteGltfSceneToFile(&model, glb, false, true, false, true))
+            GPURT_THROW(IoError, "cannot write " + glb);
+    }
+    const long long obj_bytes = file_bytes(obj), glb_bytes = file_bytes(glb);
+    mesh = ObjMesh{};
 
     ObjLoadOptions oopt;
     oopt.smooth = true;
@@ -127,20 +176,12 @@ int main(int argc, char** argv) try {
         obj_tris = load_obj(obj, oopt, &obj_shading, 0);
     });
 
-    {
-        InputFile file(obj, detail::obj_spec());
-        detail::MtlCache cache;
-        const ObjMesh mesh = parse_obj_file(file, obj, k_max_objects, {}, cache);
-        tinygltf::Model model = to_gltf(mesh);
-        tinygltf::TinyGLTF writer;
-        if (!writer.WriteGltfSceneToFile(&model, glb, false, true, false, true))
-            GPURT_THROW(IoError, "cannot write " + glb);
-    }
     GltfLoadOptions gopt;
     gopt.max_triangles = k_max_objects;
     GltfModel gltf;
     const Timing t_gltf = time_runs(runs, [&] { gltf = load_gltf(glb, gopt); });
     if (keep.empty()) ::unlink(glb.c_str());
+    if (!made_obj.empty()) ::unlink(made_obj.c_str());
 
     bool same = gltf.triangles.size() == obj_tris.size();
     for (std::size_t i = 0; same && i < obj_tris.size(); ++i)
@@ -148,9 +189,8 @@ int main(int argc, char** argv) try {
     std::printf("load_gltf %s: %zu triangles, %d runs, %d hardware threads\n", obj.c_str(), obj_tris.size(), runs,
                 hardware_threads());
     std::printf("%-6s %12s %10s %10s\n", "format", "bytes", "median_ms", "min_ms");
-    std::printf("%-6s %12lld %10.1f %10.1f\n", "obj", file_bytes(obj), t_obj.median_ms, t_obj.min_ms);
-    std::printf("%-6s %12lld %10.1f %10.1f\n", "glb", keep.empty() ? -1LL : file_bytes(glb), t_gltf.median_ms,
-                t_gltf.min_ms);
+    std::printf("%-6s %12lld %10.1f %10.1f\n", "obj", obj_bytes, t_obj.median_ms, t_obj.min_ms);
+    std::printf("%-6s %12lld %10.1f %10.1f\n", "glb", glb_bytes, t_gltf.median_ms, t_gltf.min_ms);
     std::printf("glb/obj median time: %.3f; the same triangles: %s\n", t_gltf.median_ms / t_obj.median_ms,
                 same ? "yes" : "NO");
     return same ? 0 : 1;

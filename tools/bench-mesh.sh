@@ -3,6 +3,8 @@
 # paths and Embree on the same rays, for the bunny and the dragon.
 #   here:  tools/bench-mesh.sh pack BUILD_DIR   (copies binaries, libraries, meshes into .carry/)
 #   there: tools/bench-mesh.sh run              (carry .carry; writes $OUT/mesh_rays.csv)
+# and the load time of the dragon as OBJ and as glTF (bench/load_gltf.cpp, issue 14):
+# $OUT/load_gltf.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-run}
@@ -10,8 +12,9 @@ if [ "$mode" = pack ]; then
   build=${2:?build dir}
   mkdir -p .carry/bin .carry/lib .carry/meshes
   cp "$build"/bench/gpurt_mesh_rays "$build"/bench/gpurt_embree_peer "$build"/bench/gpurt_render_scene \
-     "$build"/bench/gpurt_bvh_build .carry/bin/
-  cp /lib/x86_64-linux-gnu/libtbb.so.12 /lib/x86_64-linux-gnu/libtinyobjloader.so.2rc10 .carry/lib/
+     "$build"/bench/gpurt_bvh_build "$build"/bench/gpurt_load_gltf .carry/bin/
+  cp /lib/x86_64-linux-gnu/libtbb.so.12 /lib/x86_64-linux-gnu/libtinyobjloader.so.2rc10 \
+     /lib/x86_64-linux-gnu/libtinygltf.so.2d /lib/x86_64-linux-gnu/libstb.so.0 .carry/lib/
   [ -f .carry/lib/libembree3.so.3.gz ] || gzip -9 -c /lib/x86_64-linux-gnu/libembree3.so.3 > .carry/lib/libembree3.so.3.gz
   m=../shared/meshes
   cp $m/stanford-bunny.obj .carry/meshes/
@@ -39,3 +42,6 @@ for mesh in stanford-bunny.obj dragon_vrip.obj; do
   .carry/bin/gpurt_mesh_rays .carry/meshes/$mesh --csv "$out/mesh_rays.csv" ${MESH_RAYS_ARGS:-}
   .carry/bin/gpurt_embree_peer .carry/meshes/$mesh --threads 16 --csv "$out/embree.csv" ${EMBREE_ARGS:-}
 done
+# glTF against OBJ: the dragon's load time both ways (the .glb written by the tool itself).
+.carry/bin/gpurt_load_gltf .carry/meshes/dragon_vrip.obj 5 | tee "$out/load_gltf.txt"
+.carry/bin/gpurt_load_gltf .carry/meshes/dragon_vrip.obj 5 --copies 2 | tee -a "$out/load_gltf.txt"  # 1.74M triangles

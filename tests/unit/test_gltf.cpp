@@ -326,6 +326,7 @@ TEST(Gltf, QuickLookTakesTheFilesCameraAndLights) {
     EXPECT_EQ(q.triangles[5].material, 0u);  // no glTF material: the quick look's plastic
     EXPECT_FLOAT_EQ(q.materials[2].reflection, 1.0f);
     const Scene w = quick_look_scene(k_dir + "/modes.gltf", 64, 48, {}, &warnings);
+    EXPECT_EQ(w.triangles.size(), 6u + 2u);
     ASSERT_EQ(warnings.size(), 1u);
     EXPECT_NE(warnings[0].find("2 point and line primitives skipped"), std::string::npos);
 }
@@ -378,14 +379,14 @@ TEST(Gltf, SceneFileMeshOfAGltfFile) {
 
 TEST(Gltf, SceneFileErrorsNameTheSceneLineAndTheModel) {
     EXPECT_EQ(scene_error(k_head + "<Mesh>\nfile: bad_cycle.gltf\nmaterial: 1\n<end>\n"),
-              k_dir + "/s.txt:20: cannot load mesh 'bad_cycle.gltf': " + k_dir +
+              k_dir + "/s.txt:25: cannot load mesh 'bad_cycle.gltf': " + k_dir +
                   "/bad_cycle.gltf: node 0 is reached twice: the node hierarchy has a cycle or a node with two parents");
     EXPECT_EQ(scene_error(k_head + "<Mesh>\nfile: modes.gltf\nmaterial: 1\ntexture: x.png\n<end>\n"),
-              k_dir + "/s.txt:22: mesh texture is for OBJ meshes: a glTF model brings its own textures");
+              k_dir + "/s.txt:27: mesh texture is for OBJ meshes: a glTF model brings its own textures");
     std::string v11 = k_head;
-    v11.replace(v11.find("1.2"), 3, "1.1");
+    v11.replace(v11.find("1.2\n"), 4, "1.1\nNumber of lights: 1\nNumber of objects: 1\nNumber of materials: 1\n");
     v11.erase(v11.find("look at"), std::string("look at: 0, 0, 0\nup: 0, 1, 0\nfov: 40\n").size());
     v11.insert(v11.find("<end>"), "direction: 0, 0, -1\nup direction: 0, 1, 0\nright direction: 1, 0, 0\nzoom: 5\n");
     EXPECT_EQ(scene_error(v11 + "<Mesh>\nfile: modes.gltf\nmaterial: 1\n<end>\n"),
-              k_dir + "/s.txt:21: a glTF mesh needs 'scene file version 1.2'");
+              k_dir + "/s.txt:29: a glTF mesh needs 'scene file version 1.2'");
 }

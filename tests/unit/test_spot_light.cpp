@@ -170,18 +170,18 @@ TEST(SpotLightTags, ReadAndWrittenBack) {
 
 TEST(SpotLightTags, BadValuesAreErrorsOnTheirLine) {
     EXPECT_EQ(error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 0\ncolor: 1, 1, 1\nangle: 10\n<end>\n"),
-              "s.txt:12: spot light direction must be a non-zero vector, got '0, 0, 0'");
+              "s.txt:15: spot light direction must be a non-zero vector, got 0, 0, 0");
     EXPECT_EQ(error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 1\ncolor: 1, 1, 1\nangle: 95\n<end>\n"),
-              "s.txt:14: spot light angle (degrees from the axis) must be in 0..90, got '95'");
+              "s.txt:17: spot light angle (degrees from the axis) must be in 0..90, got 95");
     EXPECT_EQ(error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 1\ncolor: 1, 1, 1\nangle: 10\n"
                                 "inner angle: 20\n<end>\n"),
-              "s.txt:15: spot light inner angle must be <= angle (the outer cone), got '20' > '10'");
+              "s.txt:18: spot light inner angle must be <= angle (the outer cone), got '20' > '10'");
     EXPECT_EQ(error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ncolor: 1, 1, 1\nangle: 10\n<end>\n"),
-              "s.txt:10: <SpotLight> is missing key 'direction' (required: position, direction, color, angle)");
+              "s.txt:13: <SpotLight> is missing key 'direction' (required: position, direction, color, angle)");
     EXPECT_EQ(error_of(k_head + "<DirectionalLight>\ndirection: 0, -1, 0\ncolor: -1, 1, 1\n<end>\n"),
-              "s.txt:12: directional light color components must be >= 0, got '-1, 1, 1'");
+              "s.txt:15: directional light color components must be >= 0, got -1, 1, 1");
     std::string old = k_head;
-    old.replace(old.find("1.2"), 3, "1.1");
+    old.replace(old.find("1.2\n"), 4, "1.1\nNumber of lights: 1\nNumber of objects: 0\nNumber of materials: 0\n");
     old.erase(old.find("look at"), std::string("look at: 0, 0, 0\nup: 0, 1, 0\nfov: 40\n").size());
     old.insert(old.find("<end>"), "direction: 0, 0, -1\nup direction: 0, 1, 0\nright direction: 1, 0, 0\nzoom: 5\n");
     EXPECT_NE(error_of(old + "<DirectionalLight>\ndirection: 0, -1, 0\ncolor: 1, 1, 1\n<end>\n")

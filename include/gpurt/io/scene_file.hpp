@@ -476,27 +476,27 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                 break;
             }
             case tag_spot_light: {  // spot_light.hpp
-                SpotLight l{};
-                l.position = fields["position"].v[0];
-                l.direction = scene_normalize(fields["direction"].v[0]);
-                l.color = fields["color"].v[0];
+                SpotLight spot{};
+                spot.position = fields["position"].v[0];
+                spot.direction = scene_normalize(fields["direction"].v[0]);
+                spot.color = fields["color"].v[0];
                 const float outer = fields["angle"].number;
                 const float inner = fields["inner angle"].set ? fields["inner angle"].number : outer;
                 if (inner > outer)
                     GPURT_THROW(InputError, name, fields["inner angle"].line,
                                 "spot light inner angle must be <= angle (the outer cone), got " +
-                                    scene_show(fields["inner angle"].text) + " > " + scene_show(fields["angle"].text));
+                                    scene_quote(fields["inner angle"].text) + " > " + scene_quote(fields["angle"].text));
                 const double k = 3.14159265358979323846 / 180.0;
-                l.cos_outer = static_cast<float>(std::cos(outer * k));
-                l.cos_inner = static_cast<float>(std::cos(inner * k));
-                if (count_defined(defined_lights, 0, object_line)) scene.spot_lights.push_back(l);
+                spot.cos_outer = static_cast<float>(std::cos(outer * k));
+                spot.cos_inner = static_cast<float>(std::cos(inner * k));
+                if (count_defined(defined_lights, 0, object_line)) scene.spot_lights.push_back(spot);
                 break;
             }
             case tag_directional_light: {
-                DirectionalLight l{};
-                l.direction = scene_normalize(fields["direction"].v[0]);
-                l.color = fields["color"].v[0];
-                if (count_defined(defined_lights, 0, object_line)) scene.directional_lights.push_back(l);
+                DirectionalLight sun{};
+                sun.direction = scene_normalize(fields["direction"].v[0]);
+                sun.color = fields["color"].v[0];
+                if (count_defined(defined_lights, 0, object_line)) scene.directional_lights.push_back(sun);
                 break;
             }
             case tag_material: {
