@@ -101,8 +101,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 broken("spot light");
         for (const gpurt::DirectionalLight& l : m.directional_lights)
             if (!finite(l.color) || !unit(l.direction)) broken("directional light");
-        if (m.camera.set && (!unit(m.camera.dir) || !unit(m.camera.up) || !finite(m.camera.position)))
-            broken("camera");
+        if (m.camera.set && (!unit(m.camera.dir) || !unit(m.camera.up) || !finite(m.camera.position))) broken("camera");
     } catch (const gpurt::InputError& e) {
         if (std::strlen(e.what()) == 0) broken("empty message");
     } catch (const gpurt::IoError& e) {

@@ -18,7 +18,7 @@ namespace gpurt {
 /// Limits of the scene file reader and the renderer (docs/scene-format.md).
 constexpr int k_max_image_side = 16384;
 constexpr std::uint32_t k_max_objects = 1u << 24;  ///< spheres + triangles per file
-constexpr std::uint32_t k_max_lights = 1024;  ///< point, area, spot and directional lights together
+constexpr std::uint32_t k_max_lights = 1024;       ///< point, area, spot and directional lights together
 constexpr std::uint32_t k_max_materials = 1u << 16;
 constexpr std::size_t k_max_scene_file_bytes = std::size_t(1) << 30;  ///< 1 GiB
 
@@ -34,7 +34,7 @@ struct Scene {
     std::vector<TriangleShading> triangle_shading;  ///< Triangle::shading − 1 indexes it
     std::vector<Texture> textures;                  ///< TriangleShading::texture indexes it
     std::vector<Vec3> texels;                       ///< linear RGB texels of all textures
-    std::vector<SpotLight> spot_lights;                ///< <SpotLight> blocks, glTF spot lights
+    std::vector<SpotLight> spot_lights;             ///< <SpotLight> blocks, glTF spot lights
     std::vector<DirectionalLight> directional_lights;  ///< <DirectionalLight>, glTF directional lights
     float epsilon = 0.0f;  ///< 1e-4 × bounding-box diagonal of all primitives (SPEC §2)
     Bvh bvh;               ///< empty unless build_scene_bvh() ran: then traced through it

@@ -63,8 +63,8 @@ GPURT_HD GPURT_INLINE Vec3 light_term(const SceneView& scene, bool filtered, con
     if (!(glm::dot(n, l) > 0.0f)) return Vec3(0.0f);
     const Vec3 origin_to_light = light_pos - origin;
     const float shadow_len = glm::length(origin_to_light);
-    return light_term_toward(scene, filtered, l, origin, origin_to_light * (1.0f / shadow_len), shadow_len, n, r,
-                             color, m, light_color, shadow_rays);
+    return light_term_toward(scene, filtered, l, origin, origin_to_light * (1.0f / shadow_len), shadow_len, n, r, color,
+                             m, light_color, shadow_rays);
 }
 
 /// A spot light (spot_light.hpp) is a point light whose color is scaled by spot_factor of the
@@ -118,8 +118,8 @@ GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const RenderSetti
     for (std::uint32_t k = 0; k < scene.spot_light_count; ++k)
         sum += spot_light_term(scene, filtered, p, origin, n, r, color, m, scene.spot_lights[k], shadow_rays);
     for (std::uint32_t k = 0; k < scene.directional_light_count; ++k)
-        sum += directional_light_term(scene, filtered, origin, n, r, color, m, scene.directional_lights[k],
-                                      shadow_rays);
+        sum +=
+            directional_light_term(scene, filtered, origin, n, r, color, m, scene.directional_lights[k], shadow_rays);
     return sum;
 }
 

@@ -101,8 +101,8 @@ protected:
             stbi_image_free(data);
             return true;
         };
-        independent::World w =
-            independent::resized(independent::load_world(golden::independent_scene_path(k_source_dir, c)), c.width, c.height);
+        independent::World w = independent::resized(
+            independent::load_world(golden::independent_scene_path(k_source_dir, c)), c.width, c.height);
         independent::image_decoder() = nullptr;
         return w;
     }

@@ -331,18 +331,17 @@ inline Scene12 random_scene_12(std::uint64_t seed, const Options& opt = {}) {
         Rng more(seed * 2654435761u + 0x5907u);
         if (more.chance(0.4)) {
             const double outer = more.uniform(15, 60);
-            lights += "<SpotLight>\nposition: " +
-                      vec({more.uniform(-5, 5), more.uniform(4, 8), more.uniform(-5, 5)}) + "\ndirection: " +
-                      vec({more.uniform(-0.5, 0.5), -1, more.uniform(-0.5, 0.5)}) + "\ncolor: " +
-                      vec({more.uniform(0.3, 1.2), more.uniform(0.3, 1.2), more.uniform(0.3, 1.2)}, 256) + "\nangle: " + q(outer, 16) +
+            lights += "<SpotLight>\nposition: " + vec({more.uniform(-5, 5), more.uniform(4, 8), more.uniform(-5, 5)}) +
+                      "\ndirection: " + vec({more.uniform(-0.5, 0.5), -1, more.uniform(-0.5, 0.5)}) +
+                      "\ncolor: " + vec({more.uniform(0.3, 1.2), more.uniform(0.3, 1.2), more.uniform(0.3, 1.2)}, 256) +
+                      "\nangle: " + q(outer, 16) +
                       (more.chance(0.7) ? "\ninner angle: " + q(outer * more.uniform(0, 1), 16) : std::string()) +
                       "\n<end>\n";
             ++n_lights;
         }
         if (more.chance(0.3)) {
-            lights += "<DirectionalLight>\ndirection: " +
-                      vec({more.uniform(-0.6, 0.6), -1, more.uniform(-0.6, 0.6)}) + "\ncolor: " +
-                      vec({more.uniform(0.1, 0.6), more.uniform(0.1, 0.6), more.uniform(0.1, 0.6)}, 256) +
+            lights += "<DirectionalLight>\ndirection: " + vec({more.uniform(-0.6, 0.6), -1, more.uniform(-0.6, 0.6)}) +
+                      "\ncolor: " + vec({more.uniform(0.1, 0.6), more.uniform(0.1, 0.6), more.uniform(0.1, 0.6)}, 256) +
                       "\n<end>\n";
             ++n_lights;
         }

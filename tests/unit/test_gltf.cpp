@@ -33,9 +33,7 @@ Vec3 face_normal(const Triangle& t) { return glm::normalize(glm::cross(t.b - t.a
 std::string error_of(const std::string& file) {
     try {
         load_gltf(k_dir + "/" + file);
-    } catch (const InputError& e) {
-        return e.what();
-    }
+    } catch (const InputError& e) { return e.what(); }
     return "(no error)";
 }
 
@@ -69,7 +67,8 @@ TEST(Gltf, TriangleListsStripsAndFansPointsAndLinesSkipped) {
     // Fan: (0, 3, 4) last: (0, 0), (0, 1), (-1, 1).
     expect_vec(m.triangles[5].c, -1, 1, 2);
     ASSERT_EQ(m.warnings.size(), 1u);
-    EXPECT_EQ(m.warnings[0], k_dir + "/modes.gltf: warning: 2 point and line primitives skipped (gpurt renders triangles)");
+    EXPECT_EQ(m.warnings[0],
+              k_dir + "/modes.gltf: warning: 2 point and line primitives skipped (gpurt renders triangles)");
     // No NORMAL: smooth normals computed from the faces, here the faces' own.
     ASSERT_NE(m.triangles[0].shading, 0u);
     const TriangleShading& s = m.shading[m.triangles[0].shading - 1];
@@ -205,17 +204,20 @@ TEST(Gltf, UnsupportedFeaturesNamedInOneWarning) {
 TEST(Gltf, MalformedFilesAreInputErrorsNamingTheFile) {
     EXPECT_EQ(error_of("bad_index.gltf"),
               k_dir + "/bad_index.gltf: mesh 0 primitive 0 index 2 is 3, out of range (the primitive has 3 vertices)");
-    EXPECT_EQ(error_of("bad_missing_bin.gltf"), k_dir + "/bad_missing_bin.gltf: cannot read glTF: File not found : missing.bin");
+    EXPECT_EQ(error_of("bad_missing_bin.gltf"),
+              k_dir + "/bad_missing_bin.gltf: cannot read glTF: File not found : missing.bin");
     EXPECT_EQ(error_of("bad_accessor.gltf"),
-              k_dir + "/bad_accessor.gltf: accessor 0 reaches past the end of its bufferView 0 (4 elements of 12 "
-                      "bytes, stride 12, from byte 0 of 36)");
+              k_dir +
+                  "/bad_accessor.gltf: accessor 0 reaches past the end of its bufferView 0 (4 elements of 12 "
+                  "bytes, stride 12, from byte 0 of 36)");
     EXPECT_EQ(error_of("bad_nan.gltf"),
               k_dir + "/bad_nan.gltf: mesh 0 primitive 0 has a POSITION that is not finite (NaN or infinity)");
     EXPECT_EQ(error_of("bad_inf.gltf"),
               k_dir + "/bad_inf.gltf: mesh 0 primitive 0 has a POSITION that is not finite (NaN or infinity)");
     EXPECT_EQ(error_of("bad_cycle.gltf"),
-              k_dir + "/bad_cycle.gltf: node 0 is reached twice: the node hierarchy has a cycle or a node with two "
-                      "parents");
+              k_dir +
+                  "/bad_cycle.gltf: node 0 is reached twice: the node hierarchy has a cycle or a node with two "
+                  "parents");
     EXPECT_EQ(error_of("bad_mesh_index.gltf"),
               k_dir + "/bad_mesh_index.gltf: node 0 names mesh 3, out of range (the file has 1 meshes)");
     EXPECT_EQ(error_of("bad_json.gltf").rfind(k_dir + "/bad_json.gltf: cannot read glTF: ", 0), 0u)
@@ -311,7 +313,7 @@ TEST(Gltf, QuickLookTakesTheFilesCameraAndLights) {
     expect_vec(s.camera.up, 0, 1, 0);
     expect_vec(s.camera.right, 1, 0, 0);
     EXPECT_NEAR(s.camera.zoom, 24.0 / std::tan(0.4), 1e-3);  // (height/2) / tan(yfov/2)
-    EXPECT_EQ(s.lights.size(), 1u);  // the file's, not the quick look's two
+    EXPECT_EQ(s.lights.size(), 1u);                          // the file's, not the quick look's two
     EXPECT_EQ(s.spot_lights.size(), 1u);
     EXPECT_EQ(s.directional_lights.size(), 1u);
     EXPECT_EQ(s.triangles.size(), 1u + 2u);  // the model and the floor
@@ -341,9 +343,7 @@ const std::string k_head =
 std::string scene_error(const std::string& text) {
     try {
         parse_scene_text(text, k_dir + "/s.txt");
-    } catch (const InputError& e) {
-        return e.what();
-    }
+    } catch (const InputError& e) { return e.what(); }
     return "(no error)";
 }
 
@@ -378,9 +378,10 @@ TEST(Gltf, SceneFileMeshOfAGltfFile) {
 }
 
 TEST(Gltf, SceneFileErrorsNameTheSceneLineAndTheModel) {
-    EXPECT_EQ(scene_error(k_head + "<Mesh>\nfile: bad_cycle.gltf\nmaterial: 1\n<end>\n"),
-              k_dir + "/s.txt:25: cannot load mesh 'bad_cycle.gltf': " + k_dir +
-                  "/bad_cycle.gltf: node 0 is reached twice: the node hierarchy has a cycle or a node with two parents");
+    EXPECT_EQ(
+        scene_error(k_head + "<Mesh>\nfile: bad_cycle.gltf\nmaterial: 1\n<end>\n"),
+        k_dir + "/s.txt:25: cannot load mesh 'bad_cycle.gltf': " + k_dir +
+            "/bad_cycle.gltf: node 0 is reached twice: the node hierarchy has a cycle or a node with two parents");
     EXPECT_EQ(scene_error(k_head + "<Mesh>\nfile: modes.gltf\nmaterial: 1\ntexture: x.png\n<end>\n"),
               k_dir + "/s.txt:27: mesh texture is for OBJ meshes: a glTF model brings its own textures");
     std::string v11 = k_head;

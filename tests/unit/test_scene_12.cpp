@@ -363,7 +363,9 @@ TEST(Scene12, AreaLightOverflowAndLimit) {
     EXPECT_EQ(error_of(s12("", "", many)), "");
     const std::string over =
         s12("", "", many + "<AreaLight>\ncorner: 0, 5, 0\nedge1: 1, 0, 0\nedge2: 0, 0, 1\ncolor: 1, 1, 1\nsamples: 1, 1\n<end>\n");
-    expect_error_at(over, "<AreaLight>", "the file defines more lights than the limit of 1024 (point, area, spot and directional lights together)");
+    expect_error_at(
+        over, "<AreaLight>",
+        "the file defines more lights than the limit of 1024 (point, area, spot and directional lights together)");
 }
 
 // ---- §8.4, §8.6 <Material> keys -----------------------------------------------------------

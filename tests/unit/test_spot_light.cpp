@@ -29,8 +29,8 @@ Vec3 shade_top(const Scene& s, std::uint64_t& shadow_rays) {
     const SceneView v = make_view(s);
     const Vec3 p(0.0f, 1.0f, 0.0f), n(0.0f, 1.0f, 0.0f);
     const Vec3 r = reflect_dir(Vec3(0.0f, -1.0f, 0.0f), n);
-    return local_color(v, RenderSettings{}, SampleId{}, p, p + v.epsilon * n, n, r, s.spheres[0].color,
-                       s.materials[0], shadow_rays);
+    return local_color(v, RenderSettings{}, SampleId{}, p, p + v.epsilon * n, n, r, s.spheres[0].color, s.materials[0],
+                       shadow_rays);
 }
 
 SpotLight spot(const Vec3& pos, const Vec3& dir, float outer_deg, float inner_deg, const Vec3& color) {
@@ -133,9 +133,7 @@ const std::string k_head =
 std::string error_of(const std::string& text) {
     try {
         parse_scene_text(text, "s.txt");
-    } catch (const InputError& e) {
-        return e.what();
-    }
+    } catch (const InputError& e) { return e.what(); }
     return "(no error)";
 }
 
@@ -169,10 +167,12 @@ TEST(SpotLightTags, ReadAndWrittenBack) {
 }
 
 TEST(SpotLightTags, BadValuesAreErrorsOnTheirLine) {
-    EXPECT_EQ(error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 0\ncolor: 1, 1, 1\nangle: 10\n<end>\n"),
-              "s.txt:15: spot light direction must be a non-zero vector, got 0, 0, 0");
-    EXPECT_EQ(error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 1\ncolor: 1, 1, 1\nangle: 95\n<end>\n"),
-              "s.txt:17: spot light angle (degrees from the axis) must be in 0..90, got 95");
+    EXPECT_EQ(
+        error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 0\ncolor: 1, 1, 1\nangle: 10\n<end>\n"),
+        "s.txt:15: spot light direction must be a non-zero vector, got 0, 0, 0");
+    EXPECT_EQ(
+        error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 1\ncolor: 1, 1, 1\nangle: 95\n<end>\n"),
+        "s.txt:17: spot light angle (degrees from the axis) must be in 0..90, got 95");
     EXPECT_EQ(error_of(k_head + "<SpotLight>\nposition: 0, 0, 0\ndirection: 0, 0, 1\ncolor: 1, 1, 1\nangle: 10\n"
                                 "inner angle: 20\n<end>\n"),
               "s.txt:18: spot light inner angle must be <= angle (the outer cone), got '20' > '10'");

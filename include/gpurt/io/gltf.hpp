@@ -216,13 +216,9 @@ inline GltfAsset parse_gltf_file(InputFile& file, const std::string& path, const
     if (st.error) {
         try {
             std::rethrow_exception(st.error);
-        } catch (const Cancelled&) {
-            throw;
-        } catch (const IoError& e) {
+        } catch (const Cancelled&) { throw; } catch (const IoError& e) {
             GPURT_THROW(IoError, path + ": " + e.what());
-        } catch (const InputError& e) {
-            GPURT_THROW(InputError, path, 0, e.what());
-        }
+        } catch (const InputError& e) { GPURT_THROW(InputError, path, 0, e.what()); }
     }
     if (!ok) {
         while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
@@ -323,15 +319,13 @@ struct GltfAccessorReader {
         if (a.type != type)
             fail(what + " (accessor " + std::to_string(index) + ") must be of type " + (comps == 3 ? "VEC3" : "VEC2"));
         int csize = 0;
-        if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
-            csize = 4;
-        else if (comps == 2 && a.normalized && a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE)
-            csize = 1;
-        else if (comps == 2 && a.normalized && a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
-            csize = 2;
+        if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) csize = 4;
+        else if (comps == 2 && a.normalized && a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) csize = 1;
+        else if (comps == 2 && a.normalized && a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) csize = 2;
         else
             fail(what + " (accessor " + std::to_string(index) + ") has a component type gpurt does not read (" +
-                 std::to_string(a.componentType) + "); it reads FLOAT" + (comps == 2 ? " and normalized bytes and shorts" : ""));
+                 std::to_string(a.componentType) + "); it reads FLOAT" +
+                 (comps == 2 ? " and normalized bytes and shorts" : ""));
         std::size_t stride = 0;
         const unsigned char* p = locate(a, index, static_cast<std::size_t>(csize * comps), stride);
         std::vector<float> out(a.count * static_cast<std::size_t>(comps), 0.0f);
@@ -362,8 +356,7 @@ struct GltfAccessorReader {
         if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) csize = 2;
         if (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) csize = 4;
         if (a.type != TINYGLTF_TYPE_SCALAR || csize == 0)
-            fail(what + " (accessor " + std::to_string(index) +
-                 ") must be SCALAR unsigned bytes, shorts or ints");
+            fail(what + " (accessor " + std::to_string(index) + ") must be SCALAR unsigned bytes, shorts or ints");
         std::size_t stride = 0;
         const unsigned char* p = locate(a, index, static_cast<std::size_t>(csize), stride);
         std::vector<std::uint32_t> out(a.count, 0u);
@@ -552,7 +545,8 @@ inline GltfModel place_gltf(const GltfAsset& asset, const GltfLoadOptions& opt) 
         const tinygltf::Node& n = m.nodes[static_cast<std::size_t>(index)];
         const detail::GltfMat world = parent * detail::gltf_node_matrix(n, static_cast<std::size_t>(index), path);
         order.push_back({index, world});
-        if (order.size() > k_max_gltf_nodes) fail("the scene has more than " + std::to_string(k_max_gltf_nodes) + " nodes");
+        if (order.size() > k_max_gltf_nodes)
+            fail("the scene has more than " + std::to_string(k_max_gltf_nodes) + " nodes");
         for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.emplace_back(*c, world);
     }
 

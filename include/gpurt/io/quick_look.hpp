@@ -40,8 +40,8 @@ inline void frame_quick_look(Scene& scene, int width, int height, bool keep_came
         const float aspect = static_cast<float>(width) / static_cast<float>(height);
         const float fit = radius / std::sin(std::min(half_fov, std::atan(std::tan(half_fov) * aspect)));
         const float elev = 20.0f * deg, azim = 30.0f * deg;
-        const Vec3 d = glm::normalize(
-            Vec3(-std::sin(azim) * std::cos(elev), -std::sin(elev), -std::cos(azim) * std::cos(elev)));
+        const Vec3 d =
+            glm::normalize(Vec3(-std::sin(azim) * std::cos(elev), -std::sin(elev), -std::cos(azim) * std::cos(elev)));
         const Vec3 right = glm::normalize(glm::cross(d, Vec3(0.0f, 1.0f, 0.0f)));
         const Vec3 up = glm::cross(right, d);
         cam.position = c - 1.05f * fit * d;
@@ -103,11 +103,12 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
                         "the model has " + std::to_string(model.light_count()) + " lights, more than the limit of " +
                             std::to_string(k_max_lights));
         if (scene.materials.size() + model.materials.size() > k_max_materials)
-            GPURT_THROW(InputError, path, 0, "the model has more materials than the limit of " +
-                                                 std::to_string(k_max_materials));
+            GPURT_THROW(InputError, path, 0,
+                        "the model has more materials than the limit of " + std::to_string(k_max_materials));
         if (scene.texels.size() + model.texels.size() > k_max_scene_texels)
-            GPURT_THROW(InputError, path, 0, "the model's textures have more than " +
-                                                 std::to_string(k_max_scene_texels) + " texels together");
+            GPURT_THROW(
+                InputError, path, 0,
+                "the model's textures have more than " + std::to_string(k_max_scene_texels) + " texels together");
         const auto base = static_cast<std::uint32_t>(scene.materials.size());
         scene.materials.insert(scene.materials.end(), model.materials.begin(), model.materials.end());
         append_gltf_to_scene(scene, model, base, 0, model_color, false);

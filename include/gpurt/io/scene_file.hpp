@@ -297,8 +297,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             InputFile gltf(path, detail::gltf_spec());
             std::shared_ptr<const GltfAsset>& asset = gltf_assets[gltf.id()];
             if (!asset)
-                asset = std::make_shared<const GltfAsset>(
-                    parse_gltf_file(gltf, path, options.control, opt.opened_files));
+                asset =
+                    std::make_shared<const GltfAsset>(parse_gltf_file(gltf, path, options.control, opt.opened_files));
             model = place_gltf(*asset, opt);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, file_field.line, where + e.what());
@@ -310,9 +310,9 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                         where + "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
                             " texels together (the limit)");
         if (gltf_materials.size() + model.materials.size() > k_max_materials)
-            GPURT_THROW(InputError, name, file_field.line,
-                        where + "the glTF meshes have more materials than the limit of " +
-                            std::to_string(k_max_materials));
+            GPURT_THROW(
+                InputError, name, file_field.line,
+                where + "the glTF meshes have more materials than the limit of " + std::to_string(k_max_materials));
         const auto pending_base = static_cast<std::uint32_t>(gltf_materials.size());
         gltf_materials.insert(gltf_materials.end(), model.materials.begin(), model.materials.end());
         append_gltf_to_scene(scene, model, k_gltf_pending | pending_base, material, obj_opt.color,
@@ -485,7 +485,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                 if (inner > outer)
                     GPURT_THROW(InputError, name, fields["inner angle"].line,
                                 "spot light inner angle must be <= angle (the outer cone), got " +
-                                    scene_quote(fields["inner angle"].text) + " > " + scene_quote(fields["angle"].text));
+                                    scene_quote(fields["inner angle"].text) + " > " +
+                                    scene_quote(fields["angle"].text));
                 const double k = 3.14159265358979323846 / 180.0;
                 spot.cos_outer = static_cast<float>(std::cos(outer * k));
                 spot.cos_inner = static_cast<float>(std::cos(inner * k));
@@ -584,14 +585,14 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             if (found < 0) {
                 std::vector<std::string> tags = {"<next>", "<end>"};
                 for (int k = 0; k < scene_tag_count(version); ++k) tags.emplace_back(scene_tag_spec(k).tag);
-                GPURT_THROW(InputError, name, line_no,
-                            "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(version) + ")" +
-                                (t == "<Mesh>" && version < k_scene_v11
-                                     ? std::string("; <Mesh> needs 'scene file version 1.1'")
-                                 : (t == "<AreaLight>" || t == "<SpotLight>" || t == "<DirectionalLight>") &&
-                                           version < k_scene_v12
-                                     ? "; " + std::string(t) + " needs 'scene file version 1.2'"
-                                     : scene_suggestion(t, tags)));
+                GPURT_THROW(
+                    InputError, name, line_no,
+                    "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(version) + ")" +
+                        (t == "<Mesh>" && version < k_scene_v11 ? std::string("; <Mesh> needs 'scene file version 1.1'")
+                         : (t == "<AreaLight>" || t == "<SpotLight>" || t == "<DirectionalLight>") &&
+                                 version < k_scene_v12
+                             ? "; " + std::string(t) + " needs 'scene file version 1.2'"
+                             : scene_suggestion(t, tags)));
             }
             if (tag >= 0)
                 GPURT_THROW(InputError, name, line_no,
@@ -734,11 +735,12 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                             std::to_string(k_max_materials) + " together");
         scene.materials.insert(scene.materials.end(), gltf_materials.begin(), gltf_materials.end());
         for (Triangle& t : scene.triangles)
-            if (t.material & k_gltf_pending) t.material = (t.material & ~k_gltf_pending) + static_cast<std::uint32_t>(base);
+            if (t.material & k_gltf_pending)
+                t.material = (t.material & ~k_gltf_pending) + static_cast<std::uint32_t>(base);
     }
     {
-        const std::size_t lights = scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() +
-                                   scene.directional_lights.size();
+        const std::size_t lights =
+            scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() + scene.directional_lights.size();
         if (lights > k_max_lights)
             GPURT_THROW(InputError, name, 0,
                         "the scene has " + std::to_string(lights) +

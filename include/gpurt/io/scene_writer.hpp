@@ -66,8 +66,10 @@ inline std::string scene_to_text(const Scene& scene) {
         }
     std::string s;
     s += v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
-    s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() +
-                                             scene.directional_lights.size()) + "\n";
+    s += "Number of lights: " +
+         std::to_string(scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() +
+                        scene.directional_lights.size()) +
+         "\n";
     s += "Number of objects: " + std::to_string(scene.spheres.size() + scene.triangles.size()) + "\n";
     s += "Number of materials: " + std::to_string(scene.materials.size()) + "\n\n";
 
@@ -106,8 +108,9 @@ inline std::string scene_to_text(const Scene& scene) {
         s += "color: " + scene_vec(l.color) + "\n";
         s += "angle: " + scene_float(static_cast<float>(std::acos(std::clamp(l.cos_outer, -1.0f, 1.0f)) * k)) + "\n";
         if (l.cos_inner != l.cos_outer)
-            s += "inner angle: " +
-                 scene_float(static_cast<float>(std::acos(std::clamp(l.cos_inner, -1.0f, 1.0f)) * k)) + "\n";
+            s +=
+                "inner angle: " + scene_float(static_cast<float>(std::acos(std::clamp(l.cos_inner, -1.0f, 1.0f)) * k)) +
+                "\n";
         s += "<end>\n\n";
     }
     for (const DirectionalLight& l : scene.directional_lights) {
