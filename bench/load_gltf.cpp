@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 using namespace gpurt;
@@ -84,18 +85,26 @@ tinygltf::Model to_gltf(const ObjMesh& mesh) {
 }
 
 struct Timing {
-    double median_ms, min_ms;
+    double median_ms, min_ms, cpu_median_ms;  ///< wall clock, and the process's CPU time
 };
 
+double cpu_ms() {
+    timespec t{};
+    ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+/// Both loaders run on one thread: on a shared machine their CPU time is the steadier figure.
 template <class F>
 Timing time_runs(int runs, F&& f) {
-    std::vector<double> ms;
+    std::vector<double> ms, cpu;
     for (int k = 0; k < runs; ++k) {
-        const double t0 = now_ms();
+        const double t0 = now_ms(), c0 = cpu_ms();
         f();
         ms.push_back(now_ms() - t0);
+        cpu.push_back(cpu_ms() - c0);
     }
-    return {median(ms), *std::min_element(ms.begin(), ms.end())};
+    return {median(ms), *std::min_element(ms.begin(), ms.end()), median(cpu)};
 }
 
 /// `mesh` repeated `copies` times, each copy moved along x by 1.1 × the mesh's width.
@@ -183,16 +192,26 @@ int main(int argc, char** argv) try {
     if (keep.empty()) ::unlink(glb.c_str());
     if (!made_obj.empty()) ::unlink(made_obj.c_str());
 
-    bool same = gltf.triangles.size() == obj_tris.size();
-    for (std::size_t i = 0; same && i < obj_tris.size(); ++i)
-        same = std::memcmp(&obj_tris[i].a, &gltf.triangles[i].a, sizeof(Vec3) * 3) == 0;
+    std::size_t differ = obj_tris.size() == gltf.triangles.size() ? 0 : 1;
+    for (std::size_t i = 0; differ == 0 && i < obj_tris.size(); ++i)
+        if (!(obj_tris[i].a == gltf.triangles[i].a && obj_tris[i].b == gltf.triangles[i].b &&
+              obj_tris[i].c == gltf.triangles[i].c)) {
+            std::fprintf(stderr, "load_gltf: triangle %zu differs\n", i);
+            differ = 1;
+        }
+    if (obj_tris.size() != gltf.triangles.size())
+        std::fprintf(stderr, "load_gltf: %zu OBJ triangles, %zu glTF triangles\n", obj_tris.size(),
+                     gltf.triangles.size());
+    const bool same = differ == 0;
     std::printf("load_gltf %s: %zu triangles, %d runs, %d hardware threads\n", obj.c_str(), obj_tris.size(), runs,
                 hardware_threads());
-    std::printf("%-6s %12s %10s %10s\n", "format", "bytes", "median_ms", "min_ms");
-    std::printf("%-6s %12lld %10.1f %10.1f\n", "obj", obj_bytes, t_obj.median_ms, t_obj.min_ms);
-    std::printf("%-6s %12lld %10.1f %10.1f\n", "glb", glb_bytes, t_gltf.median_ms, t_gltf.min_ms);
-    std::printf("glb/obj median time: %.3f; the same triangles: %s\n", t_gltf.median_ms / t_obj.median_ms,
-                same ? "yes" : "NO");
+    std::printf("%-6s %12s %10s %10s %14s\n", "format", "bytes", "median_ms", "min_ms", "cpu_median_ms");
+    std::printf("%-6s %12lld %10.1f %10.1f %14.1f\n", "obj", obj_bytes, t_obj.median_ms, t_obj.min_ms,
+                t_obj.cpu_median_ms);
+    std::printf("%-6s %12lld %10.1f %10.1f %14.1f\n", "glb", glb_bytes, t_gltf.median_ms, t_gltf.min_ms,
+                t_gltf.cpu_median_ms);
+    std::printf("glb/obj median time: %.3f (CPU time %.3f); the same triangles: %s\n",
+                t_gltf.median_ms / t_obj.median_ms, t_gltf.cpu_median_ms / t_obj.cpu_median_ms, same ? "yes" : "NO");
     return same ? 0 : 1;
 } catch (const std::exception& e) {
     std::fprintf(stderr, "load_gltf: %s\n", e.what());
