@@ -4,6 +4,11 @@
 // fuzzer sees and instruments it too; the program links Debian's libtinygltf.so instead.
 // The input is a .glb when it starts with the magic "glTF", else a .gltf; it is written to a
 // private temporary folder, so a buffer or image URI naming another file finds none.
+// tinygltf 2.7 forms &buffer.data[bufferView.byteOffset] of an image's view before it checks the
+// view (an address only: gpurt's hook reads nothing there and checks the view itself); with
+// _GLIBCXX_ASSERTIONS that subscript aborts inside tinygltf, so this target goes without them.
+// AddressSanitizer still sees every read past an allocation.
+#undef _GLIBCXX_ASSERTIONS
 #define TINYGLTF_IMPLEMENTATION
 #define TINYGLTF_NO_STB_IMAGE
 #define TINYGLTF_NO_STB_IMAGE_WRITE

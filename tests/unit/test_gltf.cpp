@@ -220,6 +220,8 @@ TEST(Gltf, MalformedFilesAreInputErrorsNamingTheFile) {
                   "parents");
     EXPECT_EQ(error_of("bad_mesh_index.gltf"),
               k_dir + "/bad_mesh_index.gltf: node 0 names mesh 3, out of range (the file has 1 meshes)");
+    EXPECT_EQ(error_of("bad_image_view.gltf"),
+              k_dir + "/bad_image_view.gltf: image 0: bufferView 1 reaches past the end of buffer 0 (36 bytes)");
     EXPECT_EQ(error_of("bad_json.gltf").rfind(k_dir + "/bad_json.gltf: cannot read glTF: ", 0), 0u)
         << error_of("bad_json.gltf");
     EXPECT_THROW(load_gltf(k_dir + "/no_such_model.glb"), IoError);

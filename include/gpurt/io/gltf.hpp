@@ -115,6 +115,7 @@ struct GltfHookState {
     std::vector<std::string>* opened = nullptr;
     std::exception_ptr error;
     std::map<int, TextureImage> images;
+    std::vector<int> in_buffers;  ///< images in a bufferView: decoded after the load (gltf_load_image)
     bool ktx2 = false;
 };
 
@@ -150,6 +151,13 @@ inline bool gltf_load_image(tinygltf::Image* image, const int index, std::string
                             const unsigned char* bytes, int size, void* user) {
     auto* st = static_cast<GltfHookState*>(user);
     image->image.clear();  // gpurt keeps its own decoded copy (linear texels)
+    // tinygltf 2.7 hands an image in a bufferView over as &buffer[byteOffset] and byteLength
+    // without checking that the view lies within its buffer (fuzz_gltf found the overread):
+    // such an image is decoded after the load, from the model, once its view is checked.
+    if (image->bufferView >= 0) {
+        st->in_buffers.push_back(index);
+        return true;
+    }
     if (size >= 12 && std::memcmp(bytes, "\xABKTX 20\xBB\r\n\x1A\n", 12) == 0) {
         st->ktx2 = true;  // left out, with the warning of unsupported features
         return true;
@@ -230,6 +238,31 @@ inline GltfAsset parse_gltf_file(InputFile& file, const std::string& path, const
     asset.images.resize(asset.model.images.size());
     for (auto& [index, img] : st.images)
         if (index >= 0 && static_cast<std::size_t>(index) < asset.images.size()) asset.images[index] = std::move(img);
+    for (const int index : st.in_buffers) {
+        if (index < 0 || static_cast<std::size_t>(index) >= asset.model.images.size()) continue;
+        const tinygltf::Image& img = asset.model.images[static_cast<std::size_t>(index)];
+        const std::string name = "image " + std::to_string(index);
+        if (img.bufferView < 0 || static_cast<std::size_t>(img.bufferView) >= asset.model.bufferViews.size())
+            GPURT_THROW(InputError, path, 0, name + " names bufferView " + std::to_string(img.bufferView) + ", out of range");
+        const tinygltf::BufferView& v = asset.model.bufferViews[static_cast<std::size_t>(img.bufferView)];
+        if (v.buffer < 0 || static_cast<std::size_t>(v.buffer) >= asset.model.buffers.size())
+            GPURT_THROW(InputError, path, 0,
+                        "bufferView " + std::to_string(img.bufferView) + " names buffer " + std::to_string(v.buffer) +
+                            ", out of range");
+        const std::vector<unsigned char>& buf = asset.model.buffers[static_cast<std::size_t>(v.buffer)].data;
+        if (v.byteOffset > buf.size() || v.byteLength > buf.size() - v.byteOffset)
+            GPURT_THROW(InputError, path, 0,
+                        name + ": bufferView " + std::to_string(img.bufferView) + " reaches past the end of buffer " +
+                            std::to_string(v.buffer) + " (" + std::to_string(buf.size()) + " bytes)");
+        const unsigned char* view = buf.data() + v.byteOffset;
+        if (v.byteLength >= 12 && std::memcmp(view, "\xABKTX 20\xBB\r\n\x1A\n", 12) == 0) {
+            st.ktx2 = true;
+            continue;
+        }
+        control.check();
+        asset.images[static_cast<std::size_t>(index)] =
+            decode_texture(std::string(reinterpret_cast<const char*>(view), v.byteLength), path + ": " + name);
+    }
 
     // The features gpurt leaves out, named once.
     const tinygltf::Model& m = asset.model;

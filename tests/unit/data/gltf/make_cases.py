@@ -242,6 +242,16 @@ def bad_cases():
     write("bad_mesh_index.gltf", b.gltf({"scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 3}],
                                          "meshes": [{"primitives": [prim]}]}))
 
+    # An image in a bufferView that reaches past its buffer (tinygltf 2.7 does not check it).
+    b = Builder()
+    prim = triangle(b)
+    prim["material"] = 0
+    g = b.gltf({"scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}], "meshes": [{"primitives": [prim]}],
+                "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+                "textures": [{"source": 0}], "images": [{"bufferView": 1, "mimeType": "image/png"}]})
+    g["bufferViews"].append({"buffer": 0, "byteOffset": 32, "byteLength": 100})
+    write("bad_image_view.gltf", g)
+
     (HERE / "bad_json.gltf").write_text('{"asset": {"version": "2.0"}, "nodes": [\n')
 
 
