@@ -54,6 +54,11 @@ find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)  # io/obj.hpp (OBJ meshes)
 find_path(GPURT_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)  # io/exr.hpp (.exr output; Debian: libopenexr-dev)
+# libdeflate (Debian: libdeflate-dev) compresses PNG output (io/png.hpp). It has no CMake
+# package in Debian 12; the static library is preferred, so that the binaries carried to
+# another machine need no libdeflate there.
+find_path(GPURT_LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
+find_library(GPURT_LIBDEFLATE_LIBRARY NAMES libdeflate.a deflate REQUIRED)
 
 # Sanitized build (docs/robustness.md): every C++ compile and link of this project, any
 # sanitizer report fails the program (no recovery).
@@ -74,7 +79,7 @@ endif()
 # ---- the header-only library -----------------------------------------------------------
 # gpurt::core: the GPURT_HD core (math, geometry, camera, shading, traversal, the pixel
 # path, the scene model), GLM only. gpurt::io: the readers and writers of include/gpurt/io/
-# (tinyobjloader, stb). gpurt::gpurt: both, with the threads of the CPU renderer and the
+# (tinyobjloader, stb, libdeflate). gpurt::gpurt: both, with the threads of the CPU renderer and the
 # BVH builder (cpu/, render/) and the CUDA layer (cuda/, for nvcc). docs/design.md says
 # which header is in which.
 include(GNUInstallDirs)  # before the targets: their INSTALL_INTERFACE names CMAKE_INSTALL_INCLUDEDIR
@@ -93,8 +98,10 @@ target_compile_options(gpurt_core INTERFACE
 add_library(gpurt_io INTERFACE)
 add_library(gpurt::io ALIAS gpurt_io)
 set_target_properties(gpurt_io PROPERTIES EXPORT_NAME io)
-target_include_directories(gpurt_io SYSTEM INTERFACE $<BUILD_INTERFACE:${GPURT_STB_INCLUDE_DIR}>)
-target_link_libraries(gpurt_io INTERFACE gpurt_core tinyobjloader::tinyobjloader)
+target_include_directories(gpurt_io SYSTEM INTERFACE $<BUILD_INTERFACE:${GPURT_STB_INCLUDE_DIR}>
+  $<BUILD_INTERFACE:${GPURT_LIBDEFLATE_INCLUDE_DIR}>)
+target_link_libraries(gpurt_io INTERFACE gpurt_core tinyobjloader::tinyobjloader Threads::Threads
+  $<BUILD_INTERFACE:${GPURT_LIBDEFLATE_LIBRARY}>)
 
 add_library(gpurt INTERFACE)
 add_library(gpurt::gpurt ALIAS gpurt)

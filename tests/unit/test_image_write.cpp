@@ -282,6 +282,126 @@ TEST(ImageWrite, PngOfTheBridgedFilmIsByteIdenticalToThePngOfTheImage) {
     EXPECT_EQ(output_format_for("a.png").encode(film, {}), encode_png(img));
 }
 
+namespace {
+// A CRC-32 written here (bit by bit, the PNG specification's polynomial), so that the
+// chunks' CRCs are not checked by the library that made them.
+std::uint32_t crc32_bitwise(const unsigned char* p, std::size_t n) {
+    std::uint32_t c = 0xffffffffu;
+    for (std::size_t i = 0; i < n; ++i) {
+        c ^= p[i];
+        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+}
+std::uint32_t be32(const unsigned char* p) {
+    return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
+}
+struct PngChunks {
+    std::vector<std::string> types;
+    std::string idat;
+};
+// Walks the chunks, checking every CRC; returns their types and the IDAT data.
+PngChunks png_chunks(const std::string& png) {
+    PngChunks out;
+    EXPECT_EQ(png.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)), 0);
+    const auto* p = reinterpret_cast<const unsigned char*>(png.data());
+    std::size_t at = 8;
+    while (at + 12 <= png.size()) {
+        const std::uint32_t n = be32(p + at);
+        EXPECT_LE(at + 12 + n, png.size());
+        if (at + 12 + n > png.size()) break;
+        EXPECT_EQ(be32(p + at + 8 + n), crc32_bitwise(p + at + 4, n + 4)) << "CRC of chunk at " << at;
+        out.types.emplace_back(png.substr(at + 4, 4));
+        if (out.types.back() == "IDAT") out.idat += png.substr(at + 8, n);
+        at += 12 + n;
+    }
+    EXPECT_EQ(at, png.size());
+    return out;
+}
+Image lcg_image(int w, int h, std::uint32_t seed, bool smooth) {
+    Image img(w, h);
+    std::uint32_t x = seed;
+    for (int y = 0; y < h; ++y)
+        for (int i = 0; i < w; ++i)
+            for (int c = 0; c < 3; ++c) {
+                x = x * 1664525u + 1013904223u;
+                const int noise = static_cast<int>(x >> 29);  // 0..7
+                img.pixel(i, y)[c] = static_cast<std::uint8_t>(smooth ? (i * (c + 1) + y * 2 + noise) & 255 : x >> 24);
+            }
+    return img;
+}
+}  // namespace
+
+// gpurt's PNG encoder (io/png.hpp) read back by stb_image, for shapes that exercise the row
+// filters' edges (one pixel, one row, one column, odd widths), noise and smooth images.
+TEST(ImageWrite, PngRoundTripsExactlyThroughAnIndependentDecoder) {
+    const int sizes[][2] = {{1, 1}, {1, 7}, {7, 1}, {2, 2}, {13, 9}, {257, 5}, {64, 64}};
+    for (const auto& wh : sizes)
+        for (const bool smooth : {false, true}) {
+            const Image img = lcg_image(wh[0], wh[1], 7u + static_cast<std::uint32_t>(wh[0]), smooth);
+            const std::string png = encode_png(img);
+            const PngChunks chunks = png_chunks(png);
+            EXPECT_EQ(chunks.types, (std::vector<std::string>{"IHDR", "IDAT", "IEND"}));
+            int w = 0, h = 0, n = 0;
+            stbi_uc* px = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(png.data()),
+                                                static_cast<int>(png.size()), &w, &h, &n, 3);
+            ASSERT_NE(px, nullptr) << wh[0] << "x" << wh[1];
+            EXPECT_EQ(w, img.width);
+            EXPECT_EQ(h, img.height);
+            EXPECT_EQ(n, 3);
+            EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0) << wh[0] << "x" << wh[1] << " smooth " << smooth;
+            stbi_image_free(px);
+        }
+}
+
+// Each row takes the filter with the smallest sum of |signed byte| (the first of equals): a
+// flat black image takes "none", a ramp "sub" or "Paeth" as worked out below, a row that
+// repeats the row above "up".
+TEST(ImageWrite, PngRowsTakeTheCheapestFilter) {
+    const auto filters = [](const Image& img) {
+        const PngChunks chunks = png_chunks(encode_png(img));
+        std::vector<unsigned char> raw(static_cast<std::size_t>(img.width * 3 + 1) * img.height + 16);
+        libdeflate_decompressor* d = libdeflate_alloc_decompressor();
+        std::size_t got = 0;
+        EXPECT_EQ(libdeflate_zlib_decompress(d, chunks.idat.data(), chunks.idat.size(), raw.data(), raw.size(), &got),
+                  LIBDEFLATE_SUCCESS);
+        libdeflate_free_decompressor(d);
+        EXPECT_EQ(got, static_cast<std::size_t>(img.width * 3 + 1) * img.height);
+        std::vector<int> f;
+        for (int y = 0; y < img.height; ++y) f.push_back(raw[static_cast<std::size_t>(y) * (img.width * 3 + 1)]);
+        return f;
+    };
+    Image flat(16, 3);
+    EXPECT_EQ(filters(flat), (std::vector<int>{0, 0, 0}));
+    Image ramp(16, 3);
+    for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 16; ++x)
+            for (int c = 0; c < 3; ++c) ramp.pixel(x, y)[c] = static_cast<std::uint8_t>(100 + 3 * x + 40 * y);
+    // Row 0 has zeros above: sub, up-left and Paeth all leave 100 for the first pixel and 3
+    // after it, and the first of equals (sub) is kept. Below it Paeth predicts the left
+    // neighbour (3 away against 40 and 43) and the first pixel from above (40 away), so it
+    // costs 3·40 + 45·3 = 255 against sub's 3·140 + 135 wrapped as signed bytes (348 + 135).
+    EXPECT_EQ(filters(ramp), (std::vector<int>{1, 4, 4}));
+    Image noise_rows = lcg_image(16, 3, 99u, false);
+    for (int x = 0; x < 16 * 3; ++x) noise_rows.rgb[16 * 3 * 2 + x] = noise_rows.rgb[16 * 3 + x];  // row 2 = row 1
+    EXPECT_EQ(filters(noise_rows)[2], 2);
+}
+
+TEST(ImageWrite, PngOfAnEmptyImageIsAnIoError) {
+    EXPECT_THROW(encode_png(Image(0, 5)), IoError);
+    EXPECT_THROW(encode_png(Image()), IoError);
+}
+
+// The file stays within 1.5× of what stb_image_write (gpurt's PNG writer until issue 16)
+// makes of the same smooth image; in practice it is smaller.
+TEST(ImageWrite, PngIsNoBiggerThanHalfAgainStbsPng) {
+    const Image img = lcg_image(320, 200, 5u, true);
+    std::string stb;
+    ASSERT_TRUE(stbi_write_png_to_func(detail::stb_append, &stb, img.width, img.height, 3, img.rgb.data(), img.width * 3));
+    const std::string ours = encode_png(img);
+    EXPECT_LE(static_cast<double>(ours.size()), 1.5 * static_cast<double>(stb.size()));
+}
+
 TEST(ImageWrite, UnknownOrMissingExtensionsAreRefusedListingTheSupportedOnes) {
     const Film film = test_film();
     TempFolder dir;

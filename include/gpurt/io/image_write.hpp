@@ -11,6 +11,7 @@
 #include "gpurt/io/atomic_file.hpp"
 #include "gpurt/io/exr.hpp"
 #include "gpurt/io/png.hpp"
+#include "gpurt/io/stb_image_write.hpp"
 
 #include <cctype>
 #include <cmath>
@@ -66,16 +67,11 @@ inline std::vector<float> film_floats(const Film& film, const OutputTransform& t
     return v;
 }
 
-inline std::string encode_png_bytes(const Image& img, const OutputOptions&) {
-    std::string bytes;
-    if (!stbi_write_png_to_func(png_append, &bytes, img.width, img.height, 3, img.rgb.data(), img.width * 3))
-        GPURT_THROW(IoError, "PNG encoding failed");
-    return bytes;
-}
+inline std::string encode_png_bytes(const Image& img, const OutputOptions&) { return encode_png(img); }
 
 inline std::string encode_jpeg_bytes(const Image& img, const OutputOptions& o) {
     std::string bytes;
-    if (!stbi_write_jpg_to_func(png_append, &bytes, img.width, img.height, 3, img.rgb.data(), o.jpeg_quality))
+    if (!stbi_write_jpg_to_func(stb_append, &bytes, img.width, img.height, 3, img.rgb.data(), o.jpeg_quality))
         GPURT_THROW(IoError, "JPEG encoding failed");
     return bytes;
 }
@@ -97,7 +93,7 @@ inline std::string encode_hdr_film(const Film& film, const OutputOptions& o) {
         if (x > std::numeric_limits<float>::max()) x = std::numeric_limits<float>::max();
     }
     std::string bytes;
-    if (!stbi_write_hdr_to_func(png_append, &bytes, film.width, film.height, 3, v.data()))
+    if (!stbi_write_hdr_to_func(stb_append, &bytes, film.width, film.height, 3, v.data()))
         GPURT_THROW(IoError, "HDR encoding failed");
     return bytes;
 }
