@@ -6,6 +6,7 @@
 /// rotations about x, y, z in degrees, then translation) puts the mesh into the scene. Files
 /// are read by gpurt itself, bounded (docs/robustness.md). Host-only; link tinyobjloader.
 #include "gpurt/error.hpp"
+#include "gpurt/io/obj_parallel.hpp"
 #include "gpurt/io/read_file.hpp"
 #include "gpurt/triangle.hpp"
 #include "gpurt/triangle_shading.hpp"
@@ -370,30 +371,45 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
     if (opened_files) opened_files->push_back(path);
     std::string text = file.read_all(control);
     detail::obj_prepare_text(text, path, "mesh");
-    const detail::ObjScan scan = detail::obj_scan(text, path, control);
-    if (scan.triangles > max_triangles)
-        GPURT_THROW(InputError, path, 0,
-                    "mesh has more than " + std::to_string(max_triangles) + " triangles (its faces make " +
-                        std::to_string(scan.triangles) + ")");
-    if ((scan.vertices + 2) / 3 > max_triangles)  // more than 3 × max_triangles, without overflow
-        GPURT_THROW(InputError, path, 0,
-                    "mesh has " + std::to_string(scan.vertices) +
-                        " vertices, more than 3 per triangle of the limit of " + std::to_string(max_triangles) +
-                        " triangles");
-    if (scan.widest_face > k_max_face_vertices)
-        GPURT_THROW(InputError, path, static_cast<int>(std::min<unsigned long long>(scan.widest_face_line, 1u << 30)),
-                    "face has " + std::to_string(scan.widest_face) + " vertices, more than the limit of " +
-                        std::to_string(k_max_face_vertices));
-
     const std::size_t slash = path.find_last_of('/');
-    detail::ObjMaterialReader material_reader(
-        slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1), mtl_cache, control, opened_files);
+    const std::string folder = slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1);
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
     bool parsed = false;
     {
+        // On every core where it can (io/obj_parallel.hpp); else the scan and tinyobjloader.
+        std::vector<std::string> parallel_opened;
+        detail::ObjMaterialReader material_reader(folder, mtl_cache, control,
+                                                  opened_files ? &parallel_opened : nullptr);
+        parsed = detail::obj_parse_parallel(text, max_triangles, k_max_face_vertices, k_max_line_bytes, control,
+                                            &material_reader, &attrib, &shapes, &materials, &warn, &err);
+        if (parsed && opened_files)
+            opened_files->insert(opened_files->end(), parallel_opened.begin(), parallel_opened.end());
+    }
+    if (!parsed) {
+        attrib = tinyobj::attrib_t();
+        shapes.clear();
+        materials.clear();
+        warn.clear();
+        err.clear();
+        const detail::ObjScan scan = detail::obj_scan(text, path, control);
+        if (scan.triangles > max_triangles)
+            GPURT_THROW(InputError, path, 0,
+                        "mesh has more than " + std::to_string(max_triangles) + " triangles (its faces make " +
+                            std::to_string(scan.triangles) + ")");
+        if ((scan.vertices + 2) / 3 > max_triangles)  // more than 3 × max_triangles, without overflow
+            GPURT_THROW(InputError, path, 0,
+                        "mesh has " + std::to_string(scan.vertices) +
+                            " vertices, more than 3 per triangle of the limit of " + std::to_string(max_triangles) +
+                            " triangles");
+        if (scan.widest_face > k_max_face_vertices)
+            GPURT_THROW(InputError, path,
+                        static_cast<int>(std::min<unsigned long long>(scan.widest_face_line, 1u << 30)),
+                        "face has " + std::to_string(scan.widest_face) + " vertices, more than the limit of " +
+                            std::to_string(k_max_face_vertices));
+        detail::ObjMaterialReader material_reader(folder, mtl_cache, control, opened_files);
         detail::ObjTextBuf buf(text, control);
         std::istream in(&buf);
         parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &material_reader,
