@@ -4,7 +4,7 @@
 # feature benchmarks, the command-to-image wall time of the dragon (issue 16), and the old
 # build against the new. Each part has its own time limit, so a slow one cannot starve the
 # rest; logs go to $OUT, the tables last.
-#   there:  tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S]
+#   there:  tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S]   (COMPARE_S 0 or absent: no comparison)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT=${OUT:-/tmp/gpu-batch}
@@ -18,6 +18,9 @@ part() {  # name, seconds, command...
 }
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
 part suite "${1:-300}" env OUT="$OUT/suite" "$ROOT/tools/gpu-suite.sh" run --no-bench
+# The suite's summary as far as it got, should its time limit have stopped it.
+cp /tmp/gpu-suite/summary.txt "$OUT/suite-summary.txt" 2>/dev/null
+(cd /tmp/gpu-suite 2>/dev/null && tar czf "$OUT/suite-logs.tar.gz" --exclude='*.o' --exclude='*.png' . 2>/dev/null)
 part features "${2:-120}" "$ROOT/tools/gpu-features-bench.sh" 3
 e2e() {  # the dragon from the command to the closed PNG, three times (the first reads a cold file)
     cd "$ROOT/.carry/cmp" || return 1
@@ -34,8 +37,8 @@ e2e() {  # the dragon from the command to the closed PNG, three times (the first
     nproc
 }
 part e2e "${3:-60}" e2e
-part compare "${4:-150}" "$ROOT/tools/gpu-compare.sh" run 3
-echo "==== suite (last lines)"; tail -30 "$OUT/suite.log"
+[ "${4:-0}" -gt 0 ] && part compare "$4" "$ROOT/tools/gpu-compare.sh" run 3
+echo "==== suite summary"; cat "$OUT/suite-summary.txt"
 echo "==== features"; tail -12 "$OUT/features.log"
 echo "==== e2e"; cat "$OUT/e2e.log"
 echo "==== compare"; tail -6 "$OUT/compare.log"
