@@ -4,7 +4,7 @@
 # feature benchmarks, the command-to-image wall time of the dragon (issue 16), and the old
 # build against the new. Each part has its own time limit, so a slow one cannot starve the
 # rest; logs go to $OUT, the tables last.
-#   there:  tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S]   (COMPARE_S 0 or absent: no comparison)
+#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S]   (COMPARE_S 0 or absent: no comparison)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT=${OUT:-/tmp/gpu-batch}
@@ -17,7 +17,8 @@ part() {  # name, seconds, command...
     echo "part $name: rc $? at $(($(date +%s) - start)) s" | tee -a "$OUT/parts.txt"
 }
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
-part suite "${1:-300}" env OUT="$OUT/suite" "$ROOT/tools/gpu-suite.sh" run --no-bench
+# shellcheck disable=SC2086
+part suite "${1:-300}" env OUT="$OUT/suite" "$ROOT/tools/gpu-suite.sh" run --no-bench ${SUITE_FLAGS:-}
 # The suite's summary as far as it got, should its time limit have stopped it.
 cp /tmp/gpu-suite/summary.txt "$OUT/suite-summary.txt" 2>/dev/null
 (cd /tmp/gpu-suite 2>/dev/null && tar czf "$OUT/suite-logs.tar.gz" --exclude='*.o' --exclude='*.png' . 2>/dev/null)
