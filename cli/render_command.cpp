@@ -284,6 +284,8 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     if (opt.accel == "bvh") {
         BvhBuildOptions bvh_opt;
         bvh_opt.threads = opt.threads;  // the CPU threads also build; 0 = all cores
+        // The GPU traces the binary nodes only: collapse to the wide tree for the CPU alone.
+        bvh_opt.host_wide = p.device == Device::cpu;
         build_scene_bvh(scene, bvh_opt);
     }
     p.accel_ms = ms_since(t_accel);

@@ -46,6 +46,9 @@ static_assert(sizeof(LeafPrim) == 48, "LeafPrim is three 16-byte loads");
 /// Deepest tree the builder makes; the traversal stack holds one entry per level.
 constexpr int k_bvh_max_depth = 64;
 
+struct SceneView;
+struct HostTraversal;
+
 /// Plain view of a built BVH. node_count == 0 means "no BVH": brute force.
 struct BvhView {
     const BvhNode* nodes;             ///< nodes[0] is the root
@@ -53,6 +56,20 @@ struct BvhView {
     const LeafPrim* leaf_prims;       ///< leaf slots -> the primitive's geometry and index
     std::uint32_t node_count;
     std::uint32_t prim_count;
+    /// Host only: a traversal that answers the three queries of intersect.hpp in place of
+    /// traverse_bvh over `nodes` (cpu/wide_bvh.hpp: an 8-wide tree with SIMD box and leaf
+    /// tests); null for the binary traversal, and always null in a device view.
+    const HostTraversal* host = nullptr;
+};
+
+/// The queries a host traversal answers, as plain function pointers chosen once when the
+/// tree is made: the core cannot include cpu/ (it knows no instruction sets), and the
+/// instruction set (AVX2, SSE, scalar) is picked at run time from the CPU. Each gives the
+/// same answer as the binary traversal (closest_hit, occluded, transmittance).
+struct HostTraversal {
+    Hit (*closest)(const HostTraversal& self, const SceneView& scene, const Ray& ray);
+    bool (*occluded)(const HostTraversal& self, const SceneView& scene, const Ray& ray);
+    float (*transmittance)(const HostTraversal& self, const SceneView& scene, const Ray& ray);
 };
 
 /// Walks `bvh` front to back (nearer child first) for `ray`. For every leaf the ray's box

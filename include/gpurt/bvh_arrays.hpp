@@ -44,10 +44,17 @@ struct Bvh {
     PodVector<std::uint32_t> prim_order;
     PodVector<LeafPrim> leaf_prims;  ///< the primitives in prim_order, for the traversal
     int depth = 0;                   ///< levels of inner nodes on the deepest path
+    /// The host's wide tree over the same leaves (cpu/wide_bvh.hpp), or null: the CPU then
+    /// walks `nodes` with traverse_bvh. Shared, so a copied Bvh keeps it.
+    std::shared_ptr<const HostTraversal> host;
 
     BvhView view() const {
-        return BvhView{nodes.data(), prim_order.data(), leaf_prims.data(), static_cast<std::uint32_t>(nodes.size()),
-                       static_cast<std::uint32_t>(prim_order.size())};
+        return BvhView{nodes.data(),
+                       prim_order.data(),
+                       leaf_prims.data(),
+                       static_cast<std::uint32_t>(nodes.size()),
+                       static_cast<std::uint32_t>(prim_order.size()),
+                       host.get()};
     }
 };
 

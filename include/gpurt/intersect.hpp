@@ -17,6 +17,10 @@ GPURT_HD GPURT_INLINE bool intersect_leaf_prim(const LeafPrim& p, const Ray& ray
 /// §7.2), else by testing every primitive (the thesis's brute force, §4.3); both find the
 /// same hit up to ties in t.
 GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
+#if !GPURT_DEVICE_CODE
+    if (scene.bvh.host != nullptr && scene.bvh.node_count > 0)
+        return scene.bvh.host->closest(*scene.bvh.host, scene, ray);
+#endif
     Ray r = ray;
     Hit best = no_hit(ray.t_max);
     const WatertightRay w = make_watertight_ray(r.dir);
@@ -57,6 +61,10 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
 /// True when any primitive lies on the ray with t_min < t < t_max; stops at the first
 /// such primitive (shadow rays, §2.3.3).
 GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
+#if !GPURT_DEVICE_CODE
+    if (scene.bvh.host != nullptr && scene.bvh.node_count > 0)
+        return scene.bvh.host->occluded(*scene.bvh.host, scene, ray);
+#endif
     const WatertightRay w = make_watertight_ray(ray.dir);
     if (scene.bvh.node_count > 0) {
         bool hit = false;
@@ -109,6 +117,10 @@ GPURT_HD GPURT_INLINE int sphere_crossings(const Ray& ray, const Vec3& center, f
 /// surface with t_min < t < t_max, of that object's transparency (0 as soon as an opaque
 /// object is met: the walk stops there). The ray is not bent. A tangent ray meets a sphere once.
 GPURT_HD GPURT_INLINE float transmittance(const SceneView& scene, const Ray& ray) {
+#if !GPURT_DEVICE_CODE
+    if (scene.bvh.host != nullptr && scene.bvh.node_count > 0)
+        return scene.bvh.host->transmittance(*scene.bvh.host, scene, ray);
+#endif
     const WatertightRay w = make_watertight_ray(ray.dir);
     float through = 1.0f;
     const auto cross_prim = [&](std::uint32_t prim, bool sphere, const Vec3& a, float radius, const Vec3& b,

@@ -5,6 +5,7 @@
 /// per-node layout of bvh.hpp. Deterministic: the tree, and the order of its nodes in
 /// memory (depth first, left before right), do not depend on the thread count.
 #include "gpurt/bvh_arrays.hpp"
+#include "gpurt/cpu/wide_bvh.hpp"
 #include "gpurt/scene.hpp"
 
 #include <algorithm>
@@ -33,6 +34,10 @@ struct BvhBuildOptions {
     int max_leaf_size = 8;           ///< larger ranges are always split (unless inseparable)
     float traversal_cost = 1.0f;     ///< SAH cost of one node visit, relative to one primitive test
     BvhBuildTimes* times = nullptr;  ///< filled in when not null
+    /// build_scene_bvh also collapses the tree into the host's 8-wide one (cpu/wide_bvh.hpp),
+    /// which the CPU then traces; false keeps the CPU on the binary nodes (which the GPU
+    /// always traces). Ignored by nvcc-compiled code, which never sees the wide tree.
+    bool host_wide = true;
 };
 
 namespace detail {
@@ -501,6 +506,9 @@ inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
 inline void build_scene_bvh(Scene& scene, const BvhBuildOptions& opt = {}) {
     scene.bvh = Bvh{};
     scene.bvh = build_bvh(make_view(scene), opt);
+#if !defined(__CUDACC__)
+    if (opt.host_wide && !scene.bvh.nodes.empty()) attach_wide_bvh(scene.bvh);
+#endif
 }
 
 }  // namespace gpurt

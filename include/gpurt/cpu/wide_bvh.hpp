@@ -1,0 +1,234 @@
+#pragma once
+/// \file cpu/wide_bvh.hpp
+/// The host's 8-wide BVH (issue 16, part 3): collapsed from the binary tree of
+/// cpu/bvh_builder.hpp (each wide node takes its binary node's two children and keeps
+/// opening the inner child of largest surface area until it has eight, the collapse of
+/// Wald et al., "Getting Rid of Packets", RT 2008, and of Embree's BVH8), boxes stored as
+/// structure of arrays so one AVX2 step tests all eight, leaves the binary tree's leaf ranges
+/// with their triangles regrouped four to a block for a 4-lane watertight test. Traversed
+/// one ray at a time, nearest child first (cpu/wide_traverse.inc), with the instruction set
+/// picked at run time (cpu/simd.hpp). Answers exactly what the binary traversal answers:
+/// the same box test, and a leaf test that computes each triangle's edge functions and t
+/// with the scalar test's operations in its order (no fused multiply-add), falling back to
+/// the scalar test itself for a lane whose edge function is exactly zero. Host only.
+#include "gpurt/bvh_arrays.hpp"
+
+#if !defined(__CUDACC__)
+#include "gpurt/cpu/simd.hpp"
+#include "gpurt/intersect.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace gpurt {
+
+constexpr int k_wide = 8;         ///< children per wide node
+constexpr int k_block_lanes = 4;  ///< primitives per leaf block
+
+/// Eight child boxes (structure of arrays: box[axis * 2 + 0] the low planes of axis x, y or z,
+/// box[axis * 2 + 1] the high ones) and references. A child is an inner node (count == 0,
+/// child = wide node index) or a leaf (count = its number of blocks, child = its first block).
+/// Unused lanes have the empty box (lo = +inf, hi = −inf), which no ray enters.
+/// 256 bytes for up to 8 children: 32 a child, as in the binary node's 64 for two.
+struct alignas(32) WideNode {
+    float box[6][k_wide];
+    std::int32_t child[k_wide];
+    std::uint32_t count[k_wide];
+};
+static_assert(sizeof(WideNode) == 256, "WideNode is 256 bytes");
+
+/// Up to four primitives of one leaf, in leaf order. Triangle lanes hold the vertices
+/// (v[vertex * 3 + axis][lane]); sphere lanes are tested from leaf_prims[slot + lane].
+struct alignas(16) LeafBlock {
+    float v[9][k_block_lanes];
+    std::uint32_t prim[k_block_lanes];  ///< Hit::prim of each lane
+    std::uint32_t slot;                 ///< leaf slot (leaf_prims index) of lane 0
+    std::uint32_t triangle_mask;        ///< bit i: lane i is a triangle
+    std::uint32_t sphere_mask;          ///< bit i: lane i is a sphere
+    std::uint32_t pad;
+};
+static_assert(sizeof(LeafBlock) == 176, "LeafBlock is 176 bytes");
+
+/// The wide tree and the traversal chosen for it; built by build_wide_bvh.
+struct WideBvh : HostTraversal {
+    PodVector<WideNode> nodes;  ///< nodes[0] is the root
+    PodVector<LeafBlock> blocks;
+    SimdIsa isa = SimdIsa::scalar;
+    int depth = 0;  ///< wide levels on the deepest path (the root alone: 1)
+};
+
+/// Bytes of a wide tree (nodes and leaf blocks).
+inline std::size_t wide_bvh_bytes(const WideBvh& w) {
+    return w.nodes.size() * sizeof(WideNode) + w.blocks.size() * sizeof(LeafBlock);
+}
+
+}  // namespace gpurt
+
+// One copy of the traversal per instruction set, each in its own namespace.
+#define GPURT_WIDE_ISA 0
+#define GPURT_WIDE_NS wide_scalar
+#include "gpurt/cpu/wide_traverse.inc"
+#undef GPURT_WIDE_ISA
+#undef GPURT_WIDE_NS
+#if GPURT_SIMD_X86
+#define GPURT_WIDE_ISA 1
+#define GPURT_WIDE_NS wide_sse
+#include "gpurt/cpu/wide_traverse.inc"
+#undef GPURT_WIDE_ISA
+#undef GPURT_WIDE_NS
+#pragma GCC push_options
+#pragma GCC target("avx2")  // no "fma": the leaf test must round each product as the scalar test does
+#define GPURT_WIDE_ISA 2
+#define GPURT_WIDE_NS wide_avx2
+#include "gpurt/cpu/wide_traverse.inc"
+#undef GPURT_WIDE_ISA
+#undef GPURT_WIDE_NS
+#pragma GCC pop_options
+#endif
+
+namespace gpurt {
+
+namespace detail {
+
+/// A child of a wide node while it is being formed: a binary child reference and its box.
+struct WideChild {
+    Aabb box;
+    std::int32_t index;
+    std::uint32_t count;  ///< 0: binary inner node `index`; else leaf slots [index, index + count)
+};
+
+inline void append_leaf_blocks(const BvhView& bin, std::uint32_t first, std::uint32_t count,
+                               PodVector<LeafBlock>& blocks) {
+    for (std::uint32_t s = 0; s < count; s += k_block_lanes) {
+        LeafBlock b{};
+        b.slot = first + s;
+        for (int l = 0; l < k_block_lanes; ++l) {
+            for (int k = 0; k < 9; ++k) b.v[k][l] = 0.0f;
+            b.prim[l] = k_no_hit;
+            if (s + l >= count) continue;
+            const LeafPrim& p = bin.leaf_prims[first + s + l];
+            b.prim[l] = p.prim;
+            if (p.radius > 0.0f) {
+                b.sphere_mask |= 1u << l;
+                continue;
+            }
+            b.triangle_mask |= 1u << l;
+            const Vec3* vs[3] = {&p.a, &p.b, &p.c};
+            for (int vi = 0; vi < 3; ++vi) {
+                for (int ax = 0; ax < 3; ++ax) b.v[vi * 3 + ax][l] = (*vs[vi])[ax];
+            }
+        }
+        blocks.push_back(b);
+    }
+}
+
+}  // namespace detail
+
+/// Collapses the binary tree `bin` (nodes, leaf_prims) into an 8-wide tree whose traversal
+/// uses `isa` (the best the CPU has by default; throws std::invalid_argument if the CPU
+/// lacks it). Leaves are the binary leaves, in the binary tree's depth-first order.
+inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa = best_simd_isa()) {
+    if (!simd_isa_supported(isa)) throw std::invalid_argument("build_wide_bvh: this CPU lacks the instruction set");
+    auto w = std::make_shared<WideBvh>();
+    w->isa = isa;
+    switch (isa) {
+#if GPURT_SIMD_X86
+        case SimdIsa::avx2:
+            w->closest = wide_avx2::closest;
+            w->occluded = wide_avx2::occluded;
+            w->transmittance = wide_avx2::transmittance;
+            break;
+        case SimdIsa::sse:
+            w->closest = wide_sse::closest;
+            w->occluded = wide_sse::occluded;
+            w->transmittance = wide_sse::transmittance;
+            break;
+#endif
+        default:
+            w->closest = wide_scalar::closest;
+            w->occluded = wide_scalar::occluded;
+            w->transmittance = wide_scalar::transmittance;
+            break;
+    }
+    if (bin.node_count == 0) return w;
+    w->nodes.reserve(bin.node_count / 3 + 1);
+    w->blocks.reserve(bin.prim_count / 2 + 1);
+
+    // Work list of (wide node to fill, binary node it stands for, its depth), last in first out,
+    // so the wide nodes are laid out depth first like the binary ones.
+    struct Task {
+        std::uint32_t wide;
+        std::int32_t binary;
+        int depth;
+    };
+    std::vector<Task> todo;
+    w->nodes.emplace_back();
+    todo.push_back(Task{0, 0, 1});
+    while (!todo.empty()) {
+        const Task task = todo.back();
+        todo.pop_back();
+        w->depth = std::max(w->depth, task.depth);
+        const BvhNode& n = bin.nodes[task.binary];
+        detail::WideChild kids[k_wide];
+        int k = 0;
+        kids[k++] = detail::WideChild{Aabb{n.lo0, n.hi0}, n.index0, n.count0};
+        kids[k++] = detail::WideChild{Aabb{n.lo1, n.hi1}, n.index1, n.count1};
+        while (k < k_wide) {
+            int open = -1;
+            float best = -1.0f;
+            for (int i = 0; i < k; ++i) {
+                if (kids[i].count == 0 && kids[i].box.half_area() > best) {
+                    best = kids[i].box.half_area();
+                    open = i;
+                }
+            }
+            if (open < 0) break;  // all leaves
+            const BvhNode& c = bin.nodes[kids[open].index];
+            kids[open] = detail::WideChild{Aabb{c.lo0, c.hi0}, c.index0, c.count0};
+            kids[k++] = detail::WideChild{Aabb{c.lo1, c.hi1}, c.index1, c.count1};
+        }
+        WideNode out{};
+        for (int i = 0; i < k_wide; ++i) {
+            const bool used = i < k;
+            for (int ax = 0; ax < 3; ++ax) {
+                out.box[ax * 2 + 0][i] = used ? kids[i].box.lo[ax] : infinity_f();
+                out.box[ax * 2 + 1][i] = used ? kids[i].box.hi[ax] : -infinity_f();
+            }
+            out.child[i] = 0;
+            out.count[i] = 0;
+            if (!used) continue;
+            if (kids[i].count > 0) {
+                out.child[i] = static_cast<std::int32_t>(w->blocks.size());
+                detail::append_leaf_blocks(bin, static_cast<std::uint32_t>(kids[i].index), kids[i].count, w->blocks);
+                out.count[i] = static_cast<std::uint32_t>(w->blocks.size()) - static_cast<std::uint32_t>(out.child[i]);
+            }
+        }
+        // Inner children get their slots now, in order; pushed in reverse so the first is
+        // filled (and its own children placed) next.
+        for (int i = 0; i < k; ++i) {
+            if (kids[i].count != 0) continue;
+            out.child[i] = static_cast<std::int32_t>(w->nodes.size());
+            w->nodes.emplace_back();
+        }
+        for (int i = k - 1; i >= 0; --i) {
+            if (kids[i].count == 0)
+                todo.push_back(Task{static_cast<std::uint32_t>(out.child[i]), kids[i].index, task.depth + 1});
+        }
+        w->nodes[task.wide] = out;
+    }
+    return w;
+}
+
+/// Gives `bvh` a wide tree over its own leaves: closest_hit, occluded and transmittance on
+/// the host then trace it (the GPU keeps the binary nodes). `isa` as for build_wide_bvh.
+inline void attach_wide_bvh(Bvh& bvh, SimdIsa isa = best_simd_isa()) {
+    bvh.host.reset();
+    bvh.host = build_wide_bvh(bvh.view(), isa);
+}
+
+}  // namespace gpurt
+#endif  // !__CUDACC__
