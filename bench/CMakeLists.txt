@@ -28,3 +28,12 @@ if(GPURT_HAS_CUDA)
 endif()
 add_executable(gpurt_bvh_build bvh_build.cpp)
 target_link_libraries(gpurt_bvh_build PRIVATE gpurt::gpurt gpurt_warnings)
+# The CPU paths on the mesh-rays workload: binary BVH, the host's wide BVH, and Embree's
+# rtcIntersect1 where Embree is installed (docs/performance.md, "CPU path on SIMD").
+add_executable(gpurt_cpu_rays cpu_rays.cpp)
+target_link_libraries(gpurt_cpu_rays PRIVATE gpurt::gpurt gpurt_warnings tinyobjloader::tinyobjloader)
+if(embree_FOUND)
+  target_link_libraries(gpurt_cpu_rays PRIVATE embree)
+  target_include_directories(gpurt_cpu_rays PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_definitions(gpurt_cpu_rays PRIVATE GPURT_CPU_RAYS_HAS_EMBREE=1)
+endif()
