@@ -165,6 +165,43 @@ inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa =
         std::int32_t binary;
         int depth;
     };
+    // Subtrees of at most k_block_lanes primitives become one leaf: their slots are one
+    // contiguous range of prim_order (the builder partitions in place; checked here), and one
+    // 4-lane block tests them all at the cost of a single box. The binary tree's leaves are
+    // mostly of one or two primitives (its SAH counts a box test as one triangle test).
+    std::vector<std::uint32_t> sub_first(bin.node_count), sub_count(bin.node_count);
+    {
+        std::vector<std::int32_t> order, stack{0};
+        order.reserve(bin.node_count);
+        while (!stack.empty()) {
+            const std::int32_t i = stack.back();
+            stack.pop_back();
+            order.push_back(i);
+            const BvhNode& n = bin.nodes[i];
+            if (n.count0 == 0) stack.push_back(n.index0);
+            if (n.count1 == 0) stack.push_back(n.index1);
+        }
+        constexpr std::uint32_t k_mixed = 0xFFFFFFFFu;  // not one contiguous range
+        for (auto it = order.rbegin(); it != order.rend(); ++it) {
+            const BvhNode& n = bin.nodes[*it];
+            auto range = [&](std::int32_t index, std::uint32_t count, std::uint32_t& f, std::uint32_t& c) {
+                f = count > 0 ? static_cast<std::uint32_t>(index) : sub_first[index];
+                c = count > 0 ? count : sub_count[index];
+            };
+            std::uint32_t f0, c0, f1, c1;
+            range(n.index0, n.count0, f0, c0);
+            range(n.index1, n.count1, f1, c1);
+            const bool ok = c0 != k_mixed && c1 != k_mixed && (f0 + c0 == f1 || f1 + c1 == f0);
+            sub_first[*it] = std::min(f0, f1);
+            sub_count[*it] = ok ? c0 + c1 : k_mixed;
+        }
+    }
+    auto child_of = [&](const Vec3& lo, const Vec3& hi, std::int32_t index, std::uint32_t count) {
+        if (count == 0 && sub_count[index] <= static_cast<std::uint32_t>(k_block_lanes))
+            return detail::WideChild{Aabb{lo, hi}, static_cast<std::int32_t>(sub_first[index]), sub_count[index]};
+        return detail::WideChild{Aabb{lo, hi}, index, count};
+    };
+
     std::vector<Task> todo;
     w->nodes.emplace_back();
     todo.push_back(Task{0, 0, 1});
@@ -175,8 +212,8 @@ inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa =
         const BvhNode& n = bin.nodes[task.binary];
         detail::WideChild kids[k_wide];
         int k = 0;
-        kids[k++] = detail::WideChild{Aabb{n.lo0, n.hi0}, n.index0, n.count0};
-        kids[k++] = detail::WideChild{Aabb{n.lo1, n.hi1}, n.index1, n.count1};
+        kids[k++] = child_of(n.lo0, n.hi0, n.index0, n.count0);
+        kids[k++] = child_of(n.lo1, n.hi1, n.index1, n.count1);
         while (k < k_wide) {
             int open = -1;
             float best = -1.0f;
@@ -188,8 +225,8 @@ inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa =
             }
             if (open < 0) break;  // all leaves
             const BvhNode& c = bin.nodes[kids[open].index];
-            kids[open] = detail::WideChild{Aabb{c.lo0, c.hi0}, c.index0, c.count0};
-            kids[k++] = detail::WideChild{Aabb{c.lo1, c.hi1}, c.index1, c.count1};
+            kids[open] = child_of(c.lo0, c.hi0, c.index0, c.count0);
+            kids[k++] = child_of(c.lo1, c.hi1, c.index1, c.count1);
         }
         WideNode out{};
         for (int i = 0; i < k_wide; ++i) {
@@ -220,6 +257,8 @@ inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa =
         }
         w->nodes[task.wide] = out;
     }
+    // The traversal's stack holds seven entries a level (cpu/wide_traverse.inc).
+    if (w->depth > k_bvh_max_depth) throw std::length_error("build_wide_bvh: tree deeper than k_bvh_max_depth");
     return w;
 }
 

@@ -145,7 +145,9 @@ inline std::uint32_t block_test(const LeafBlock& b, const WideRay& r, float t_ma
 
 /// Visits the leaves `ray` reaches, nearest child first: `leaf(first_block, block_count)`
 /// may lower t_max (it holds the bound by reference) and returns false to stop at once.
-template <class LeafFn>
+/// `Ordered` false (any-hit queries, where the bound never shrinks) skips the sorting:
+/// children go on the stack in their node order.
+template <bool Ordered, class LeafFn>
 inline void walk(const WideBvh& wb, const WideRay& r, float& t_max, LeafFn&& leaf) {
     struct Entry {
         std::int32_t child;
@@ -167,6 +169,16 @@ inline void walk(const WideBvh& wb, const WideRay& r, float& t_max, LeafFn&& lea
                 m &= m - 1;
                 if (m == 0) {  // one child: no sorting, no stack
                     cur = Entry{n.child[i], n.count[i], dist[i]};
+                    continue;
+                }
+                if (!Ordered) {
+                    stack[top++] = Entry{n.child[i], n.count[i], dist[i]};
+                    while (m != 0) {
+                        const int j = lowest_bit(m);
+                        m &= m - 1;
+                        stack[top++] = Entry{n.child[j], n.count[j], dist[j]};
+                    }
+                    cur = stack[--top];
                     continue;
                 }
                 Entry e[k_wide];
@@ -205,7 +217,7 @@ inline Hit closest(const HostTraversal& self, const SceneView& scene, const Ray&
     const WideRay r = make_wide_ray(ray);
     Hit best = no_hit(ray.t_max);
     float t_max = ray.t_max;
-    walk(wb, r, t_max, [&](std::int32_t first, std::uint32_t count) {
+    walk<true>(wb, r, t_max, [&](std::int32_t first, std::uint32_t count) {
         for (std::uint32_t k = 0; k < count; ++k) {
             const LeafBlock& b = wb.blocks[static_cast<std::size_t>(first) + k];
             alignas(16) float t[k_block_lanes];
@@ -243,7 +255,7 @@ inline bool occluded(const HostTraversal& self, const SceneView& scene, const Ra
     const WideRay r = make_wide_ray(ray);
     float t_max = ray.t_max;
     bool hit = false;
-    walk(wb, r, t_max, [&](std::int32_t first, std::uint32_t count) {
+    walk<false>(wb, r, t_max, [&](std::int32_t first, std::uint32_t count) {
         for (std::uint32_t k = 0; k < count; ++k) {
             const LeafBlock& b = wb.blocks[static_cast<std::size_t>(first) + k];
             alignas(16) float t[k_block_lanes];
@@ -273,7 +285,7 @@ inline float transmittance(const HostTraversal& self, const SceneView& scene, co
     const WideRay r = make_wide_ray(ray);
     float t_max = ray.t_max;
     float through = 1.0f;
-    walk(wb, r, t_max, [&](std::int32_t first, std::uint32_t count) {
+    walk<false>(wb, r, t_max, [&](std::int32_t first, std::uint32_t count) {
         for (std::uint32_t k = 0; k < count; ++k) {
             const LeafBlock& b = wb.blocks[static_cast<std::size_t>(first) + k];
             alignas(16) float t[k_block_lanes];
