@@ -47,8 +47,8 @@ double time_frames(std::size_t count, int threads, int frames, Trace&& trace) {
 
 int main(int argc, char** argv) try {
     if (argc < 2) {
-        std::fprintf(stderr,
-                     "usage: gpurt_cpu_rays MESH.obj [--threads N] [--frames N] [--isa avx2|sse|scalar] [--csv FILE]\n");
+        std::fprintf(
+            stderr, "usage: gpurt_cpu_rays MESH.obj [--threads N] [--frames N] [--isa avx2|sse|scalar] [--csv FILE]\n");
         return 2;
     }
     const std::string mesh_path = argv[1];
@@ -119,14 +119,15 @@ int main(int argc, char** argv) try {
 
     std::printf("cpu_rays on %s: %zu triangles, %d threads, %s, median of %d frames\n", mesh_path.c_str(),
                 scene.triangles.size(), threads, simd_isa_name(isa), frames);
-    std::printf("binary BVH %zu nodes (%.1f MB), build %.1f ms; wide BVH %zu nodes + %zu leaf blocks (%.1f MB), "
-                "depth %d, collapse %.1f ms\n",
-                scene.bvh.nodes.size(), scene.bvh.nodes.size() * sizeof(BvhNode) / 1e6, binary_ms, wide->nodes.size(),
-                wide->blocks.size(), wide_bvh_bytes(*wide) / 1e6, wide->depth, collapse_ms);
+    std::printf(
+        "binary BVH %zu nodes (%.1f MB), build %.1f ms; wide BVH %zu nodes + %zu leaf blocks (%.1f MB), "
+        "depth %d, collapse %.1f ms\n",
+        scene.bvh.nodes.size(), scene.bvh.nodes.size() * sizeof(BvhNode) / 1e6, binary_ms, wide->nodes.size(),
+        wide->blocks.size(), wide_bvh_bytes(*wide) / 1e6, wide->depth, collapse_ms);
 #if GPURT_CPU_RAYS_HAS_EMBREE
     std::printf("embree 3 HIGH build %.1f ms\n", embree_ms);
-    std::printf("%-11s %9s %9s %10s %10s %10s %8s %8s %8s\n", "kind", "rays", "hits", "binary", "wide", "embree",
-                "w/b", "w/e", "differ");
+    std::printf("%-11s %9s %9s %10s %10s %10s %8s %8s %8s\n", "kind", "rays", "hits", "binary", "wide", "embree", "w/b",
+                "w/e", "differ");
 #else
     std::printf("(built without Embree: no peer column)\n");
     std::printf("%-11s %9s %9s %10s %10s %8s %8s\n", "kind", "rays", "hits", "binary", "wide", "w/b", "differ");
@@ -162,9 +163,8 @@ int main(int argc, char** argv) try {
         std::printf("%-11s %9zu %9zu %10.1f %10.1f %10.1f %8.2f %8.2f %8zu\n", names[k], rays.size(), n_hits, mb, mw,
                     me, mw / mb, mw / me, differ);
         if (out)
-            std::fprintf(out, "%s,%zu,%s,%d,%s,%zu,%zu,%.2f,%.2f,%.2f,%zu\n", mesh_path.c_str(),
-                         scene.triangles.size(), names[k], threads, simd_isa_name(isa), rays.size(), n_hits, mb, mw,
-                         me, differ);
+            std::fprintf(out, "%s,%zu,%s,%d,%s,%zu,%zu,%.2f,%.2f,%.2f,%zu\n", mesh_path.c_str(), scene.triangles.size(),
+                         names[k], threads, simd_isa_name(isa), rays.size(), n_hits, mb, mw, me, differ);
 #else
         std::printf("%-11s %9zu %9zu %10.1f %10.1f %8.2f %8zu\n", names[k], rays.size(), n_hits, mb, mw, mw / mb,
                     differ);
@@ -173,8 +173,9 @@ int main(int argc, char** argv) try {
                          names[k], threads, simd_isa_name(isa), rays.size(), n_hits, mb, mw, differ);
 #endif
     }
-    std::printf("(Mrays/s; w/b = wide over binary, w/e = wide over Embree; differ = rays whose wide hit is not the "
-                "binary one)\n");
+    std::printf(
+        "(Mrays/s; w/b = wide over binary, w/e = wide over Embree; differ = rays whose wide hit is not the "
+        "binary one)\n");
     if (out) std::fclose(out);
 #if GPURT_CPU_RAYS_HAS_EMBREE
     rtcReleaseDevice(dev);

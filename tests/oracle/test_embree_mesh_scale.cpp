@@ -317,7 +317,8 @@ void expect_agreement(const char* kind, const Tally& t) {
 std::string mesh_path(const char* name) { return std::string(GPURT_MESH_DIR) + "/" + name; }
 
 /// The whole comparison on one mesh.
-void oracle_at_scale(const char* file_name, std::size_t expect_triangles, std::uint64_t seed) {
+/// `wide`: the host's 8-wide BVH (cpu/wide_bvh.hpp) traces; else the binary one.
+void oracle_at_scale(const char* file_name, std::size_t expect_triangles, std::uint64_t seed, bool wide) {
     const std::string file = mesh_path(file_name);
     if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent";
     ASSERT_NE(mesh_device(), nullptr);
@@ -329,10 +330,13 @@ void oracle_at_scale(const char* file_name, std::size_t expect_triangles, std::u
     ASSERT_EQ(s.triangles.size(), expect_triangles);
     const double t_load = seconds_since(t0);
     t0 = std::chrono::steady_clock::now();
-    build_scene_bvh(s);
+    BvhBuildOptions bopt;
+    bopt.host_wide = wide;
+    build_scene_bvh(s, bopt);
     const double t_bvh = seconds_since(t0);
     const SceneView v = make_view(s);
     ASSERT_GT(v.bvh.node_count, 0u);
+    ASSERT_EQ(v.bvh.host != nullptr, wide);
     t0 = std::chrono::steady_clock::now();
     const test::EmbreeScene e = embree_mesh(s.triangles);
     const double t_embree = seconds_since(t0);
@@ -384,7 +388,17 @@ void oracle_at_scale(const char* file_name, std::size_t expect_triangles, std::u
 
 }  // namespace
 
-TEST(EmbreeOracleAtScale, StanfordBunnyBvhMillionsOfRays) { oracle_at_scale("stanford-bunny.obj", 69451, 41); }
+/// Each test runs on the binary BVH and on the host's wide BVH.
+class EmbreeOracleAtScale : public ::testing::TestWithParam<bool> {};
+
+TEST_P(EmbreeOracleAtScale, StanfordBunnyBvhMillionsOfRays) {
+    oracle_at_scale("stanford-bunny.obj", 69451, 41, GetParam());
+}
 
 // load_obj drops 108 zero-area faces of the 871,414 in the file.
-TEST(EmbreeOracleAtScale, StanfordDragonBvhMillionsOfRays) { oracle_at_scale("dragon_vrip.obj", 871306, 42); }
+TEST_P(EmbreeOracleAtScale, StanfordDragonBvhMillionsOfRays) {
+    oracle_at_scale("dragon_vrip.obj", 871306, 42, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(Traversal, EmbreeOracleAtScale, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "Wide" : "Binary"; });

@@ -200,7 +200,27 @@ void expect_agreement(const Tally& t, double max_disagree_fraction) {
 
 TEST(EmbreeOracle, DeviceStarts) { ASSERT_NE(embree_device(), nullptr); }
 
-TEST(EmbreeOracle, RandomRaysAgainstRandomSpheresAndTriangles) {
+namespace {
+
+/// How gpurt traces in a parameterized test: brute force, the binary BVH or the host's wide BVH.
+enum class Accel { brute, binary, wide };
+
+void build_accel(Scene& s, Accel a) {
+    if (a == Accel::brute) return;
+    BvhBuildOptions opt;
+    opt.host_wide = a == Accel::wide;
+    build_scene_bvh(s, opt);
+}
+
+std::string accel_name(const ::testing::TestParamInfo<Accel>& i) {
+    return i.param == Accel::brute ? "BruteForce" : i.param == Accel::binary ? "Binary" : "Wide";
+}
+
+}  // namespace
+
+class EmbreeOracleRandom : public ::testing::TestWithParam<Accel> {};
+
+TEST_P(EmbreeOracleRandom, RandomRaysAgainstRandomSpheresAndTriangles) {
     ASSERT_NE(embree_device(), nullptr);
     Tally tally;
     int reported = 0;
@@ -216,7 +236,9 @@ TEST(EmbreeOracle, RandomRaysAgainstRandomSpheresAndTriangles) {
             s.triangles.push_back(test::random_triangle(rng, rng.in_box(-5.0f, 5.0f), rng.uniform(0.3f, 3.0f), 0));
         }
         s.materials.push_back(Material{1, 0, 0, 1, 0});
+        build_accel(s, GetParam());
         const SceneView v = make_view(s);
+        EXPECT_EQ(v.bvh.host != nullptr, GetParam() == Accel::wide);
         const test::EmbreeScene e = embree_scene(s);
         for (int i = 0; i < rays_per_scene; ++i) {
             // Origins in and around the scene; 3/4 of the rays aim at a primitive so that most
@@ -250,6 +272,9 @@ TEST(EmbreeOracle, RandomRaysAgainstRandomSpheresAndTriangles) {
     expect_agreement(tally, 1e-4);  // >= 99.99 % agree
 }
 
+INSTANTIATE_TEST_SUITE_P(Traversal, EmbreeOracleRandom, ::testing::Values(Accel::brute, Accel::binary, Accel::wide),
+                         accel_name);
+
 namespace {
 
 /// Triangles of an OBJ file (tinyobjloader triangulates polygons).
@@ -277,7 +302,7 @@ bool load_obj(const std::string& path, std::vector<Triangle>& out) {
 }
 
 /// Every camera ray (SPEC §3) of a w × h view that frames the mesh, gpurt brute force vs Embree.
-Tally mesh_camera_rays(const std::string& file, int w, int h, std::size_t expect_triangles, bool use_bvh) {
+Tally mesh_camera_rays(const std::string& file, int w, int h, std::size_t expect_triangles, Accel accel) {
     Tally tally;
     Scene s;
     if (!load_obj(file, s.triangles)) {
@@ -297,9 +322,10 @@ Tally mesh_camera_rays(const std::string& file, int w, int h, std::size_t expect
     // filling most of the frame (zoom = W: about 53° across).
     const Vec3 eye = centre + radius * Vec3(1.2f, 0.7f, 1.7f);
     const Camera cam = test::look_at_camera(eye, centre, Vec3(0.0f, 1.0f, 0.0f), w, h, static_cast<float>(w));
-    if (use_bvh) build_scene_bvh(s);
+    build_accel(s, accel);
     const SceneView v = make_view(s);
-    EXPECT_EQ(v.bvh.node_count > 0, use_bvh);
+    EXPECT_EQ(v.bvh.node_count > 0, accel != Accel::brute);
+    EXPECT_EQ(v.bvh.host != nullptr, accel == Accel::wide);
     const test::EmbreeScene e = embree_scene(s);
     int reported = 0;
     for (int j = 0; j < h; ++j) {
@@ -324,7 +350,7 @@ TEST(EmbreeOracle, EveryCameraRayOfTheStanfordBunnyBruteForce) {
 #else
     const int w = 20, h = 15;
 #endif
-    const Tally t = mesh_camera_rays(file, w, h, 69451, false);
+    const Tally t = mesh_camera_rays(file, w, h, 69451, Accel::brute);
     t.print("stanford-bunny camera rays, brute force");
     EXPECT_EQ(t.rays, std::uint64_t(w) * h);
     EXPECT_GT(t.triangle_hits, t.rays / 5) << "the camera must see the bunny";
@@ -333,23 +359,27 @@ TEST(EmbreeOracle, EveryCameraRayOfTheStanfordBunnyBruteForce) {
     expect_agreement(t, 1e-3);
 }
 
-TEST(EmbreeOracle, EveryCameraRayOfTheStanfordBunnyThroughTheBvh) {
+class EmbreeOracleBvh : public ::testing::TestWithParam<Accel> {};
+
+TEST_P(EmbreeOracleBvh, EveryCameraRayOfTheStanfordBunnyThroughTheBvh) {
     const std::string file = mesh_path("stanford-bunny.obj");
     if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent";
     ASSERT_NE(embree_device(), nullptr);
-    const Tally t = mesh_camera_rays(file, 160, 120, 69451, true);
-    t.print("stanford-bunny camera rays, BVH");
+    const Tally t = mesh_camera_rays(file, 160, 120, 69451, GetParam());
+    t.print(GetParam() == Accel::wide ? "stanford-bunny camera rays, wide BVH" : "stanford-bunny camera rays, BVH");
     EXPECT_EQ(t.rays, 160u * 120u);
     EXPECT_GT(t.triangle_hits, t.rays / 5) << "the camera must see the bunny";
     expect_agreement(t, 1e-3);
 }
+
+INSTANTIATE_TEST_SUITE_P(Traversal, EmbreeOracleBvh, ::testing::Values(Accel::binary, Accel::wide), accel_name);
 
 TEST(EmbreeOracle, EveryCameraRayOfTheCornellBox) {
     const std::string file = mesh_path("cornell/CornellBox-Original.obj");
     if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent";
     ASSERT_NE(embree_device(), nullptr);
     // Camera outside the open front of the box: rays cross many shared edges.
-    const Tally t = mesh_camera_rays(file, 160, 120, 36, false);
+    const Tally t = mesh_camera_rays(file, 160, 120, 36, Accel::brute);
     t.print("Cornell box camera rays");
     EXPECT_GT(t.triangle_hits, t.rays / 2);
     expect_agreement(t, 1e-3);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace {
@@ -96,12 +97,43 @@ std::vector<Triangle> icosphere(int subdivisions, float radius) {
 
 Ray ray(const Vec3& o, const Vec3& d) { return Ray{o, 0.0f, glm::normalize(d), gpurt::infinity_f()}; }
 
+/// The traversals every test runs on: the binary BVH, and the host's wide BVH with each
+/// instruction set (those the CPU lacks are skipped).
+enum class Traversal { binary, wide_scalar, wide_sse, wide_avx2 };
+
+std::string traversal_name(const ::testing::TestParamInfo<Traversal>& i) {
+    switch (i.param) {
+        case Traversal::binary: return "Binary";
+        case Traversal::wide_scalar: return "WideScalar";
+        case Traversal::wide_sse: return "WideSse";
+        default: return "WideAvx2";
+    }
+}
+
 }  // namespace
 
-TEST(Watertight, AxisRaysExactlyThroughCubeEdgesAndVerticesAllHit) {
+class Watertight : public ::testing::TestWithParam<Traversal> {
+protected:
+    void SetUp() override {
+        if (isa() && !gpurt::simd_isa_supported(*isa())) GTEST_SKIP() << "this CPU lacks the instruction set";
+    }
+    const gpurt::SimdIsa* isa() const {
+        static const gpurt::SimdIsa isas[] = {gpurt::SimdIsa::scalar, gpurt::SimdIsa::sse, gpurt::SimdIsa::avx2};
+        return GetParam() == Traversal::binary ? nullptr : &isas[static_cast<int>(GetParam()) - 1];
+    }
+    /// The BVH over `tris`, with the wide tree attached unless the parameter is binary.
+    gpurt::Bvh make_bvh(const std::vector<Triangle>& tris) const {
+        gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
+        if (isa()) gpurt::attach_wide_bvh(bvh, *isa());
+        EXPECT_EQ(bvh.host != nullptr, isa() != nullptr);
+        return bvh;
+    }
+};
+
+TEST_P(Watertight, AxisRaysExactlyThroughCubeEdgesAndVerticesAllHit) {
     const int n = 8;
     const std::vector<Triangle> tris = grid_cube(n);
-    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
+    const gpurt::Bvh bvh = make_bvh(tris);
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     int rays = 0, misses_brute = 0, misses_bvh = 0;
     // From outside along ±axis, aimed at every vertex, edge midpoint and square centre of
@@ -128,10 +160,10 @@ TEST(Watertight, AxisRaysExactlyThroughCubeEdgesAndVerticesAllHit) {
     EXPECT_EQ(misses_bvh, 0);
 }
 
-TEST(Watertight, RaysFromInsideTheCubeThroughEdgesAndVerticesNeverEscape) {
+TEST_P(Watertight, RaysFromInsideTheCubeThroughEdgesAndVerticesNeverEscape) {
     const int n = 8;
     const std::vector<Triangle> tris = grid_cube(n);
-    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
+    const gpurt::Bvh bvh = make_bvh(tris);
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.5f, n - 0.5f);
@@ -159,10 +191,10 @@ TEST(Watertight, RaysFromInsideTheCubeThroughEdgesAndVerticesNeverEscape) {
     EXPECT_EQ(occluded_misses, 0);
 }
 
-TEST(Watertight, RaysFromInsideAnIcosphereNeverEscape) {
+TEST_P(Watertight, RaysFromInsideAnIcosphereNeverEscape) {
     const std::vector<Triangle> tris = icosphere(4, 1.0f);  // 5120 triangles
     ASSERT_EQ(tris.size(), 5120u);
-    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
+    const gpurt::Bvh bvh = make_bvh(tris);
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -185,9 +217,9 @@ TEST(Watertight, RaysFromInsideAnIcosphereNeverEscape) {
     EXPECT_EQ(escaped_bvh, 0);
 }
 
-TEST(Watertight, BvhFindsTheBruteForceHitOnEveryRay) {
+TEST_P(Watertight, BvhFindsTheBruteForceHitOnEveryRay) {
     const std::vector<Triangle> tris = icosphere(3, 2.0f);
-    const gpurt::Bvh bvh = gpurt::build_bvh(view_of(tris, nullptr));
+    const gpurt::Bvh bvh = make_bvh(tris);
     const gpurt::SceneView brute = view_of(tris, nullptr), fast = view_of(tris, &bvh);
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(-4.0f, 4.0f);
@@ -199,3 +231,8 @@ TEST(Watertight, BvhFindsTheBruteForceHitOnEveryRay) {
     }
     EXPECT_EQ(differ, 0);
 }
+
+INSTANTIATE_TEST_SUITE_P(Traversal, Watertight,
+                         ::testing::Values(Traversal::binary, Traversal::wide_scalar, Traversal::wide_sse,
+                                           Traversal::wide_avx2),
+                         traversal_name);

@@ -17,6 +17,7 @@
 #include "gpurt/cpu/simd.hpp"
 #include "gpurt/intersect.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
