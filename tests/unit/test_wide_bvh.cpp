@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -121,12 +122,16 @@ std::vector<std::string> mesh_files() {
 /// and so must occluded() on the segment to half the hit (or to the hit, or unbounded).
 struct Agreement {
     int rays = 0, hits = 0, closest_differ = 0, occluded_differ = 0, occluded_true = 0, transmit_differ = 0;
+    int near_ties = 0;    ///< hits a few roundings apart (see compare)
+    int not_own_hit = 0;  ///< wide hits that the scalar test of their primitive does not give
 };
 
 Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, int count, std::uint32_t seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     Agreement a;
+    std::vector<std::uint32_t> slot_of(bin.bvh.prim_count);
+    for (std::uint32_t k = 0; k < bin.bvh.prim_count; ++k) slot_of[bin.bvh.leaf_prims[k].prim] = k;
     const Vec3 c = box.center(), e = box.extent();
     for (int i = 0; i < count; ++i) {
         const float reach = (i % 3 == 0) ? 0.4f : 1.5f;  // a third start inside the box
@@ -138,10 +143,29 @@ Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, 
         ++a.rays;
         const Hit hb = closest_hit(bin, r), hw = closest_hit(wide, r);
         a.hits += hb.found();
-        if (hb.found() != hw.found() || hb.t != hw.t) ++a.closest_differ;
-        // A different primitive at exactly the same t is a tie (a shared edge): both right.
+        // A different primitive at the same t is a tie (a shared edge): both right. So is one a
+        // few roundings nearer: next to a shared edge two triangles meet the ray at t a unit in
+        // the last place apart, and which of them the walk meets first decides (the slab test
+        // and the triangle test round differently); the binary walk is no more exact there.
+        if (hb.found() != hw.found() || std::fabs(hb.t - hw.t) > 1e-5f * hb.t) {
+            ++a.closest_differ;
+            if (a.closest_differ <= 3)
+                ADD_FAILURE() << "ray " << i << ": binary prim " << hb.prim << " t " << hb.t << ", wide prim "
+                              << hw.prim << " t " << hw.t;
+        } else if (hb.t != hw.t) {
+            ++a.near_ties;
+        }
+        if (hw.found()) {  // the wide hit is that primitive's own scalar hit
+            float t = -1.0f;
+            const LeafPrim& lp = bin.bvh.leaf_prims[slot_of[hw.prim]];
+            const bool again = intersect_leaf_prim(lp, r, make_watertight_ray(r.dir), t);
+            a.not_own_hit += !(again && t == hw.t);
+        }
         Ray s = r;
-        s.t_max = hb.found() ? (i % 2 ? 0.5f * hb.t : hb.t) : (i % 2 ? infinity_f() : 1e3f);
+        // Before the hit (free), at it (the hit itself is not inside the open interval),
+        // beyond it (blocked), or unbounded.
+        const int seg = i % 3;
+        s.t_max = hb.found() ? (seg == 0 ? 0.5f * hb.t : seg == 1 ? hb.t : 1.5f * hb.t) : infinity_f();
         const bool ob = occluded(bin, s), ow = occluded(wide, s);
         a.occluded_differ += ob != ow;
         a.occluded_true += ob;
@@ -179,7 +203,8 @@ TEST(WideBvh, CollapseOfEveryMeshKeepsEachPrimitiveOnceUnderContainingBoxes) {
         build_scene_bvh(s, opt);
         const std::shared_ptr<WideBvh> w = build_wide_bvh(s.bvh.view(), SimdIsa::scalar);
         check_collapse(s.bvh, *w);
-        EXPECT_LT(w->nodes.size(), s.bvh.nodes.size());
+        EXPECT_LE(w->nodes.size(), s.bvh.nodes.size());
+        if (s.bvh.nodes.size() > 8) EXPECT_LT(w->nodes.size(), s.bvh.nodes.size() / 2);
     }
 }
 
@@ -213,6 +238,8 @@ TEST(WideBvh, WideClosestHitEqualsTheBinaryOneOnRandomRaysForEveryMeshAndIsa) {
             EXPECT_GT(a.hits, 0);
             EXPECT_EQ(a.closest_differ, 0);
             EXPECT_EQ(a.occluded_differ, 0);
+            EXPECT_EQ(a.not_own_hit, 0);
+            EXPECT_LE(a.near_ties * 1000, a.rays);
             EXPECT_EQ(a.transmit_differ, 0);
         }
     }
@@ -257,6 +284,8 @@ TEST(WideBvh, SpheresTrianglesAndGlassAgreeWithTheBinaryTraversalOnEveryIsa) {
         EXPECT_LT(a.occluded_true, a.rays);
         EXPECT_EQ(a.closest_differ, 0);
         EXPECT_EQ(a.occluded_differ, 0);
+        EXPECT_EQ(a.not_own_hit, 0);
+        EXPECT_LE(a.near_ties * 1000, a.rays);
         EXPECT_EQ(a.transmit_differ, 0);
     }
 }
