@@ -132,7 +132,10 @@ Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, 
     Agreement a;
     std::vector<std::uint32_t> slot_of(bin.bvh.prim_count);
     for (std::uint32_t k = 0; k < bin.bvh.prim_count; ++k) slot_of[bin.bvh.leaf_prims[k].prim] = k;
-    const Vec3 c = box.center(), e = box.extent();
+    const Vec3 c = box.center();
+    // A flat mesh (a quad) has a flat box: give it thickness, or every origin lies in its plane.
+    const float widest = std::max(box.extent().x, std::max(box.extent().y, box.extent().z));
+    const Vec3 e = max_v(box.extent(), Vec3(0.25f * widest));
     for (int i = 0; i < count; ++i) {
         const float reach = (i % 3 == 0) ? 0.4f : 1.5f;  // a third start inside the box
         const Vec3 o = c + reach * e * Vec3(u(rng), u(rng), u(rng));
