@@ -107,7 +107,7 @@ void check_collapse(const Bvh& bin, const WideBvh& w) {
 /// Meshes of tests/unit/data and of ../shared/meshes (when present).
 std::vector<std::string> mesh_files() {
     std::vector<std::string> out;
-    for (const std::string dir : {std::string(GPURT_SOURCE_DIR) + "/tests/unit/data", std::string(GPURT_MESH_DIR)}) {
+    for (const std::string& dir : {std::string(GPURT_SOURCE_DIR) + "/tests/unit/data", std::string(GPURT_MESH_DIR)}) {
         if (!std::filesystem::is_directory(dir)) continue;
         for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
             if (e.is_regular_file() && e.path().extension() == ".obj") out.push_back(e.path().string());
@@ -207,7 +207,9 @@ TEST(WideBvh, CollapseOfEveryMeshKeepsEachPrimitiveOnceUnderContainingBoxes) {
         const std::shared_ptr<WideBvh> w = build_wide_bvh(s.bvh.view(), SimdIsa::scalar);
         check_collapse(s.bvh, *w);
         EXPECT_LE(w->nodes.size(), s.bvh.nodes.size());
-        if (s.bvh.nodes.size() > 8) EXPECT_LT(w->nodes.size(), s.bvh.nodes.size() / 2);
+        if (s.bvh.nodes.size() > 8) {
+            EXPECT_LT(w->nodes.size(), s.bvh.nodes.size() / 2);
+        }
     }
 }
 

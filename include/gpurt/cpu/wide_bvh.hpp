@@ -81,14 +81,23 @@ inline std::size_t wide_bvh_bytes(const WideBvh& w) {
 #include "gpurt/cpu/wide_traverse.inc"
 #undef GPURT_WIDE_ISA
 #undef GPURT_WIDE_NS
+// No "fma" in the target: the leaf test must round each product as the scalar test does.
+#if defined(__clang__)  // clang has no `#pragma GCC target`; this attribute does the same
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
 #pragma GCC push_options
-#pragma GCC target("avx2")  // no "fma": the leaf test must round each product as the scalar test does
+#pragma GCC target("avx2")
+#endif
 #define GPURT_WIDE_ISA 2
 #define GPURT_WIDE_NS wide_avx2
 #include "gpurt/cpu/wide_traverse.inc"
 #undef GPURT_WIDE_ISA
 #undef GPURT_WIDE_NS
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
 #pragma GCC pop_options
+#endif
 #endif
 
 namespace gpurt {
