@@ -1,7 +1,8 @@
 #pragma once
 /// \file material.hpp
 /// Surface material of the scene format (SPEC §1, thesis appendix B) and the version 1.2
-/// additions: the 3D checker (SPEC §8.4), Fresnel and absorption (SPEC §8.6).
+/// additions: the 3D checker (SPEC §8.4), Fresnel and absorption (SPEC §8.6), and the emission
+/// of an OBJ/MTL `Ke` material (docs/rendering.md, "Emission and triangle lights").
 #include "gpurt/math.hpp"
 
 #include <cstdint>
@@ -27,12 +28,28 @@ struct alignas(16) Material {
     float pad1 = 0.0f;
     Vec3 absorption{0.0f};  ///< σ per unit length, per channel (Beer–Lambert, SPEC §8.6); 0: none
     float pad2 = 0.0f;
+    /// Emitted radiance (linear RGB, MTL `Ke`): added to the local color of every hit, lit or
+    /// not, so an emitter seen directly (or in a mirror) shows this color; 0: none. The light
+    /// it casts on other surfaces comes from the triangle lights made of its faces
+    /// (area_light.hpp, k_area_triangle), not from here.
+    Vec3 emission{0.0f};
+    float pad3 = 0.0f;
 };
-static_assert(sizeof(Material) == 64, "Material crosses to the device as 64 bytes (four 16-byte loads)");
+// 80 bytes, five 16-byte loads: emission is an RGB color, and the three free floats of the
+// 64-byte layout (pad, pad1, pad2) lie in three different words; splitting a Vec3 over them
+// would make every reader of the struct reassemble it. 80 keeps the 16-byte alignment that
+// load_readonly needs.
+static_assert(sizeof(Material) == 80, "Material crosses to the device as 80 bytes (five 16-byte loads)");
+static_assert(alignof(Material) == 16, "Material is loaded in whole 16-byte words (load.hpp)");
 
 /// True when the material absorbs light inside (any σ > 0).
 GPURT_HD GPURT_INLINE bool absorbs(const Material& m) {
     return m.absorption.x > 0.0f || m.absorption.y > 0.0f || m.absorption.z > 0.0f;
+}
+
+/// True when the material emits light (any emission > 0).
+GPURT_HD GPURT_INLINE bool emits(const Material& m) {
+    return m.emission.x > 0.0f || m.emission.y > 0.0f || m.emission.z > 0.0f;
 }
 
 /// The color of an object of color `own` and material `m` at world point p (SPEC §8.4): `own`

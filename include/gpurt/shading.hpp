@@ -57,7 +57,8 @@ GPURT_HD GPURT_INLINE Vec3 light_term(const SceneView& scene, bool filtered, con
 
 /// local = Σ_lights visible · [C_o ⊙ C_L · max(0, n·L) + k_s · C_L · max(0, R·L)^shininess]
 /// over the point lights, then every area light as its n1 × n2 point lights of color / (n1·n2)
-/// (SPEC §8.3, points from area_light.hpp for the ray tree of `id`). `p` is the hit point, `n`
+/// (SPEC §8.3, points from area_light.hpp for the ray tree of `id`); an emissive triangle
+/// (k_area_triangle) as its n1 × n2 points of triangle_sample_color, one-sided. `p` is the hit point, `n`
 /// the facing (shading) unit normal, `r` the mirror direction of the view ray, `origin` the
 /// offset point P + ε·n where shadow rays start. A light with n·L ≤ 0 adds nothing and costs
 /// no shadow ray. `shadow_rays` is incremented per shadow ray.
@@ -72,6 +73,21 @@ GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const RenderSetti
     }
     for (std::uint32_t k = 0; k < scene.area_light_count; ++k) {
         const AreaLight light = scene.area_lights[k];
+        if (light.shape == k_area_triangle) {
+            // An emissive triangle (docs/rendering.md): each sample's color follows cos θ_e / r²,
+            // and the point is lifted by ε off the emitter's front, so that the shadow ray ends
+            // before the emitter's own triangle (which is geometry) and never hits it.
+            const Vec3 lift = scene.epsilon * glm::normalize(glm::cross(light.edge1, light.edge2));
+            for (std::uint32_t u = 0; u < light.n1; ++u) {
+                for (std::uint32_t v = 0; v < light.n2; ++v) {
+                    const Vec3 q = area_light_point(light, settings.seed, id, u, v);
+                    const Vec3 c = triangle_sample_color(light, p, q);
+                    if (!(c.x > 0.0f || c.y > 0.0f || c.z > 0.0f)) continue;  // behind it: no shadow ray
+                    sum += light_term(scene, filtered, p, origin, n, r, color, m, q + lift, c, shadow_rays);
+                }
+            }
+            continue;
+        }
         const Vec3 c = light.color / static_cast<float>(light.n1 * light.n2);
         for (std::uint32_t u = 0; u < light.n1; ++u) {
             for (std::uint32_t v = 0; v < light.n2; ++v) {

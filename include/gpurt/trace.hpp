@@ -56,7 +56,8 @@ GPURT_HD GPURT_INLINE float fresnel_schlick(float n1, float n2, float c) {
 /// of the facing geometric normal n) replaces n in the shading and in the mirror and refracted
 /// directions, while offsets and "inside" keep n; a Fresnel material moves F of its
 /// transparency to the mirror branch; an absorbing material dims a ray that reaches its inside
-/// surface by exp(−σ·t) per channel.
+/// surface by exp(−σ·t) per channel. An emitting material (MTL Ke) adds its emission to the
+/// local color where a ray meets its front (docs/rendering.md).
 ///
 /// `Capacity` is the size of the pending-ray stack; a depth-first walk of depth d needs
 /// d + 1. The default fits every legal depth; the CUDA renderer instantiates it per depth
@@ -101,7 +102,9 @@ GPURT_HD GPURT_INLINE Vec3 trace_tree(const SceneView& scene, const RenderSettin
             weight = weight * Vec3(exp_f(-m.absorption.x * t), exp_f(-m.absorption.y * t), exp_f(-m.absorption.z * t));
         }
 
-        color += weight * local_color(scene, settings, id, s.position, above, ns, r, c_o, m, counts.shadow);
+        // An emitter's front shows its emission, lit or not (MTL Ke; docs/rendering.md).
+        const Vec3 emitted = !inside && emits(m) ? m.emission : Vec3(0.0f);
+        color += weight * (emitted + local_color(scene, settings, id, s.position, above, ns, r, c_o, m, counts.shadow));
 
         if (node.level >= depth) continue;
         const int next = node.level + 1;

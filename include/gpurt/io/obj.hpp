@@ -2,11 +2,15 @@
 /// \file io/obj.hpp
 /// Wavefront OBJ meshes (thesis §7.2: "loading a standard 3D format") through tinyobjloader:
 /// polygons are triangulated (by tinyobjloader: quads split in two, larger ones ear-clipped),
-/// MTL diffuse colours (Kd) are kept per face where present, and a transform (scale, then
+/// MTL diffuse colours (Kd) are kept per face where present — and, on request, the whole MTL
+/// material (Ks, Ns, Ni, d/Tr, Tf, illum, map_Kd, and Ke: emissive faces become triangle
+/// lights; docs/scene-format.md, "OBJ/MTL materials") —, and a transform (scale, then
 /// rotations about x, y, z in degrees, then translation) puts the mesh into the scene. Files
 /// are read by gpurt itself, bounded (docs/robustness.md). Host-only; link tinyobjloader.
+#include "gpurt/area_light.hpp"
 #include "gpurt/error.hpp"
 #include "gpurt/io/read_file.hpp"
+#include "gpurt/material.hpp"
 #include "gpurt/triangle.hpp"
 #include "gpurt/triangle_shading.hpp"
 
@@ -14,6 +18,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <istream>
 #include <map>
@@ -55,6 +60,8 @@ struct MeshTransform {
     }
 };
 
+struct ObjSceneMaterials;
+
 struct ObjLoadOptions {
     std::uint32_t material = 0;   ///< 0-based scene material of every triangle
     Vec3 color{0.8f};             ///< colour of faces without an MTL material (or all, if override)
@@ -65,6 +72,11 @@ struct ObjLoadOptions {
     bool smooth = false;
     /// Version 1.2: the scene texture of faces whose three corners carry vt, or k_no_texture.
     std::uint32_t texture = k_no_texture;
+    /// OBJ/MTL materials (docs/scene-format.md, "OBJ/MTL materials"): when set, a face with an
+    /// MTL material gets that material's scene material and map_Kd texture (below), and each
+    /// emissive face (Ke > 0) a triangle light appended to *emitters (required then).
+    const ObjSceneMaterials* mtl = nullptr;
+    std::vector<AreaLight>* emitters = nullptr;
     std::size_t max_triangles = 1u << 24;
     ReadControl control;  ///< cancel hook, asked per MiB read, scanned and parsed
     /// When set, the path of every file load_obj opens (the OBJ, its MTL libraries) is
@@ -246,23 +258,104 @@ inline ObjScan obj_scan(std::string& text, const std::string& path = "mesh", con
     return r;
 }
 
-/// The MTL counterpart of obj_scan: returns the count of `newmtl` lines, and turns every
-/// line but `newmtl` and `Kd` (all gpurt reads of a material) into a comment, so that
-/// unknown keys (kept by tinyobjloader in a map, about 20 bytes of memory per byte of text)
-/// and texture options cost nothing.
-inline std::size_t mtl_scan(std::string& text, const std::string& path, const ReadControl& control) {
-    std::size_t count = 0;
+/// What mtl_scan learns of one material (`newmtl`) that tinyobjloader does not say.
+struct MtlScanMaterial {
+    bool has_tf = false;                 ///< a `Tf` line (tinyobjloader's default is 0 0 0)
+    unsigned long long map_kd_line = 0;  ///< line of its `map_Kd`, 0 for none
+};
+
+/// Checks the values of one MTL line `key v...` (the text after the key, `rest`), on its
+/// line: each value a decimal number (digits, sign, point, exponent: no inf, nan or hex, which
+/// tinyobjloader would read differently), finite, and in the key's range (docs/scene-format.md,
+/// "OBJ/MTL materials"): colours Kd, Ks, Ke, Tf 1 to 3 values >= 0; Ns >= 0; Ni >= 0; d and
+/// Tr in [0, 1]; illum an integer 0..10.
+inline void mtl_check_values(std::string_view key, std::string_view rest, const std::string& path,
+                             unsigned long long line) {
+    const auto fail = [&](const std::string& why) {
+        GPURT_THROW(InputError, path, static_cast<int>(std::min<unsigned long long>(line, 1u << 30)),
+                    "MTL " + std::string(key) + ": " + why);
+    };
+    const bool colour = key == "Kd" || key == "Ks" || key == "Ke" || key == "Tf";
+    const std::size_t most = colour ? 3 : 1;
+    std::size_t count = 0, i = 0;
+    while (true) {
+        while (i < rest.size() && (rest[i] == ' ' || rest[i] == '\t')) ++i;
+        if (i == rest.size() || rest[i] == '#') break;
+        std::size_t e = i;
+        while (e < rest.size() && rest[e] != ' ' && rest[e] != '\t') ++e;
+        const std::string token(rest.substr(i, e - i));
+        i = e;
+        if (++count > most)
+            fail(std::string("has more than ") + (most == 3 ? "3 values (r g b)" : "one value") + ", got '" +
+                 show_text(rest) + "'");
+        bool plain = true;
+        for (char ch : token)
+            if (!((ch >= '0' && ch <= '9') || ch == '+' || ch == '-' || ch == '.' || ch == 'e' || ch == 'E'))
+                plain = false;
+        char* end = nullptr;
+        errno = 0;
+        const double v = plain ? std::strtod(token.c_str(), &end) : 0.0;
+        if (!plain || end != token.c_str() + token.size())
+            fail("'" + show_text(token) + "' is not a number" +
+                 (colour ? " (spectral and xyz colours are not read: give r g b)" : ""));
+        if (!std::isfinite(v) || errno == ERANGE || std::fabs(v) > 3.0e38)
+            fail("'" + show_text(token) + "' is out of the range of a float");
+        if (key == "illum") {
+            if (v != std::floor(v) || v < 0.0 || v > 10.0) fail("must be an integer 0..10, got " + show_text(token));
+        } else if ((key == "d" || key == "Tr") && (v < 0.0 || v > 1.0)) {
+            fail("must be in [0, 1], got " + show_text(token));
+        } else if (v < 0.0) {
+            fail("must be >= 0, got " + show_text(token));
+        }
+    }
+    if (count == 0) fail("has no value");
+}
+
+/// The MTL counterpart of obj_scan: returns what it learns of each `newmtl` in order, checks
+/// the values of the keys gpurt reads (mtl_check_values, FILE:LINE errors), and turns every
+/// line but `newmtl`, `Kd`, `Ks`, `Ns`, `Ni`, `d`, `Tr`, `Tf`, `Ke`, `illum` and `map_Kd` (all
+/// gpurt reads of a material) into a comment, so that unknown keys (kept by tinyobjloader in
+/// a map, about 20 bytes of memory per byte of text) and the other textures cost nothing.
+/// Keys before the first `newmtl` are checked too (tinyobjloader drops them).
+///
+/// The result has one entry per material LoadMtl makes, with its rules: a `newmtl` line hands
+/// on the material before it when that has a name (the first, before any `newmtl`, has none),
+/// and the last material is always handed on.
+inline std::vector<MtlScanMaterial> mtl_scan(std::string& text, const std::string& path, const ReadControl& control) {
+    std::vector<MtlScanMaterial> out;
+    MtlScanMaterial cur;
+    bool named = false;
     const auto blank = [](char c) { return c == ' ' || c == '\t'; };
-    for_each_text_line(text, path, "MTL file", control, [&](std::size_t b, std::size_t e, unsigned long long) {
+    for_each_text_line(text, path, "MTL file", control, [&](std::size_t b, std::size_t e, unsigned long long line) {
         if (b == e || text[b] == '#') return;
-        const auto at = [&](std::size_t k) { return b + k < e ? text[b + k] : '\0'; };
-        if (text.compare(b, 6, "newmtl") == 0 && blank(at(6))) {
-            ++count;
-        } else if (!(at(0) == 'K' && at(1) == 'd' && blank(at(2)))) {
+        std::size_t k = b;
+        while (k < e && !blank(text[k])) ++k;
+        const std::string_view key(&text[b], k - b);
+        if (k == e) {  // a key alone on its line: tinyobjloader ignores it
+            text[b] = '#';
+            return;
+        }
+        if (key == "newmtl") {
+            if (named) out.push_back(cur);
+            cur = MtlScanMaterial{};
+            named = e > k + 1;  // LoadMtl names it by the text after "newmtl" and one blank
+        } else if (key == "map_Kd") {
+            std::size_t n = k;
+            while (n < e && blank(text[n])) ++n;
+            if (n == e)
+                GPURT_THROW(InputError, path, static_cast<int>(std::min<unsigned long long>(line, 1u << 30)),
+                            "MTL map_Kd: names no texture file");
+            cur.map_kd_line = line;
+        } else if (key == "Kd" || key == "Ks" || key == "Ke" || key == "Tf" || key == "Ns" || key == "Ni" ||
+                   key == "d" || key == "Tr" || key == "illum") {
+            mtl_check_values(key, std::string_view(&text[k], e - k), path, line);
+            if (key == "Tf") cur.has_tf = true;
+        } else {
             text[b] = '#';
         }
     });
-    return count;
+    out.push_back(cur);
+    return out;
 }
 
 /// A UTF-8 byte-order mark at the start becomes three spaces (tinyobjloader skips leading
@@ -272,9 +365,15 @@ inline void obj_prepare_text(std::string& text, const std::string& path, const c
     if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.replace(0, 3, "   ");
 }
 
+/// A material library as parsed: tinyobjloader's materials and what mtl_scan learnt of each.
+struct MtlLibrary {
+    std::vector<tinyobj::material_t> materials;
+    std::vector<MtlScanMaterial> scan;  ///< one per material, in the same order
+};
+
 /// Parsed material libraries by file identity, so that a library named through several
 /// spellings (a.mtl, ./a.mtl, x/../a.mtl), or by several OBJ files, is read once.
-using MtlCache = std::map<FileId, std::shared_ptr<const std::vector<tinyobj::material_t>>>;
+using MtlCache = std::map<FileId, std::shared_ptr<const MtlLibrary>>;
 
 /// tinyobjloader's material reader, made safe for files from anywhere: an `mtllib` name is
 /// read only from the OBJ file's folder, by InputFile (bounded, regular files only; a
@@ -303,30 +402,41 @@ public:
         if (it == cache_.end()) {
             std::string text = file.read_all(control_);
             obj_prepare_text(text, path, "material library");
-            const std::size_t count = mtl_scan(text, path, control_);
-            if (materials_ + count > k_max_mesh_materials)
+            auto parsed = std::make_shared<MtlLibrary>();
+            parsed->scan = mtl_scan(text, path, control_);
+            if (materials_ + parsed->scan.size() > k_max_mesh_materials + 1)
                 GPURT_THROW(
                     InputError, path, 0,
                     "material libraries define more than " + std::to_string(k_max_mesh_materials) + " materials");
-            auto parsed = std::make_shared<std::vector<tinyobj::material_t>>();
             std::map<std::string, int> names;
             ObjTextBuf buf(text, control_);
             std::istream in(&buf);
-            tinyobj::LoadMtl(&names, parsed.get(), &in, warn, err);
+            tinyobj::LoadMtl(&names, &parsed->materials, &in, warn, err);
             if (buf.cancelled) GPURT_THROW(Cancelled, "reading the input was cancelled");
+            // mtl_scan follows LoadMtl's rules; kept equal in any case, or map_Kd lines would
+            // name the wrong materials.
+            parsed->scan.resize(parsed->materials.size());
             it = cache_.emplace(id, std::move(parsed)).first;
         }
-        const std::vector<tinyobj::material_t>& add = *it->second;
-        materials_ += add.size();
+        const MtlLibrary& add = *it->second;
+        materials_ += add.materials.size();
         if (materials_ > k_max_mesh_materials)
             GPURT_THROW(InputError, path, 0,
                         "material libraries define more than " + std::to_string(k_max_mesh_materials) + " materials");
-        for (const tinyobj::material_t& m : add) {
+        for (std::size_t k = 0; k < add.materials.size(); ++k) {
+            const tinyobj::material_t& m = add.materials[k];
             map->insert({m.name, static_cast<int>(materials->size())});  // the first definition wins, as in LoadMtl
             materials->push_back(m);
+            scan_.push_back(add.scan[k]);
+            library_.push_back(path);
         }
         return true;
     }
+
+    /// What mtl_scan learnt of each material handed to tinyobjloader, in its order.
+    const std::vector<MtlScanMaterial>& scan() const { return scan_; }
+    /// The library (path) each material came from, in the same order.
+    const std::vector<std::string>& library() const { return library_; }
 
 private:
     std::string folder_;
@@ -335,6 +445,8 @@ private:
     std::vector<std::string>* opened_;
     std::vector<FileId> seen_;   ///< libraries this OBJ file named so far
     std::size_t materials_ = 0;  ///< over every library this OBJ file names
+    std::vector<MtlScanMaterial> scan_;
+    std::vector<std::string> library_;
 };
 
 inline const InputSpec& obj_spec() {
@@ -356,9 +468,70 @@ struct ObjMesh {
     std::vector<Vec3> positions;
     std::vector<Vec3> normals;      ///< vn
     std::vector<float> texcoords;   ///< vt: u, v pairs
-    std::vector<Face> faces;    ///< triangles, in file order
-    std::vector<Vec3> diffuse;  ///< MTL Kd of each material
+    std::vector<Face> faces;        ///< triangles, in file order
+    /// An MTL material as read (docs/scene-format.md, "OBJ/MTL materials", maps it).
+    struct Material {
+        std::string name;
+        Vec3 diffuse{0.0f};       ///< Kd
+        Vec3 specular{0.0f};      ///< Ks
+        float shininess = 1.0f;   ///< Ns
+        float ior = 1.0f;         ///< Ni
+        float dissolve = 1.0f;    ///< d, or 1 − Tr (d wins)
+        Vec3 transmission{1.0f};  ///< Tf (1 1 1 where not given)
+        Vec3 emission{0.0f};      ///< Ke
+        int illum = 0;
+        std::string texture;                  ///< map_Kd as a path (the library's folder prepended), "" for none
+        std::string library;                  ///< the MTL file it came from
+        unsigned long long texture_line = 0;  ///< line of map_Kd in `library`
+    };
+    std::vector<Material> materials;  ///< indexed by Face::material
 };
+
+/// Most emissive triangles of one scene: each is a triangle light of
+/// k_triangle_light_side² samples, shaded at every hit (docs/scene-format.md).
+constexpr std::size_t k_max_triangle_lights = 1024;
+
+/// The scene material of each MTL material of a mesh, and its texture (map_Kd), as
+/// add_mtl_materials makes them: what ObjLoadOptions::mtl points at.
+struct ObjSceneMaterials {
+    std::vector<std::uint32_t> material;  ///< per ObjMesh::materials entry
+    std::vector<std::uint32_t> texture;   ///< per entry: a scene texture, or k_no_texture
+};
+
+/// The Whitted material of MTL material `o` (docs/scene-format.md, "OBJ/MTL materials"):
+/// specular = mean of Ks (at most 1), shininess = Ns, refraction = Ni (0 reads as 1),
+/// transparency = 1 − d, reflection = specular for illum 3..9 (ray-traced reflection) and 0
+/// otherwise, Fresnel for illum 5 and 7, absorption = −ln(Tf) per channel (Tf clamped to
+/// [1e-4, 1]: what one unit of length inside lets through), emission = Ke.
+inline Material mtl_material(const ObjMesh::Material& o) {
+    Material m{1.0f, 0.0f, 0.0f, 1.0f, 0.0f};
+    m.specular = std::min(1.0f, (o.specular.x + o.specular.y + o.specular.z) / 3.0f);
+    m.shininess = o.shininess;
+    m.refraction = o.ior > 0.0f ? o.ior : 1.0f;
+    m.transparency = std::min(1.0f, std::max(0.0f, 1.0f - o.dissolve));
+    m.reflection = o.illum >= 3 && o.illum <= 9 ? m.specular : 0.0f;
+    if (o.illum == 5 || o.illum == 7) m.flags |= k_material_fresnel;
+    const auto sigma = [](float tf) { return -std::log(std::min(1.0f, std::max(1e-4f, tf))); };
+    m.absorption = Vec3(sigma(o.transmission.x), sigma(o.transmission.y), sigma(o.transmission.z));
+    m.emission = o.emission;
+    return m;
+}
+
+/// Appends the Whitted material of every MTL material of `mesh` to `materials` (their scene
+/// indices numbered from `first_index`) and returns where each went; `texture(o)` gives the
+/// scene texture of a material whose `texture` (map_Kd) is not empty (it loads the file, or
+/// throws). Materials that no face uses are appended too (a mesh is placed from one parse).
+template <class TextureLoader>
+ObjSceneMaterials add_mtl_materials(const ObjMesh& mesh, std::vector<Material>& materials, std::uint32_t first_index,
+                                    TextureLoader&& texture) {
+    ObjSceneMaterials out;
+    for (const ObjMesh::Material& o : mesh.materials) {
+        out.material.push_back(first_index + static_cast<std::uint32_t>(out.material.size()));
+        materials.push_back(mtl_material(o));
+        out.texture.push_back(o.texture.empty() ? k_no_texture : texture(o));
+    }
+    return out;
+}
 
 /// Parses the OBJ file opened as `file` (named `path`): the pre-scan, its bounds (at most
 /// `max_triangles`, 3 × that many vertices, faces of at most k_max_face_vertices corners),
@@ -421,7 +594,33 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
     const std::size_t texcoord_count = attrib.texcoords.size() / 2;
     mesh.texcoords.assign(attrib.texcoords.begin(), attrib.texcoords.begin() + 2 * texcoord_count);
     tinyobj::attrib_t().texcoords.swap(attrib.texcoords);
-    for (const tinyobj::material_t& m : materials) mesh.diffuse.emplace_back(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
+    for (std::size_t k = 0; k < materials.size(); ++k) {
+        const tinyobj::material_t& m = materials[k];
+        ObjMesh::Material o;
+        o.name = m.name;
+        o.diffuse = Vec3(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
+        o.specular = Vec3(m.specular[0], m.specular[1], m.specular[2]);
+        o.shininess = m.shininess;
+        o.ior = m.ior;
+        o.dissolve = m.dissolve;
+        o.emission = Vec3(m.emission[0], m.emission[1], m.emission[2]);
+        o.illum = m.illum;
+        if (k < material_reader.scan().size()) {
+            const detail::MtlScanMaterial& scan_info = material_reader.scan()[k];
+            o.library = material_reader.library()[k];
+            if (scan_info.has_tf) o.transmission = Vec3(m.transmittance[0], m.transmittance[1], m.transmittance[2]);
+            if (scan_info.map_kd_line != 0 && !m.diffuse_texname.empty()) {
+                std::string name = m.diffuse_texname;
+                while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.pop_back();
+                std::replace(name.begin(), name.end(), '\\', '/');  // written on Windows
+                const std::size_t cut = o.library.find_last_of('/');
+                const std::string folder = cut == std::string::npos ? std::string() : o.library.substr(0, cut + 1);
+                o.texture = !name.empty() && name[0] == '/' ? name : folder + name;
+                o.texture_line = scan_info.map_kd_line;
+            }
+        }
+        mesh.materials.push_back(std::move(o));
+    }
     for (const tinyobj::shape_t& shape : shapes) {
         const tinyobj::mesh_t& m = shape.mesh;
         std::size_t offset = 0;
@@ -449,7 +648,7 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
                 if (face.material >= 0) {
                     // tinyobjloader takes "Kd 1e999 0 0" (infinity) or "Kd 1 -1 0" as they come (seen
                     // writing fuzz_mtl's invariant); the scene reader refuses such colours, so this does.
-                    const Vec3& c = mesh.diffuse[static_cast<std::size_t>(face.material)];
+                    const Vec3& c = mesh.materials[static_cast<std::size_t>(face.material)].diffuse;
                     if (!(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z) && c.x >= 0.0f &&
                           c.y >= 0.0f && c.z >= 0.0f))
                         GPURT_THROW(InputError, path, 0,
@@ -486,7 +685,15 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
                                             std::size_t shading_base = 0) {
     std::vector<Triangle> out;
     out.reserve(std::min(mesh.faces.size(), opt.max_triangles + 1));
-    const bool textured = opt.texture != k_no_texture;
+    // A face's texture: the mesh's own (SPEC §8.5) wins over its material's map_Kd.
+    const auto face_texture = [&](const ObjMesh::Face& f) {
+        if (opt.texture != k_no_texture) return opt.texture;
+        if (opt.mtl && f.material >= 0) return opt.mtl->texture[static_cast<std::size_t>(f.material)];
+        return k_no_texture;
+    };
+    bool textured = opt.texture != k_no_texture;
+    if (opt.mtl)
+        for (std::uint32_t t : opt.mtl->texture) textured = textured || t != k_no_texture;
     const bool records = (opt.smooth || textured) && shading != nullptr;
     std::vector<const ObjMesh::Face*> kept;  // the face of each triangle of `out` (records only)
     std::size_t n = 0;
@@ -495,7 +702,8 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
         Vec3 v[3];
         for (int k = 0; k < 3; ++k) v[k] = opt.transform.apply(mesh.positions[face.v[k]]);
         Vec3 color = opt.color;
-        if (!opt.override_color && face.material >= 0) color = mesh.diffuse[static_cast<std::size_t>(face.material)];
+        if (!opt.override_color && face.material >= 0)
+            color = mesh.materials[static_cast<std::size_t>(face.material)].diffuse;
         const float area2 = glm::length(glm::cross(v[1] - v[0], v[2] - v[0]));
         if (area2 > 0.0f && std::isfinite(area2)) {
             Triangle t{};
@@ -504,6 +712,26 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
             t.c = v[2];
             t.color = color;
             t.material = opt.material;
+            if (opt.mtl && face.material >= 0) {
+                const auto k = static_cast<std::size_t>(face.material);
+                t.material = opt.mtl->material[k];
+                const Vec3& ke = mesh.materials[k].emission;
+                if (ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f) {
+                    if (opt.emitters->size() >= k_max_triangle_lights)
+                        GPURT_THROW(InputError, path, 0,
+                                    "more than " + std::to_string(k_max_triangle_lights) +
+                                        " emissive triangles (faces of a material with Ke > 0; each is a light)");
+                    AreaLight light{};
+                    light.corner = t.a;
+                    light.edge1 = t.b - t.a;
+                    light.edge2 = t.c - t.a;
+                    light.n1 = light.n2 = k_triangle_light_side;
+                    light.jitter = 0;
+                    light.color = ke;
+                    light.shape = k_area_triangle;
+                    opt.emitters->push_back(light);
+                }
+            }
             out.push_back(t);
             if (records) kept.push_back(&face);
             if (out.size() > opt.max_triangles)
@@ -576,7 +804,8 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
             s.nc = nv[2];
             s.flags |= k_shade_normals;
         }
-        if (textured && f.t[0] >= 0 && f.t[1] >= 0 && f.t[2] >= 0) {
+        const std::uint32_t texture = face_texture(f);
+        if (texture != k_no_texture && f.t[0] >= 0 && f.t[1] >= 0 && f.t[2] >= 0) {
             float* uv[3][2] = {{&s.ua, &s.va}, {&s.ub, &s.vb}, {&s.uc, &s.vc}};
             for (int k = 0; k < 3; ++k) {
                 *uv[k][0] = mesh.texcoords[2 * static_cast<std::size_t>(f.t[k])];
@@ -586,7 +815,7 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
                                 "texture coordinate (vt) " + std::to_string(f.t[k] + 1) + " is not finite");
             }
             s.flags |= k_shade_uv;
-            s.texture = opt.texture;
+            s.texture = texture;
         }
         if (s.flags == 0) continue;
         shading->push_back(s);

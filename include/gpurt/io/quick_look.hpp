@@ -1,14 +1,17 @@
 #pragma once
 /// \file io/quick_look.hpp
 /// The scene of `gpurt render model.obj`: a mesh on its own, framed by a default camera,
-/// lit by two lights, standing on a slightly reflective floor. A quick look at a model, with
+/// lit by two lights (none when the model has emissive MTL materials: its own light then),
+/// standing on a slightly reflective floor; the model keeps its MTL materials. A quick look at a model, with
 /// no scene file to write. It uses what scene format 1.2 gives: smooth shading (the model's
 /// normals, or normals computed from its faces), 2 × 2 samples a pixel; the program writes it
 /// sRGB-encoded (docs/cli.md).
 #include "gpurt/io/obj.hpp"
+#include "gpurt/io/texture_file.hpp"
 #include "gpurt/scene.hpp"
 
 #include <cmath>
+#include <map>
 #include <string>
 
 namespace gpurt {
@@ -32,7 +35,40 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     opt.control = control;
     opt.opened_files = &scene.input_files;
     opt.smooth = true;
-    scene.triangles = load_obj(path, opt, &scene.triangle_shading, 0);
+    // The model's MTL materials, whole (docs/scene-format.md, "OBJ/MTL materials"), after
+    // the two above; its emissive faces become triangle lights.
+    InputFile file(path, detail::obj_spec());
+    detail::MtlCache mtl_cache;
+    const ObjMesh mesh = parse_obj_file(file, path, opt.max_triangles, control, mtl_cache, &scene.input_files);
+    std::map<std::string, std::uint32_t> texture_ids;
+    const ObjSceneMaterials mtl = add_mtl_materials(mesh, scene.materials, 2, [&](const ObjMesh::Material& o) {
+        const auto found = texture_ids.find(o.texture);
+        if (found != texture_ids.end()) return found->second;
+        TextureImage t;
+        try {
+            t = read_texture_file(o.texture, control);
+            scene.input_files.push_back(o.texture);
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, o.library, static_cast<int>(std::min<unsigned long long>(o.texture_line, 1u << 30)),
+                        "cannot load texture of material '" + detail::show_text(o.name) + "': " + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, o.library + ":" + std::to_string(o.texture_line) +
+                                     ": cannot load texture of material '" + detail::show_text(o.name) +
+                                     "': " + e.what());
+        }
+        if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, o.library, 0,
+                        "the textures of the model have more than " + std::to_string(k_max_scene_texels) +
+                            " texels together (the limit)");
+        const auto index = static_cast<std::uint32_t>(scene.textures.size());
+        scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
+        scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
+        texture_ids.emplace(o.texture, index);
+        return index;
+    });
+    opt.mtl = &mtl;
+    opt.emitters = &scene.area_lights;
+    scene.triangles = place_obj_mesh(mesh, opt, path, &scene.triangle_shading, 0);
 
     Aabb box = Aabb::empty();
     for (const Triangle& t : scene.triangles) {
@@ -79,9 +115,12 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     scene.triangles.push_back(f0);
     scene.triangles.push_back(f1);
 
-    // One white light above, to the front right; a fainter fill light to the left.
-    scene.lights.push_back(PointLight{c + radius * Vec3(2.0f, 4.0f, 3.0f), Vec3(0.9f)});
-    scene.lights.push_back(PointLight{c + radius * Vec3(-3.0f, 2.0f, 2.0f), Vec3(0.3f)});
+    // One white light above, to the front right; a fainter fill light to the left — unless
+    // the model brings its own light (emissive faces): then it is lit as its author lit it.
+    if (scene.area_lights.empty()) {
+        scene.lights.push_back(PointLight{c + radius * Vec3(2.0f, 4.0f, 3.0f), Vec3(0.9f)});
+        scene.lights.push_back(PointLight{c + radius * Vec3(-3.0f, 2.0f, 2.0f), Vec3(0.3f)});
+    }
     scene.epsilon = scene_epsilon(scene.spheres, scene.triangles);
     return scene;
 }

@@ -199,6 +199,13 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
     std::map<FileId, std::shared_ptr<const ObjMesh>> meshes;  // each OBJ file parsed once
     MtlCache mtl_cache;                                       // and each MTL file
     std::map<FileId, std::uint32_t> texture_ids;              // and each texture (its index)
+    // `mtl: on` meshes (docs/scene-format.md, "OBJ/MTL materials"): the MTL materials of each
+    // OBJ file, made once, kept apart and appended after the file's own materials at the end
+    // (a <Material> block after a <Mesh> keeps its number); until then a triangle's material
+    // is k_mtl_pending | its index in mtl_materials.
+    constexpr std::uint32_t k_mtl_pending = 0x80000000u;
+    std::vector<Material> mtl_materials;
+    std::map<FileId, ObjSceneMaterials> mtl_made;
     // The look-at camera (SPEC §8.0) is made at the end, when <Screen> has given the height.
     struct LookAt {
         bool set = false;
@@ -269,6 +276,34 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         }
     };
 
+    // The map_Kd texture of an MTL material (`mtl: on`): read once per file like a <Mesh>'s
+    // texture; errors name the MTL file and the line of its map_Kd.
+    auto load_mtl_texture = [&](const ObjMesh::Material& o) -> std::uint32_t {
+        options.control.check();
+        const int line = static_cast<int>(std::min<unsigned long long>(o.texture_line, 1u << 30));
+        const std::string where = "cannot load texture of material '" + show_text(o.name) + "': ";
+        try {
+            InputFile img(o.texture, texture_spec());
+            scene.input_files.push_back(o.texture);
+            const auto found = texture_ids.find(img.id());
+            if (found != texture_ids.end()) return found->second;
+            const TextureImage t = decode_texture(img.read_all(options.control), o.texture);
+            if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
+                GPURT_THROW(InputError, o.texture, 0,
+                            "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
+                                " texels together (the limit)");
+            const auto index = static_cast<std::uint32_t>(scene.textures.size());
+            scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
+            scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
+            texture_ids.emplace(img.id(), index);
+            return index;
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, o.library, line, where + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, o.library + ":" + std::to_string(line) + ": " + where + e.what());
+        }
+    };
+
     // A <Mesh>: its OBJ file is opened to learn its identity (device and inode), parsed the
     // first time and placed from the parsed copy every time, however it is spelled.
     auto place_mesh = [&](std::uint32_t material) {
@@ -297,6 +332,21 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             if (!mesh)
                 mesh = std::make_shared<const ObjMesh>(
                     parse_obj_file(obj, path, opt.max_triangles, options.control, mtl_cache, &scene.input_files));
+            if (fields["mtl"].set && fields["mtl"].integer != 0) {
+                auto made = mtl_made.find(obj.id());
+                if (made == mtl_made.end()) {
+                    ObjSceneMaterials m = add_mtl_materials(
+                        *mesh, mtl_materials, k_mtl_pending | static_cast<std::uint32_t>(mtl_materials.size()),
+                        [&](const ObjMesh::Material& o) { return load_mtl_texture(o); });
+                    if (mtl_materials.size() > k_max_materials)
+                        GPURT_THROW(InputError, path, 0,
+                                    "the MTL libraries of the scene's meshes define more than " +
+                                        std::to_string(k_max_materials) + " materials together (the limit)");
+                    made = mtl_made.emplace(obj.id(), std::move(m)).first;
+                }
+                opt.mtl = &made->second;
+                opt.emitters = &scene.area_lights;
+            }
             tris = place_obj_mesh(*mesh, opt, path, &scene.triangle_shading, 0);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, file_field.line, where + e.what());
@@ -650,6 +700,12 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                     "the scene has " + std::to_string(scene.object_count()) +
                         " primitives (spheres + triangles, mesh triangles included), more than the limit of " +
                         std::to_string(k_max_objects));
+    if (!mtl_materials.empty()) {  // `mtl: on` meshes: their materials after the file's own
+        const auto base = static_cast<std::uint32_t>(scene.materials.size());
+        scene.materials.insert(scene.materials.end(), mtl_materials.begin(), mtl_materials.end());
+        for (Triangle& t : scene.triangles)
+            if (t.material & k_mtl_pending) t.material = base + (t.material & ~k_mtl_pending);
+    }
     if (look_at.set) {  // SPEC §8.0
         const Vec3 to = look_at.look_at - look_at.position;
         const float dist = glm::length(to);
