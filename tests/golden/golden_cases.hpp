@@ -28,6 +28,9 @@ inline constexpr Case k_cases[] = {
     {"checker", 200, 150},
     {"texture", 200, 150},
     {"glass", 240, 150},
+    // OBJ/MTL materials: a Cornell box of our own making lit only by its Ke lamp (triangle
+    // lights, emission; docs/rendering.md, "Emission and triangle lights").
+    {"cornell", 200, 200},
 };
 
 /// The scene's view at another image size, as the CLI's --size does it: the zoom (in

@@ -97,12 +97,13 @@ struct Outcome {
     std::vector<std::string> first_off;
 };
 
-enum class Mode { v12, v12_mesh, plain };
+enum class Mode { v12, v12_mesh, v12_emitters, plain };
 
 /// Renders seed `seed` both ways and compares.
 void compare_seed(std::uint64_t seed, Mode mode) {
     random12::Options opt;
     opt.mesh = mode == Mode::v12_mesh;
+    opt.emitters = mode == Mode::v12_emitters;
     opt.plain = mode == Mode::plain;
     const random12::Scene12 generated = random12::random_scene_12(seed, opt);
     SceneDir dir;
@@ -192,6 +193,12 @@ TEST_P(Random12, gpurt_matches_independent_tracer) { compare_seed(static_cast<st
 
 TEST_P(Random12, gpurt_matches_independent_tracer_with_mesh) {
     compare_seed(1000u + static_cast<std::uint64_t>(GetParam()), Mode::v12_mesh);
+}
+
+// OBJ/MTL materials with `mtl: on`: a Ke lamp (two triangle lights) and a triangle of an MTL
+// material (Ks, Ns, illum 3, Ni, d, Tr, Tf, illum 7), on top of the usual scene.
+TEST_P(Random12, gpurt_matches_independent_tracer_with_emitters) {
+    compare_seed(2000u + static_cast<std::uint64_t>(GetParam()), Mode::v12_emitters);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, Random12, ::testing::Range(0, 12));

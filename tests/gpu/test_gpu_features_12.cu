@@ -71,11 +71,12 @@ double within1(const Film& a, const Film& b, int& max_diff) {
     return double(ok) / double(n);
 }
 
-void check_seed(std::uint64_t seed, bool mesh) {
+void check_seed(std::uint64_t seed, bool mesh, bool emitters = false) {
     random12::Options opt;
     opt.width = 160;
     opt.height = 120;
     opt.mesh = mesh;
+    opt.emitters = emitters;
     const random12::Scene12 generated = random12::random_scene_12(seed, opt);
     const TempScene files(generated);
     Scene s = parse_scene_text(generated.text, files.path);
@@ -128,4 +129,10 @@ TEST(GpuFeatures12, RandomScenesMatchTheCpu) {
 TEST(GpuFeatures12, RandomMeshScenesMatchTheCpu) {
     GPURT_REQUIRE_GPU();
     for (std::uint64_t seed = 1000; seed < 1008; ++seed) check_seed(seed, true);
+}
+
+// OBJ/MTL materials and emissive faces (triangle lights, emission) on the GPU (docs/rendering.md).
+TEST(GpuFeatures12, RandomEmitterScenesMatchTheCpu) {
+    GPURT_REQUIRE_GPU();
+    for (std::uint64_t seed = 2000; seed < 2008; ++seed) check_seed(seed, true, true);
 }

@@ -128,6 +128,7 @@ struct Mat {
     double checker_size = 1;
     bool fresnel = false;
     V3 absorption{};
+    V3 emission{};  // MTL Ke (docs/rendering.md): seen on the front of what has it
 };
 struct Ball {
     V3 center;
@@ -154,6 +155,12 @@ struct AreaLamp {
     int n1 = 1, n2 = 1;
     bool jitter = false;
 };
+/// An emissive OBJ face (docs/rendering.md, "Emission and triangle lights"): radiance ke,
+/// front where (b − a) × (c − a) points; shades as the centroids of the n² small triangles
+/// that cutting each edge in n makes.
+struct TriLamp {
+    V3 a, b, c, ke;
+};
 struct Eye {
     V3 pos, d, u, r;  // unit vectors
     double zoom;
@@ -173,6 +180,8 @@ struct World {
     std::vector<Mat> mats;
     std::vector<Lamp> lamps;
     std::vector<AreaLamp> area_lamps;
+    std::vector<TriLamp> tri_lamps;
+    std::vector<Mat> mtl_mats;  // `mtl: on` materials, appended to mats after the file's own
     std::vector<Texture> textures;
     double eps = 0;  // 1e-4 × diagonal of the primitives' bounding box (SPEC §2)
 };
@@ -249,31 +258,78 @@ inline std::string resolve(const std::string& folder, const std::string& p) {
 }
 
 /// MTL `newmtl` / `Kd` only.
-inline std::map<std::string, V3> read_mtl(const std::string& path) {
-    std::map<std::string, V3> out;
+/// An MTL material as docs/scene-format.md ("OBJ/MTL materials") maps it.
+struct MtlMat {
+    V3 kd{};  // a material without Kd is black
+    Mat mat;
+};
+
+/// newmtl, Kd, Ks, Ns, Ni, d, Tr, Tf, Ke, illum of an MTL file; the first definition of a name wins.
+inline std::map<std::string, MtlMat> read_mtl(const std::string& path) {
+    std::map<std::string, MtlMat> out;
     std::ifstream f(path, std::ios::binary);
     if (!f) return out;
-    std::string line, name;
+    struct Raw {
+        V3 kd{}, ks{}, tf{1, 1, 1}, ke{};
+        double ns = 1, ni = 1, d = -1, tr = -1;
+        int illum = 0;
+    };
+    std::vector<std::pair<std::string, Raw>> raws;
+    std::string line;
+    auto rgb = [](std::istringstream& ls) {
+        V3 c{};
+        ls >> c.x >> c.y >> c.z;
+        return c;
+    };
     while (std::getline(f, line)) {
+        const auto hash = line.find('#');
+        if (hash != std::string::npos) line.erase(hash);
         std::istringstream ls(line);
         std::string w;
         if (!(ls >> w)) continue;
         if (w == "newmtl") {
+            std::string name;
             std::getline(ls, name);
-            name = trim(name);
-        } else if (w == "Kd" && !name.empty()) {
-            V3 c;
-            ls >> c.x >> c.y >> c.z;
-            out[name] = c;
+            raws.emplace_back(trim(name), Raw{});
+            continue;
         }
+        if (raws.empty()) continue;
+        Raw& r = raws.back().second;
+        if (w == "Kd") r.kd = rgb(ls);
+        else if (w == "Ks") r.ks = rgb(ls);
+        else if (w == "Tf") r.tf = rgb(ls);
+        else if (w == "Ke") r.ke = rgb(ls);
+        else if (w == "Ns") ls >> r.ns;
+        else if (w == "Ni") ls >> r.ni;
+        else if (w == "d") ls >> r.d;
+        else if (w == "Tr") ls >> r.tr;
+        else if (w == "illum") ls >> r.illum;
+    }
+    for (const auto& [name, r] : raws) {
+        if (name.empty() || out.count(name)) continue;
+        MtlMat m;
+        m.kd = r.kd;
+        m.mat.specular = std::min(1.0, (r.ks.x + r.ks.y + r.ks.z) / 3.0);
+        m.mat.shininess = r.ns;
+        m.mat.ior = r.ni > 0 ? r.ni : 1.0;
+        m.mat.transparency = r.d >= 0 ? 1.0 - r.d : r.tr >= 0 ? r.tr : 0.0;
+        m.mat.reflection = r.illum >= 3 && r.illum <= 9 ? m.mat.specular : 0.0;
+        m.mat.fresnel = r.illum == 5 || r.illum == 7;
+        auto sigma = [](double t) { return -std::log(std::min(1.0, std::max(1e-4, t))); };
+        m.mat.absorption = {sigma(r.tf.x), sigma(r.tf.y), sigma(r.tf.z)};
+        m.mat.emission = r.ke;
+        out[name] = m;
     }
     return out;
 }
 
 /// A tiny OBJ reader: v, vt, vn, f (v, v/vt, v//vn, v/vt/vn; negative indices count back;
 /// quads split along the shorter diagonal, larger polygons fan-triangulated), mtllib/usemtl for Kd colours. Appends the placed triangles.
+/// With `use_mtl` (the <Mesh> key `mtl: on`), a face of a known MTL material gets that
+/// material (its Tri::mat is −2 − its index in w.mtl_mats until parse_world appends them)
+/// and, where Ke > 0, a TriLamp.
 inline void add_obj_mesh(World& w, const std::string& obj_path, const Placement& place, bool has_color, V3 color,
-                         int mat, bool smooth, int texture) {
+                         int mat, bool smooth, int texture, bool use_mtl = false) {
     std::ifstream f(obj_path, std::ios::binary);
     if (!f) throw std::runtime_error("independent reader: cannot open mesh " + obj_path);
     std::vector<V3> v, vn;
@@ -284,10 +340,13 @@ inline void add_obj_mesh(World& w, const std::string& obj_path, const Placement&
     struct Face {
         Corner c[3];
         V3 color;
+        int mtl_index;  // into w.mtl_mats, -1 for none
     };
     std::vector<Face> faces;
-    std::map<std::string, V3> mtl;
+    std::map<std::string, MtlMat> mtl;
+    std::map<std::string, int> mtl_index;  // this file's materials in w.mtl_mats
     V3 current{0.8, 0.8, 0.8};
+    int current_index = -1;
     const std::string folder = folder_of(obj_path);
     std::string line;
     auto index = [](const std::string& s, std::size_t count) -> long long {
@@ -322,7 +381,16 @@ inline void add_obj_mesh(World& w, const std::string& obj_path, const Placement&
             std::string name;
             std::getline(ls, name);
             const auto it = mtl.find(trim(name));
-            current = it == mtl.end() ? V3{0.8, 0.8, 0.8} : it->second;
+            current = it == mtl.end() ? V3{0.8, 0.8, 0.8} : it->second.kd;
+            current_index = -1;
+            if (use_mtl && it != mtl.end()) {
+                auto k = mtl_index.find(it->first);
+                if (k == mtl_index.end()) {
+                    k = mtl_index.emplace(it->first, static_cast<int>(w.mtl_mats.size())).first;
+                    w.mtl_mats.push_back(it->second.mat);
+                }
+                current_index = k->second;
+            }
         } else if (word == "f") {
             std::vector<Corner> poly;
             std::string tok;
@@ -341,16 +409,16 @@ inline void add_obj_mesh(World& w, const std::string& obj_path, const Placement&
                 // 0-2 gives (0, 1, 2), (0, 2, 3); else (0, 1, 3), (1, 2, 3).
                 const V3 d02 = v.at(poly[2].v) - v.at(poly[0].v), d13 = v.at(poly[3].v) - v.at(poly[1].v);
                 if (dot(d02, d02) < dot(d13, d13)) {
-                    faces.push_back({{poly[0], poly[1], poly[2]}, fc_color});
-                    faces.push_back({{poly[0], poly[2], poly[3]}, fc_color});
+                    faces.push_back({{poly[0], poly[1], poly[2]}, fc_color, current_index});
+                    faces.push_back({{poly[0], poly[2], poly[3]}, fc_color, current_index});
                 } else {
-                    faces.push_back({{poly[0], poly[1], poly[3]}, fc_color});
-                    faces.push_back({{poly[1], poly[2], poly[3]}, fc_color});
+                    faces.push_back({{poly[0], poly[1], poly[3]}, fc_color, current_index});
+                    faces.push_back({{poly[1], poly[2], poly[3]}, fc_color, current_index});
                 }
                 continue;
             }
             for (std::size_t k = 1; k + 1 < poly.size(); ++k)
-                faces.push_back({{poly[0], poly[k], poly[k + 1]}, fc_color});
+                faces.push_back({{poly[0], poly[k], poly[k + 1]}, fc_color, current_index});
         }
     }
     std::vector<V3> world_v(v.size());
@@ -370,6 +438,11 @@ inline void add_obj_mesh(World& w, const std::string& obj_path, const Placement&
         if (len(cross(t.b - t.a, t.c - t.a)) == 0) continue;  // can never be hit
         t.color = fc.color;
         t.mat = mat;
+        if (fc.mtl_index >= 0) {
+            t.mat = -2 - fc.mtl_index;
+            const V3 ke = w.mtl_mats[fc.mtl_index].emission;
+            if (ke.x > 0 || ke.y > 0 || ke.z > 0) w.tri_lamps.push_back({t.a, t.b, t.c, ke});
+        }
         if (smooth) {
             t.has_normals = true;
             if (fc.c[0].n >= 0 && fc.c[1].n >= 0 && fc.c[2].n >= 0) {
@@ -512,7 +585,7 @@ inline World parse_world(const std::string& text, const std::string& name = "") 
             }
             const bool has_color = raw("color") != nullptr;
             add_obj_mesh(w, resolve(folder, *raw("file")), place, has_color, has_color ? v3(get("color")) : V3{},
-                         static_cast<int>(get("material").at(0)) - 1, on("smooth"), texture);
+                         static_cast<int>(get("material").at(0)) - 1, on("smooth"), texture, on("mtl"));
         }
         kv.clear();
     };
@@ -543,6 +616,10 @@ inline World parse_world(const std::string& text, const std::string& name = "") 
         }
     }
     if (look_at) w.eye.zoom = 0.5 * w.eye.height / std::tan(0.5 * deg(fov));
+    const int mtl_base = static_cast<int>(w.mats.size());  // `mtl: on` materials follow the file's own
+    w.mats.insert(w.mats.end(), w.mtl_mats.begin(), w.mtl_mats.end());
+    for (Tri& t : w.tris)
+        if (t.mat <= -2) t.mat = mtl_base + (-2 - t.mat);
     V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     auto grow = [&](V3 p) {
         lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
@@ -869,6 +946,36 @@ private:
                 }
             }
         }
+
+        // Emissive faces: 4 × 4 small triangles each, one point at each centroid (upright ones
+        // at ((i + 1/3)/4, (j + 1/3)/4) of the edges from a, i + j ≤ 3; upside-down ones at
+        // ((i + 2/3)/4, (j + 2/3)/4), i + j ≤ 2), each of colour ke·(A/16)·cos θ_e/(π r²) from
+        // the point itself, lit from the point lifted by eps off the front.
+        for (const TriLamp& e : w_.tri_lamps) {
+            const int n = 4;
+            const V3 e1 = e.b - e.a, e2 = e.c - e.a, cr = cross(e1, e2);
+            const double area = 0.5 * len(cr);
+            const V3 ne = unit(cr);
+            auto sample = [&](double fa, double fb) {
+                const V3 q = e.a + fa * e1 + fb * e2;
+                const V3 to_p = p - q;
+                const double r = len(to_p);
+                const double cos_e = dot(ne, to_p) / r;
+                if (!(cos_e > 0)) {
+                    path.add(0xBAC7u);
+                    return;
+                }
+                const V3 cl = (area / (n * n) * cos_e / (3.14159265358979323846 * r * r)) * e.ke;
+                shade_point(q + w_.eps * ne, cl, p, above, ns, refl, color, m, local, path, any_shadow);
+            };
+            for (int i = 0; i < n; ++i) {
+                for (int j = 0; i + j < n; ++j) {
+                    sample((i + 1.0 / 3) / n, (j + 1.0 / 3) / n);
+                    if (i + j <= n - 2) sample((i + 2.0 / 3) / n, (j + 2.0 / 3) / n);
+                }
+            }
+        }
+        if (!inside) local = local + m.emission;
 
         // Branch weights (SPEC §5, §8.6 Fresnel).
         const double n1 = inside ? m.ior : 1.0, n2 = inside ? 1.0 : m.ior;

@@ -116,6 +116,10 @@ struct Options {
     int width = 48;
     int height = 36;
     bool mesh = false;  ///< add a <Mesh> (files in Scene12::files)
+    /// Add a <Mesh> with `mtl: on` (lamp.obj, lamp.mtl): a ceiling lamp quad whose MTL material
+    /// has Ke (two triangle lights) and a triangle of an MTL material with Ks, Ns, Ni, d or Tr,
+    /// Tf and illum (docs/scene-format.md, "OBJ/MTL materials").
+    bool emitters = false;
     /// Version 1.0 text instead: none of §8's keys, blocks or comments, every header count, the
     /// 1.0 camera (the comparison then runs against a reader that knows only 1.0 and 1.1).
     bool plain = false;
@@ -261,6 +265,41 @@ inline Scene12 random_scene_12(std::uint64_t seed, const Options& opt = {}) {
             keys += "texture: tex.png\n";
         }
         objects += "<Mesh>" + comment("OBJ") + "\n" + keys + "<end>\n";
+        ++n_objects;
+    }
+
+    if (opt.emitters && v12) {
+        // The lamp: a quad high up, its front (counter-clockwise seen from below) facing down.
+        const double cx = rng.uniform(-2, 2), cz = rng.uniform(-2, 2), y = rng.uniform(3.5, 5.5);
+        const double hx = rng.uniform(0.5, 1.2), hz = rng.uniform(0.5, 1.2);
+        std::string obj = "# lamp and a triangle\nmtllib lamp.mtl\n";
+        obj += "v " + q(cx - hx) + " " + q(y) + " " + q(cz - hz) + "\n";
+        obj += "v " + q(cx + hx) + " " + q(y) + " " + q(cz - hz) + "\n";
+        obj += "v " + q(cx + hx) + " " + q(y) + " " + q(cz + hz) + "\n";
+        obj += "v " + q(cx - hx) + " " + q(y) + " " + q(cz + hz) + "\n";
+        obj += "usemtl lamp\nf 1 2 3 4\n";
+        const P3 c{rng.uniform(-2, 2), rng.uniform(0, 2), rng.uniform(-2, 2)};
+        for (int k = 0; k < 3; ++k)
+            obj += "v " + vec({c.x + rng.uniform(-1.5, 1.5), c.y + rng.uniform(-1, 1), c.z + rng.uniform(-1.5, 1.5)}) +
+                   "\n";
+        obj += "usemtl thing\nf 5 6 7\n";
+        // vec() writes "x, y, z": OBJ wants blanks.
+        for (char& ch : obj)
+            if (ch == ',') ch = ' ';
+        std::string mtl = "newmtl lamp\nKd " + vec(color(0, 1), 256) + "\nKe " + vec(color(8, 30), 16) + "\n";
+        mtl += "newmtl thing\nKd " + vec(color(0, 1), 256) + "\nKs " + vec(color(0, 0.8), 256) + "\nNs " +
+               q(rng.int_in(1, 80), 1) + "\n";
+        const int kind = rng.int_in(0, 3);  // 0 plain, 1 mirror (illum 3), 2 glass (d, Ni), 3 Fresnel glass (Tr, Tf)
+        if (kind == 1) mtl += "illum 3\n";
+        if (kind == 2) mtl += "Ni " + q(rng.uniform(1.2, 1.8), 256) + "\nd " + q(rng.uniform(0.2, 0.8), 256) + "\n";
+        if (kind == 3)
+            mtl += "Ni " + q(rng.uniform(1.2, 1.8), 256) + "\nTr " + q(rng.uniform(0.3, 0.9), 256) + "\nTf " +
+                   vec(color(0.3, 1), 256) + "\nillum 7\n";
+        for (char& ch : mtl)
+            if (ch == ',') ch = ' ';
+        out.files.emplace_back("lamp.obj", obj);
+        out.files.emplace_back("lamp.mtl", mtl);
+        objects += "<Mesh>" + comment("lamp") + "\nfile: lamp.obj\nmaterial: 1\nmtl: on\n<end>\n";
         ++n_objects;
     }
 
