@@ -41,9 +41,11 @@ void check(const gpurt::Scene& s) {
     for (const AreaLight& a : s.area_lights) {
         if (a.n1 < 1 || a.n1 > k_max_area_light_side || a.n2 < 1 || a.n2 > k_max_area_light_side) broken("area samples");
         if (!finite3(a.corner) || !finite3(a.edge1) || !finite3(a.edge2) || !finite3(a.color)) broken("area light");
+        if (a.shape != k_area_rectangle && a.shape != k_area_triangle) broken("area light shape");
     }
     for (const Material& m : s.materials)
-        if (m.checker_size < 0.0f || !finite3(m.absorption) || !finite3(m.checker)) broken("material");
+        if (m.checker_size < 0.0f || !finite3(m.absorption) || !finite3(m.checker) || !finite3(m.emission))
+            broken("material");
     std::size_t texels = 0;
     for (const Texture& t : s.textures) {
         if (t.width < 1 || t.width > k_max_texture_side || t.height < 1 || t.height > k_max_texture_side)

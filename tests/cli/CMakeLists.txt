@@ -31,7 +31,8 @@ set(gpurt_cli_cases
   progress_line output_formats output_format_errors output_stdout output_stdout_closed output_stdout_terminal output_long_names
   write_interrupted_sigint write_interrupted_sigterm
   bench_runs bad_values suggestions help_texts fallback_note error_after_read_one_line
-  devices_command progress_plain bench_quick bench_files spp camera_options quick_look)
+  devices_command progress_plain bench_quick bench_files spp camera_options quick_look
+  quick_look_cornell)
 foreach(case IN LISTS gpurt_cli_cases)
   add_test(NAME cli.${case}
     COMMAND ${GPURT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case})

@@ -449,6 +449,26 @@ test_quick_look() {
     true
 }
 
+# The quick look of a model that brings its own light (docs/cli.md): the Cornell box of
+# ../shared/meshes (skipped where it is absent) renders lit from its ceiling lamp (Ke 17 12 4,
+# two triangle lights), without the quick look's two white lights: the lit back wall is warm
+# (red well above blue), which white lights on its nearly white Kd would not make it.
+test_quick_look_cornell() {
+    local obj=$SOURCE_DIR/../shared/meshes/cornell/CornellBox-Original.obj
+    [[ -r $obj ]] || skip "$obj is absent"
+    run render "$obj" -o c.png --size 160x90 --stats --device cpu
+    expect_rc 0
+    [[ $(png_size c.png) == "160 90" ]] || fail "c.png is $(png_size c.png), expected 160 90"
+    local shadow
+    shadow=$(awk '/shadow/ {print $NF}' stdout.txt)
+    ((shadow > 0)) || fail "no shadow rays: the lamp lit nothing"
+    local r g b
+    read -r r g b < <("$PNG_INFO" c.png 88 30 | sed -n 2p)
+    ((r > 60)) || fail "the back wall at (88, 30) is dark: $r $g $b"
+    ((r > b + 20)) || fail "the back wall at (88, 30) is not lit warm by the lamp: $r $g $b"
+    true
+}
+
 test_depth_and_stats() {
     run render "$DATA/small.txt" -o d0.png --size 40x30 --depth 0 --stats
     expect_rc 0

@@ -338,10 +338,6 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                     ObjSceneMaterials m = add_mtl_materials(
                         *mesh, mtl_materials, k_mtl_pending | static_cast<std::uint32_t>(mtl_materials.size()),
                         [&](const ObjMesh::Material& o) { return load_mtl_texture(o); });
-                    if (mtl_materials.size() > k_max_materials)
-                        GPURT_THROW(InputError, path, 0,
-                                    "the MTL libraries of the scene's meshes define more than " +
-                                        std::to_string(k_max_materials) + " materials together (the limit)");
                     made = mtl_made.emplace(obj.id(), std::move(m)).first;
                 }
                 opt.mtl = &made->second;
@@ -700,7 +696,20 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                     "the scene has " + std::to_string(scene.object_count()) +
                         " primitives (spheres + triangles, mesh triangles included), more than the limit of " +
                         std::to_string(k_max_objects));
+    // Triangle lights (`mtl: on`) count with the point and area lights against the limit.
+    if (scene.lights.size() + scene.area_lights.size() > k_max_lights)
+        GPURT_THROW(InputError, name, 0,
+                    "the scene has " + std::to_string(scene.lights.size() + scene.area_lights.size()) +
+                        " lights (point, area and the triangle lights of emissive mesh faces together), more than "
+                        "the limit of " +
+                        std::to_string(k_max_lights));
     if (!mtl_materials.empty()) {  // `mtl: on` meshes: their materials after the file's own
+        if (scene.materials.size() + mtl_materials.size() > k_max_materials)
+            GPURT_THROW(InputError, name, 0,
+                        "the scene has " + std::to_string(scene.materials.size() + mtl_materials.size()) +
+                            " materials (its own and the MTL materials of its `mtl: on` meshes), more than the limit "
+                            "of " +
+                            std::to_string(k_max_materials));
         const auto base = static_cast<std::uint32_t>(scene.materials.size());
         scene.materials.insert(scene.materials.end(), mtl_materials.begin(), mtl_materials.end());
         for (Triangle& t : scene.triangles)
