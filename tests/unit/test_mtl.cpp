@@ -5,6 +5,7 @@
 // (the working is in the comments).
 #include "gpurt/io/quick_look.hpp"
 #include "gpurt/io/scene_file.hpp"
+#include "gpurt/io/scene_writer.hpp"
 #include "gpurt/shading.hpp"
 #include "gpurt/trace.hpp"
 
@@ -528,4 +529,19 @@ TEST(Mtl, SharedCornellBoxIsLitFromItsCeiling) {
     EXPECT_GT(c.x, 0.05f);
     EXPECT_GT(c.x, c.z);  // warm: Ke 17 12 4
     EXPECT_EQ(shadow_rays, 32u);
+}
+
+// The scene writer cannot write what only an OBJ's MTL materials make.
+TEST(Mtl, WriterRefusesTriangleLightsAndEmission) {
+    Scene s = emitter_scene(false);
+    s.camera.width = s.camera.height = 8;
+    s.camera.zoom = 10.0f;
+    s.camera.dir = Vec3(0, 0, 1);
+    s.camera.up = Vec3(0, 1, 0);
+    s.camera.right = Vec3(-1, 0, 0);
+    EXPECT_THROW(scene_to_text(s), UsageError);
+    s.area_lights.clear();
+    EXPECT_THROW(scene_to_text(s), UsageError);  // the lamp's emission is still there
+    s.materials[0].emission = Vec3(0.0f);
+    EXPECT_NO_THROW(scene_to_text(s));
 }

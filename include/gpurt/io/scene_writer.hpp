@@ -49,7 +49,8 @@ inline bool scene_needs_v12(const Scene& scene) {
 /// uses a 1.2 feature: then version 1.2, with the <Screen> keys that differ from their
 /// defaults, <AreaLight> blocks, the material keys that are on, and `normals` of triangles
 /// with vertex normals. A triangle with texture coordinates cannot be written (a texture
-/// is a <Mesh> key, with the OBJ file's vt): UsageError.
+/// is a <Mesh> key, with the OBJ file's vt): UsageError. Nor can emission or triangle lights
+/// (they come from an OBJ's MTL materials, `mtl: on`): UsageError.
 inline std::string scene_to_text(const Scene& scene) {
     using detail::scene_float;
     using detail::scene_vec;
@@ -62,6 +63,14 @@ inline std::string scene_to_text(const Scene& scene) {
                 GPURT_THROW(UsageError, "scene_to_text: textured triangles cannot be written as a scene file (a "
                                         "texture needs its <Mesh> and OBJ file)");
         }
+    for (const AreaLight& a : scene.area_lights)
+        if (a.shape != k_area_rectangle)
+            GPURT_THROW(UsageError, "scene_to_text: triangle lights cannot be written as a scene file (they are the "
+                                    "emissive faces of a <Mesh> with mtl: on)");
+    for (const Material& m : scene.materials)
+        if (emits(m))
+            GPURT_THROW(UsageError, "scene_to_text: emitting materials cannot be written as a scene file (emission "
+                                    "comes from an MTL material's Ke, <Mesh> with mtl: on)");
     std::string s;
     s += v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
     s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size()) + "\n";
