@@ -156,18 +156,22 @@ TEST(ObjLines, AnOverlongLineIsRefusedOnItsLine) {
 
 TEST(ObjMaterials, ANonFiniteOrNegativeDiffuseColourIsAnError) {
     // Before the fix the triangle got a NaN (or infinite, or negative) colour without a word.
+    // Since MTL values are checked on their line (docs/scene-format.md, "OBJ/MTL materials"),
+    // the error names the MTL line, whether a face uses the material or not.
     TempDir dir;
-    dir.write("c.mtl",
-              "newmtl bad\nKd 0 0 -0.001\nnewmtl big\nKd 1e999 0 0\nnewmtl neg\nKd 1 -1 0\nnewmtl ok\nKd 1 1 1\n");
-    for (const char* name : {"bad", "big", "neg"}) {
-        const std::string path = dir.write("m.obj", "mtllib c.mtl\n" + k_tri + "usemtl " + name + "\nf 1 2 3\n");
-        const std::string what = error_of_obj(path);
-        EXPECT_EQ(
-            what.rfind(path + ": material '" + name + "' has a diffuse colour (Kd) that is not finite and >= 0: ", 0),
-            0u)
-            << what;
+    const std::pair<const char*, const char*> cases[] = {
+        {"Kd 0 0 -0.001", "MTL Kd: must be >= 0, got -0.001"},
+        {"Kd 1e999 0 0", "MTL Kd: '1e999' is out of the range of a float"},
+        {"Kd 1 -1 0", "MTL Kd: must be >= 0, got -1"},
+    };
+    for (const auto& c : cases) {
+        const std::string mtl = dir.write("c.mtl", std::string("newmtl ok\nKd 1 1 1\nnewmtl odd\n") + c.first + "\n");
+        for (const char* name : {"odd", "ok"}) {
+            const std::string path = dir.write("m.obj", "mtllib c.mtl\n" + k_tri + "usemtl " + name + "\nf 1 2 3\n");
+            EXPECT_EQ(error_of_obj(path), mtl + ":4: " + c.second) << name;
+        }
     }
-    // An unused odd material is no error.
+    const std::string mtl = dir.write("c.mtl", "newmtl ok\nKd 1 1 1\n");
     const std::string ok = dir.write("ok.obj", "mtllib c.mtl\n" + k_tri + "usemtl ok\nf 1 2 3\n");
     EXPECT_EQ(gpurt::load_obj(ok).size(), 1u);
 }
