@@ -79,8 +79,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         gpurt::detail::MtlCache cache;
         const gpurt::ObjMesh mesh = gpurt::parse_obj_file(file, obj_path, 16, {}, cache);
         std::vector<gpurt::Material> materials;
-        const gpurt::ObjSceneMaterials mtl =
-            gpurt::add_mtl_materials(mesh, materials, 0, [](const gpurt::ObjMesh::Material&) { return gpurt::k_no_texture; });
+        const gpurt::ObjSceneMaterials mtl = gpurt::add_mtl_materials(
+            mesh, materials, 0, [](const gpurt::ObjMesh::Material&) { return gpurt::k_no_texture; });
         const auto ok3 = [](const gpurt::Vec3& v) {
             return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && v.x >= 0.0f && v.y >= 0.0f &&
                    v.z >= 0.0f;

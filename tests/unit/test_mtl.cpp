@@ -83,9 +83,7 @@ public:
     std::string error() const {
         try {
             parse_scene_text(mesh_scene("mesh.obj", "mtl: on\n"), dir_ + "/scene.txt");
-        } catch (const Error& e) {
-            return e.what();
-        }
+        } catch (const Error& e) { return e.what(); }
         return "";
     }
 
@@ -230,9 +228,8 @@ TEST(Mtl, MapKdTexturesFacesWithVt) {
     one.area_lights.clear();
     one.epsilon = scene_epsilon(one.spheres, one.triangles);
     RayCounts counts{};
-    const Vec3 c = trace_tree(make_view(one), RenderSettings{}, Ray{Vec3(0.2f, 0.2f, 5.0f), 0.0f, Vec3(0, 0, -1),
-                                                                    infinity_f()},
-                              counts);
+    const Vec3 c = trace_tree(make_view(one), RenderSettings{},
+                              Ray{Vec3(0.2f, 0.2f, 5.0f), 0.0f, Vec3(0, 0, -1), infinity_f()}, counts);
     // Diffuse red × n·L: the light at (0, 0, 5) seen from (0.2, 0.2, 0), n·L = 5/√25.08.
     expect_vec(c, 5.0 / std::sqrt(25.08), 0, 0, 1e-5);
 }
@@ -250,9 +247,7 @@ TEST(Mtl, MtlKeyNeedsVersion12) {
     try {
         parse_scene_text(mesh_scene("keys.obj", "mtl: on\n", "1.1"), k_dir + "/scene.txt");
         FAIL() << "no error";
-    } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("1.2"), std::string::npos) << e.what();
-    }
+    } catch (const InputError& e) { EXPECT_NE(std::string(e.what()).find("1.2"), std::string::npos) << e.what(); }
 }
 
 // ---- malformed values: FILE:LINE errors on the MTL line --------------------------------------
@@ -432,8 +427,7 @@ Scene emitter_scene(bool blocker) {
 Vec3 shade_under_emitter(const Scene& s, std::uint64_t& shadow_rays) {
     const Vec3 p(2.0f / 3, 2.0f / 3, 0.0f), n(0, 0, 1);
     return local_color(make_view(s), RenderSettings{}, SampleId{}, p, p + s.epsilon * n, n,
-                       reflect_dir(Vec3(0, 0, -1), n), Vec3(1.0f), Material{1.0f, 0.0f, 0.0f, 1.0f, 0.0f},
-                       shadow_rays);
+                       reflect_dir(Vec3(0, 0, -1), n), Vec3(1.0f), Material{1.0f, 0.0f, 0.0f, 1.0f, 0.0f}, shadow_rays);
 }
 
 }  // namespace
@@ -465,9 +459,9 @@ TEST(Mtl, TriangleLightIsOneSided) {
     const Scene s = emitter_scene(false);
     std::uint64_t shadow_rays = 0;
     const Vec3 p(2.0f / 3, 2.0f / 3, 4.0f), n(0, 0, -1);
-    const Vec3 c = local_color(make_view(s), RenderSettings{}, SampleId{}, p, p + s.epsilon * n, n,
-                               reflect_dir(Vec3(0, 0, 1), n), Vec3(1.0f), Material{1.0f, 0.0f, 0.0f, 1.0f, 0.0f},
-                               shadow_rays);
+    const Vec3 c =
+        local_color(make_view(s), RenderSettings{}, SampleId{}, p, p + s.epsilon * n, n, reflect_dir(Vec3(0, 0, 1), n),
+                    Vec3(1.0f), Material{1.0f, 0.0f, 0.0f, 1.0f, 0.0f}, shadow_rays);
     expect_vec(c, 0, 0, 0);
     EXPECT_EQ(shadow_rays, 0u);
 }
@@ -524,8 +518,8 @@ TEST(Mtl, SharedCornellBoxIsLitFromItsCeiling) {
     // A point of the floor (y = 0) under the light, facing up, gets light from it.
     std::uint64_t shadow_rays = 0;
     const Vec3 p(-0.3f, 0.0f, 0.4f), n(0, 1, 0);  // beside both blocks
-    const Vec3 c = local_color(make_view(s), s.settings, SampleId{}, p, p + s.epsilon * n, n, Vec3(0, 1, 0),
-                               Vec3(0.7f), Material{1.0f, 0.0f, 0.0f, 1.0f, 0.0f}, shadow_rays);
+    const Vec3 c = local_color(make_view(s), s.settings, SampleId{}, p, p + s.epsilon * n, n, Vec3(0, 1, 0), Vec3(0.7f),
+                               Material{1.0f, 0.0f, 0.0f, 1.0f, 0.0f}, shadow_rays);
     EXPECT_GT(c.x, 0.05f);
     EXPECT_GT(c.x, c.z);  // warm: Ke 17 12 4
     EXPECT_EQ(shadow_rays, 32u);

@@ -65,12 +65,14 @@ inline std::string scene_to_text(const Scene& scene) {
         }
     for (const AreaLight& a : scene.area_lights)
         if (a.shape != k_area_rectangle)
-            GPURT_THROW(UsageError, "scene_to_text: triangle lights cannot be written as a scene file (they are the "
-                                    "emissive faces of a <Mesh> with mtl: on)");
+            GPURT_THROW(UsageError,
+                        "scene_to_text: triangle lights cannot be written as a scene file (they are the "
+                        "emissive faces of a <Mesh> with mtl: on)");
     for (const Material& m : scene.materials)
         if (emits(m))
-            GPURT_THROW(UsageError, "scene_to_text: emitting materials cannot be written as a scene file (emission "
-                                    "comes from an MTL material's Ke, <Mesh> with mtl: on)");
+            GPURT_THROW(UsageError,
+                        "scene_to_text: emitting materials cannot be written as a scene file (emission "
+                        "comes from an MTL material's Ke, <Mesh> with mtl: on)");
     std::string s;
     s += v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
     s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size()) + "\n";
