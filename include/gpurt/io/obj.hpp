@@ -74,7 +74,7 @@ struct ObjLoadOptions {
     std::uint32_t texture = k_no_texture;
     /// OBJ/MTL materials (docs/scene-format.md, "OBJ/MTL materials"): when set, a face with an
     /// MTL material gets that material's scene material and map_Kd texture (below), and each
-    /// emissive face (Ke > 0) a triangle light appended to *emitters (required then).
+    /// emissive face (Ke > 0) a triangle light appended to *emitters (none without it).
     const ObjSceneMaterials* mtl = nullptr;
     std::vector<AreaLight>* emitters = nullptr;
     std::size_t max_triangles = 1u << 24;
@@ -716,7 +716,7 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
                 const auto k = static_cast<std::size_t>(face.material);
                 t.material = opt.mtl->material[k];
                 const Vec3& ke = mesh.materials[k].emission;
-                if (ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f) {
+                if (opt.emitters && (ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f)) {
                     if (opt.emitters->size() >= k_max_triangle_lights)
                         GPURT_THROW(InputError, path, 0,
                                     "more than " + std::to_string(k_max_triangle_lights) +
