@@ -545,22 +545,19 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
     std::string text = file.read_all(control);
     detail::obj_prepare_text(text, path, "mesh");
     const std::size_t slash = path.find_last_of('/');
-    const std::string folder = slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1);
+    const std::string obj_folder = slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1);
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
-    bool parsed = false;
-    {
-        // On every core where it can (io/obj_parallel.hpp); else the scan and tinyobjloader.
-        std::vector<std::string> parallel_opened;
-        detail::ObjMaterialReader material_reader(folder, mtl_cache, control,
-                                                  opened_files ? &parallel_opened : nullptr);
-        parsed = detail::obj_parse_parallel(text, max_triangles, k_max_face_vertices, k_max_line_bytes, control,
-                                            &material_reader, &attrib, &shapes, &materials, &warn, &err);
-        if (parsed && opened_files)
-            opened_files->insert(opened_files->end(), parallel_opened.begin(), parallel_opened.end());
-    }
+    // On every core where it can (io/obj_parallel.hpp); else the scan and tinyobjloader, with
+    // a reader of its own (the first one has counted the libraries it read).
+    std::vector<std::string> parallel_opened;
+    auto material_reader = std::make_unique<detail::ObjMaterialReader>(obj_folder, mtl_cache, control,
+                                                                        opened_files ? &parallel_opened : nullptr);
+    bool parsed = detail::obj_parse_parallel(text, max_triangles, k_max_face_vertices, k_max_line_bytes, control,
+                                             material_reader.get(), &attrib, &shapes, &materials, &warn, &err);
+    if (parsed && opened_files) opened_files->insert(opened_files->end(), parallel_opened.begin(), parallel_opened.end());
     if (!parsed) {
         attrib = tinyobj::attrib_t();
         shapes.clear();
@@ -582,10 +579,10 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
                         static_cast<int>(std::min<unsigned long long>(scan.widest_face_line, 1u << 30)),
                         "face has " + std::to_string(scan.widest_face) + " vertices, more than the limit of " +
                             std::to_string(k_max_face_vertices));
-        detail::ObjMaterialReader material_reader(folder, mtl_cache, control, opened_files);
+        material_reader = std::make_unique<detail::ObjMaterialReader>(obj_folder, mtl_cache, control, opened_files);
         detail::ObjTextBuf buf(text, control);
         std::istream in(&buf);
-        parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, &material_reader,
+        parsed = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, material_reader.get(),
                                   /*triangulate=*/true, /*default_vcols_fallback=*/false);
         if (buf.cancelled) GPURT_THROW(Cancelled, "reading the input was cancelled");
     }
@@ -621,9 +618,9 @@ inline ObjMesh parse_obj_file(InputFile& file, const std::string& path, std::siz
         o.dissolve = m.dissolve;
         o.emission = Vec3(m.emission[0], m.emission[1], m.emission[2]);
         o.illum = m.illum;
-        if (k < material_reader.scan().size()) {
-            const detail::MtlScanMaterial& scan_info = material_reader.scan()[k];
-            o.library = material_reader.library()[k];
+        if (k < material_reader->scan().size()) {
+            const detail::MtlScanMaterial& scan_info = material_reader->scan()[k];
+            o.library = material_reader->library()[k];
             if (scan_info.has_tf) o.transmission = Vec3(m.transmittance[0], m.transmittance[1], m.transmittance[2]);
             if (scan_info.map_kd_line != 0 && !m.diffuse_texname.empty()) {
                 std::string name = m.diffuse_texname;
