@@ -952,7 +952,7 @@ private:
         // ((i + 2/3)/4, (j + 2/3)/4), i + j ≤ 2), each of colour ke·(A/16)·cos θ_e/(π r²) from
         // the point itself, lit from the point lifted by eps off the front.
         for (const TriLamp& e : w_.tri_lamps) {
-            const int n = 4;
+            const int grid = 4;
             const V3 e1 = e.b - e.a, e2 = e.c - e.a, cr = cross(e1, e2);
             const double area = 0.5 * len(cr);
             const V3 ne = unit(cr);
@@ -965,13 +965,13 @@ private:
                     path.add(0xBAC7u);
                     return;
                 }
-                const V3 cl = (area / (n * n) * cos_e / (3.14159265358979323846 * r * r)) * e.ke;
+                const V3 cl = (area / (grid * grid) * cos_e / (3.14159265358979323846 * r * r)) * e.ke;
                 shade_point(q + w_.eps * ne, cl, p, above, ns, refl, color, m, local, path, any_shadow);
             };
-            for (int i = 0; i < n; ++i) {
-                for (int j = 0; i + j < n; ++j) {
-                    sample((i + 1.0 / 3) / n, (j + 1.0 / 3) / n);
-                    if (i + j <= n - 2) sample((i + 2.0 / 3) / n, (j + 2.0 / 3) / n);
+            for (int i = 0; i < grid; ++i) {
+                for (int j = 0; i + j < grid; ++j) {
+                    sample((i + 1.0 / 3) / grid, (j + 1.0 / 3) / grid);
+                    if (i + j <= grid - 2) sample((i + 2.0 / 3) / grid, (j + 2.0 / 3) / grid);
                 }
             }
         }

@@ -32,7 +32,9 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <tiny_obj_loader.h>
+// <tiny_obj_loader.h> comes through io/obj_parallel.hpp, once: its implementation part has no
+// include guard, so a second include breaks a translation unit that defines
+// TINYOBJLOADER_IMPLEMENTATION (the fuzzers compile tinyobjloader that way).
 
 namespace gpurt {
 
