@@ -139,7 +139,7 @@ TEST(Mtl, KdAndUnknownKeys) {
 // Ks 0.3 0.6 0.9 → specular (0.3 + 0.6 + 0.9)/3 = 0.6; Ns 25 → shininess 25; illum absent (0):
 // no mirror branch.
 TEST(Mtl, KsAndNs) {
-    const Material& m = face_material(read_keys_scene(), 1);
+    const Material m = face_material(read_keys_scene(), 1);
     EXPECT_NEAR(m.specular, 0.6f, 1e-6);
     EXPECT_EQ(m.shininess, 25.0f);
     EXPECT_EQ(m.reflection, 0.0f);
@@ -148,7 +148,7 @@ TEST(Mtl, KsAndNs) {
 // Ni 1.33 → refraction; d 0.25 → transparency 0.75; Tf 0.5 1 0.25 → absorption −ln Tf =
 // (ln 2, 0, ln 4); illum 7 → Fresnel, and the mirror branch weighs Ks (0 here).
 TEST(Mtl, NiDTfIllum7) {
-    const Material& m = face_material(read_keys_scene(), 2);
+    const Material m = face_material(read_keys_scene(), 2);
     EXPECT_NEAR(m.refraction, 1.33f, 1e-6);
     EXPECT_NEAR(m.transparency, 0.75f, 1e-6);
     expect_vec(m.absorption, std::log(2.0), 0.0, std::log(4.0), 1e-6);
@@ -168,7 +168,7 @@ TEST(Mtl, TrAndDWins) {
 
 // illum 3 (ray-traced reflection) → reflection = specular = mean Ks = 0.4.
 TEST(Mtl, Illum3Mirror) {
-    const Material& m = face_material(read_keys_scene(), 5);
+    const Material m = face_material(read_keys_scene(), 5);
     EXPECT_NEAR(m.reflection, 0.4f, 1e-6);
     EXPECT_NEAR(m.specular, 0.4f, 1e-6);
 }

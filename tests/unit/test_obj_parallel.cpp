@@ -88,10 +88,14 @@ void expect_same(const Parsed& want, const Parsed& got, const std::string& what)
         ASSERT_EQ(std::memcmp(&want.v[i], &got.v[i], sizeof(float)), 0)
             << what << ": position value " << i << ": " << want.v[i] << " against " << got.v[i];
     }
+    // Compared as bytes (NaN included); memcmp only of non-empty arrays (data() may be null).
+    const auto same_bytes = [](const std::vector<float>& a, const std::vector<float>& b) {
+        return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+    };
     EXPECT_EQ(want.vn.size(), got.vn.size()) << what;
-    EXPECT_EQ(std::memcmp(want.vn.data(), got.vn.data(), want.vn.size() * sizeof(float)), 0) << what;
+    EXPECT_TRUE(same_bytes(want.vn, got.vn)) << what;
     EXPECT_EQ(want.vt.size(), got.vt.size()) << what;
-    EXPECT_EQ(std::memcmp(want.vt.data(), got.vt.data(), want.vt.size() * sizeof(float)), 0) << what;
+    EXPECT_TRUE(same_bytes(want.vt, got.vt)) << what;
     EXPECT_EQ(want.corners, got.corners) << what;
     EXPECT_EQ(want.materials, got.materials) << what;
     EXPECT_EQ(want.material_names, got.material_names) << what;

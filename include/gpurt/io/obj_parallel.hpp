@@ -90,11 +90,13 @@ inline bool obj_parse_double(const char* s, const char* e, double* result) {
             read = 0;
             while (c != e && digit(*c)) {
                 if (exponent > std::numeric_limits<int>::max() / 10) return false;
-                exponent = exponent * 10 + static_cast<int>(*c - '0');
+                // tinyobjloader's int arithmetic wraps past INT_MAX (2147483648 becomes
+                // -2147483648); done in unsigned here, where the wrap is defined.
+                exponent = static_cast<int>(static_cast<unsigned>(exponent) * 10u + static_cast<unsigned>(*c - '0'));
                 ++c;
                 ++read;
             }
-            exponent *= exp_sign == '+' ? 1 : -1;
+            if (exp_sign == '-') exponent = static_cast<int>(0u - static_cast<unsigned>(exponent));
             if (read == 0) return false;
         }
     }
