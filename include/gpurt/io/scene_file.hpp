@@ -247,6 +247,25 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         return static_cast<std::uint32_t>(f.integer - 1);
     };
 
+    // Reads the image file `path` once per file (by identity) into the scene's textures;
+    // returns its index. Throws the reader's and decoder's InputError / IoError as they come.
+    auto add_texture = [&](const std::string& path) -> std::uint32_t {
+        InputFile img(path, texture_spec());
+        scene.input_files.push_back(path);
+        const auto found = texture_ids.find(img.id());
+        if (found != texture_ids.end()) return found->second;
+        const TextureImage t = decode_texture(img.read_all(options.control), path);
+        if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, path, 0,
+                    "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
+                        " texels together (the limit)");
+        const auto index = static_cast<std::uint32_t>(scene.textures.size());
+        scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
+        scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
+        texture_ids.emplace(img.id(), index);
+        return index;
+    };
+
     // A <Mesh>'s texture (SPEC §8.5): read once per file (by identity), however it is spelled;
     // returns its index in scene.textures.
     auto load_texture = [&](const SceneField& tf) -> std::uint32_t {
@@ -255,20 +274,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
         const std::string where = "cannot load texture " + scene_quote(file) + ": ";
         try {
-            InputFile img(path, texture_spec());
-            scene.input_files.push_back(path);
-            const auto found = texture_ids.find(img.id());
-            if (found != texture_ids.end()) return found->second;
-            const TextureImage t = decode_texture(img.read_all(options.control), path);
-            if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
-                GPURT_THROW(InputError, path, 0,
-                            "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
-                                " texels together (the limit)");
-            const auto index = static_cast<std::uint32_t>(scene.textures.size());
-            scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
-            scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
-            texture_ids.emplace(img.id(), index);
-            return index;
+            return add_texture(path);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, tf.line, where + e.what());
         } catch (const IoError& e) {
@@ -283,20 +289,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         const int line = static_cast<int>(std::min<unsigned long long>(o.texture_line, 1u << 30));
         const std::string where = "cannot load texture of material '" + show_text(o.name) + "': ";
         try {
-            InputFile img(o.texture, texture_spec());
-            scene.input_files.push_back(o.texture);
-            const auto found = texture_ids.find(img.id());
-            if (found != texture_ids.end()) return found->second;
-            const TextureImage t = decode_texture(img.read_all(options.control), o.texture);
-            if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
-                GPURT_THROW(InputError, o.texture, 0,
-                            "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
-                                " texels together (the limit)");
-            const auto index = static_cast<std::uint32_t>(scene.textures.size());
-            scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
-            scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
-            texture_ids.emplace(img.id(), index);
-            return index;
+            return add_texture(o.texture);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, o.library, line, where + e.what());
         } catch (const IoError& e) {
