@@ -406,10 +406,18 @@ TEST(Cancel, TheHookIsAskedWhileALargeFileIsRead) {
     opt.control.cancel = [&asked] { return ++asked >= 4; };
     EXPECT_THROW(gpurt::load_obj(obj, opt), gpurt::Cancelled);
     EXPECT_EQ(asked, 4);
+    // Stop at the 20th question, after the read (8 per MiB), while the lines are parsed on
+    // every core: still exactly 20 questions, and Cancelled.
+    asked = 0;
+    opt.control.cancel = [&asked] { return ++asked >= 20; };
+    EXPECT_THROW(gpurt::load_obj(obj, opt), gpurt::Cancelled);
+    EXPECT_EQ(asked, 20);
     asked = 0;
     opt.control.cancel = [&asked] { return ++asked >= 1000000; };  // never, in practice
     EXPECT_EQ(gpurt::load_obj(obj, opt).size(), (text.size() - k_tri.size()) / 8);
-    EXPECT_GT(asked, 16) << "the hook was asked only " << asked << " times over 8 MB";
+    // Per MiB read (8), then per 256 KiB of each of the parallel reader's three passes
+    // (at least 3 x 32), on any number of cores: the count does not depend on timing.
+    EXPECT_GE(asked, 8 + 3 * 32) << "the hook was asked only " << asked << " times over 8 MB";
 }
 
 // ---- issue 11 item 6: keys by name; "did you mean" --------------------------------------

@@ -17,12 +17,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <exception>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -127,12 +129,21 @@ struct ObjBand {
     bool unsupported = false;             ///< a line only the serial path takes
 };
 
+/// A band asks for the cancel hook once per this many bytes it passes and once at its end.
+constexpr std::size_t k_obj_tick_bytes = std::size_t(1) << 18;
+
 /// Calls f(b, e) for each line of [begin, end) with tinyobjloader's rules (ends at \n, \r or
-/// \r\n; b after leading blanks), or returns false at once for a line the scan refuses.
-template <class F>
-bool obj_band_lines(const char* begin, const char* end, std::size_t max_line, F&& f) {
+/// \r\n; b after leading blanks), or returns false at once for a line the scan refuses;
+/// calls tick() per k_obj_tick_bytes passed and once when all lines are done.
+template <class F, class Tick>
+bool obj_band_lines(const char* begin, const char* end, std::size_t max_line, F&& f, Tick&& tick) {
     const char* i = begin;
+    const char* mark = begin;  // tick() once per k_obj_tick_bytes passed
     while (i < end) {
+        if (static_cast<std::size_t>(i - mark) >= k_obj_tick_bytes) {
+            mark = i;
+            tick();
+        }
         const char* e = i;
         while (e < end && *e != '\n' && *e != '\r') ++e;
         if (static_cast<std::size_t>(e - i) > max_line || (e > i && std::memchr(i, '\0', e - i) != nullptr))
@@ -144,6 +155,7 @@ bool obj_band_lines(const char* begin, const char* end, std::size_t max_line, F&
         if (i < end && *i == '\r' && i + 1 < end && i[1] == '\n') ++i;
         ++i;
     }
+    tick();
     return true;
 }
 
@@ -239,41 +251,71 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
         from = to;
     }
     std::atomic<bool> stop{false};
-    // Runs job(b) for every band on its own thread (band 0 on this one) while this thread
-    // asks the cancel hook; true when every job returned true.
+    // Runs job(b, tick) for every band on its own thread while this thread asks the cancel
+    // hook once per tick (a band calls tick() per k_obj_tick_bytes it has passed), so the
+    // hook is asked per MiB of each pass as the serial reader asks it, from this thread
+    // only, and as often on any machine; true when every job returned true.
     const auto run_bands = [&](auto&& job) {
         std::vector<char> ok(band_count, 0);
         std::vector<std::thread> workers;
-        std::atomic<std::size_t> done{0};
+        std::mutex m;
+        std::condition_variable wake;
+        std::size_t ticks = 0, asked = 0, done = 0;
+        std::exception_ptr hook_error;
+        const auto tick = [&] {
+            {
+                std::lock_guard<std::mutex> lock(m);
+                ++ticks;
+            }
+            wake.notify_one();
+        };
         const auto run = [&](std::size_t b) {
             try {
-                ok[b] = job(b) ? 1 : 0;
+                ok[b] = job(b, tick) ? 1 : 0;
             } catch (...) {
                 ok[b] = 0;
             }
-            done.fetch_add(1);
+            {
+                std::lock_guard<std::mutex> lock(m);
+                ++done;
+            }
+            wake.notify_one();
         };
-        for (std::size_t b = 1; b < band_count; ++b) {
+        for (std::size_t b = 0; b < band_count; ++b) {
             try {
                 workers.emplace_back(run, b);
             } catch (const std::system_error&) {
-                run(b);
+                run(b);  // no thread: this band here, its ticks asked below
             }
         }
-        run(0);
-        while (done.load() < band_count) {
-            if (control.cancelled()) stop = true;
-            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        std::unique_lock<std::mutex> lock(m);
+        for (;;) {
+            // Once stopped, only the bands' end is waited for.
+            wake.wait(lock, [&] { return (asked < ticks && !stop) || done == band_count; });
+            while (asked < ticks && !stop) {
+                ++asked;
+                lock.unlock();
+                try {
+                    if (control.cancelled()) stop = true;
+                } catch (...) {  // a hook that throws: its exception, once the bands stop
+                    hook_error = std::current_exception();
+                    stop = true;
+                }
+                lock.lock();
+            }
+            if (done == band_count) break;
         }
+        lock.unlock();
         for (std::thread& t : workers) t.join();
-        if (stop) control.check();
+        if (hook_error) std::rethrow_exception(hook_error);
+        if (stop) GPURT_THROW(Cancelled, "reading the input was cancelled");
         for (char k : ok)
             if (!k) return false;
         return true;
     };
 
     // Pass 1: count each band's lines; keep the lines LoadObj reads.
-    const bool counted = run_bands([&](std::size_t bi) {
+    const bool counted = run_bands([&](std::size_t bi, auto&& tick) {
         ObjBand& band = bands[bi];
         return obj_band_lines(band.begin, band.end, max_line, [&](const char* b, const char* e) {
             if (stop) return false;
@@ -306,7 +348,7 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
                     break;
             }
             return true;
-        });
+        }, tick);
     });
     if (!counted) return false;
     std::uint64_t v = 0, vn = 0, vt = 0, triangles = 0, usemtl = 0;
@@ -322,7 +364,7 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
 
     // Pass 2: positions, normals and texture coordinates at their bands' offsets.
     std::vector<float> pos(3 * v), nor(3 * vn), tex(2 * vt);
-    const bool read_vertices = run_bands([&](std::size_t bi) {
+    const bool read_vertices = run_bands([&](std::size_t bi, auto&& tick) {
         const ObjBand& band = bands[bi];
         float* pv = pos.data() + 3 * v0[bi];
         float* pn = nor.data() + 3 * vn0[bi];
@@ -341,7 +383,7 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
                 for (int k = 0; k < 2; ++k) *pt++ = obj_real(p, e);
             }
             return true;
-        });
+        }, tick);
     });
     if (!read_vertices) return false;
 
@@ -350,7 +392,7 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
     shape.mesh.indices.resize(3 * triangles);
     shape.mesh.num_face_vertices.assign(triangles, 3);
     shape.mesh.material_ids.resize(triangles);
-    const bool read_faces = run_bands([&](std::size_t bi) {
+    const bool read_faces = run_bands([&](std::size_t bi, auto&& tick) {
         const ObjBand& band = bands[bi];
         std::uint64_t nv = v0[bi], nn = vn0[bi], nt = vt0[bi], mtl = mtl0[bi];
         std::uint64_t t = tri0[bi];
@@ -411,7 +453,7 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
                 default: break;
             }
             return true;
-        });
+        }, tick);
     });
     if (!read_faces) return false;
     control.check();
