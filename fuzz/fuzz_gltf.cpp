@@ -96,9 +96,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (const gpurt::Material& mat : m.materials) {
             if (!(mat.refraction > 0.0f) || !(mat.transparency >= 0.0f && mat.transparency <= 1.0f) ||
                 !(mat.reflection >= 0.0f && mat.reflection <= 1.0f) || !(mat.shininess >= 1.0f) ||
-                !finite(mat.absorption))
+                !finite(mat.absorption) || !finite(mat.emission) ||
+                !(mat.emission.x >= 0.0f && mat.emission.y >= 0.0f && mat.emission.z >= 0.0f))
                 broken("material out of range");
         }
+        if (m.triangle_lights.size() > gpurt::k_max_triangle_lights) broken("too many triangle lights");
+        for (const gpurt::AreaLight& l : m.triangle_lights)
+            if (l.shape != gpurt::k_area_triangle || !finite(l.corner) || !finite(l.edge1) || !finite(l.edge2) ||
+                !finite(l.color) || !(l.color.x > 0.0f || l.color.y > 0.0f || l.color.z > 0.0f))
+                broken("triangle light");
         for (const gpurt::PointLight& l : m.point_lights)
             if (!finite(l.position) || !finite(l.color)) broken("point light");
         for (const gpurt::SpotLight& l : m.spot_lights)

@@ -34,6 +34,9 @@ inline constexpr Case k_cases[] = {
     // A glTF 2.0 model (issue 14): the independent tracer reads its twin, the same crate as an
     // OBJ with the texture and the <Material> that the glTF material maps to.
     {"gltf", 200, 150, "gltf"},
+    // OBJ/MTL materials: a Cornell box of our own making lit only by its Ke lamp (triangle
+    // lights, emission; docs/rendering.md, "Emission and triangle lights").
+    {"cornell", 200, 200},
 };
 
 /// The scene's view at another image size, as the CLI's --size does it: the zoom (in

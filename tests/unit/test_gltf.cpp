@@ -306,6 +306,66 @@ TEST(Gltf, FilesWrittenByTinygltfReadBackAsGlbGltfAndDataUri) {
     }
 }
 
+// emissiveFactor × KHR_materials_emissive_strength is the material's emission, and each
+// triangle of an emissive material is a triangle light (the light of an MTL Ke face); the
+// quick look then adds no lights of its own. An emissive texture is named in the warning.
+TEST(Gltf, EmissiveMaterialsMakeTriangleLights) {
+    TempDir dir;
+    tinygltf::Model model = quad_model();
+    tinygltf::Material mat;
+    mat.emissiveFactor = {2.0, 1.0, 0.5};
+    mat.extensions["KHR_materials_emissive_strength"] =
+        tinygltf::Value(tinygltf::Value::Object{{"emissiveStrength", tinygltf::Value(3.0)}});
+    model.extensionsUsed.push_back("KHR_materials_emissive_strength");
+    model.materials.push_back(mat);
+    model.meshes[0].primitives[0].material = 0;
+    tinygltf::TinyGLTF writer;
+    ASSERT_TRUE(writer.WriteGltfSceneToFile(&model, dir.path + "/lamp.glb", false, true, false, true));
+    const GltfModel m = load_gltf(dir.path + "/lamp.glb");
+    ASSERT_EQ(m.materials.size(), 1u);
+    expect_vec(m.materials[0].emission, 6.0, 3.0, 1.5);
+    ASSERT_EQ(m.triangles.size(), 2u);
+    ASSERT_EQ(m.triangle_lights.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) {
+        const AreaLight& l = m.triangle_lights[i];
+        const Triangle& t = m.triangles[i];
+        EXPECT_EQ(l.shape, k_area_triangle);
+        EXPECT_EQ(l.n1, k_triangle_light_side);
+        EXPECT_EQ(l.n2, k_triangle_light_side);
+        EXPECT_EQ(l.jitter, 0u);
+        expect_vec(l.corner, t.a.x, t.a.y, t.a.z);
+        expect_vec(l.corner + l.edge1, t.b.x, t.b.y, t.b.z);
+        expect_vec(l.corner + l.edge2, t.c.x, t.c.y, t.c.z);
+        expect_vec(l.color, 6.0, 3.0, 1.5);
+    }
+    EXPECT_EQ(m.light_count(), 2u);
+    EXPECT_TRUE(m.warnings.empty());
+
+    // The quick look: the model's two triangle lights, none of its own point lights.
+    const Scene q = quick_look_scene(dir.path + "/lamp.glb", 64, 48);
+    EXPECT_EQ(q.lights.size(), 0u);
+    EXPECT_EQ(q.area_lights.size(), 2u);
+    EXPECT_FLOAT_EQ(q.materials.at(q.triangles[0].material).emission.x, 6.0f);
+
+    // An emissive texture is not read: named once, the factor still used.
+    ASSERT_EQ(std::system(("cp '" + std::string(GPURT_SOURCE_DIR) + "/scenes/meshes/crate.png' '" + dir.path +
+                           "/glow.png'")
+                              .c_str()),
+              0);
+    tinygltf::Image image;
+    image.uri = "glow.png";
+    model.images.push_back(image);
+    tinygltf::Texture texture;
+    texture.source = 0;
+    model.textures.push_back(texture);
+    model.materials[0].emissiveTexture.index = 0;
+    ASSERT_TRUE(writer.WriteGltfSceneToFile(&model, dir.path + "/lamp2.gltf", false, true, true, false));
+    const GltfModel m2 = load_gltf(dir.path + "/lamp2.gltf");
+    ASSERT_EQ(m2.warnings.size(), 1u);
+    EXPECT_EQ(m2.warnings[0], dir.path + "/lamp2.gltf: warning: not supported, left out: emissive textures");
+    EXPECT_EQ(m2.triangle_lights.size(), 2u);
+}
+
 TEST(Gltf, QuickLookTakesTheFilesCameraAndLights) {
     std::vector<std::string> warnings;
     const Scene s = quick_look_scene(k_dir + "/lights_camera.gltf", 64, 48, {}, &warnings);
@@ -379,6 +439,47 @@ TEST(Gltf, SceneFileMeshOfAGltfFile) {
     EXPECT_EQ(s.directional_lights.size(), 1u);
 }
 
+// A glTF mesh and an `mtl: on` OBJ mesh in one file: both kinds of model material join after
+// the file's own, in the order of the meshes (glTF's five, then the MTL's two), and each
+// triangle keeps its own: the two kinds share one list, so neither is numbered as the other.
+TEST(Gltf, SceneFileGltfAndMtlMaterialsTogether) {
+    TempDir dir;
+    {
+        std::FILE* f = std::fopen((dir.path + "/m.mtl").c_str(), "w");
+        ASSERT_NE(f, nullptr);
+        std::fputs("newmtl a\nKd 1 0 0\nNs 7\nnewmtl b\nKd 0 1 0\nNs 9\n", f);
+        std::fclose(f);
+        f = std::fopen((dir.path + "/m.obj").c_str(), "w");
+        ASSERT_NE(f, nullptr);
+        std::fputs("mtllib m.mtl\nv 0 0 5\nv 1 0 5\nv 0 1 5\nusemtl b\nf 1 2 3\nusemtl a\nf 1 3 2\n", f);
+        std::fclose(f);
+    }
+    const Scene s = parse_scene_text(k_head + "<Mesh>\nfile: materials.gltf\nmaterial: 1\n<end>\n<Mesh>\nfile: " +
+                                         dir.path + "/m.obj\nmaterial: 1\nmtl: on\n<end>\n"
+                                         "<Mesh>\nfile: materials.gltf\nmaterial: 1\n<end>\n"
+                                         "<Material>\nshininess: 5\nspecular: 0\nreflection: 0\nrefraction: 1\n"
+                                         "transparency: 0\n<end>\n",
+                                     k_dir + "/s.txt");
+    // 2 of the file, 5 of the first glTF mesh, 2 of the MTL, 5 of the second glTF mesh.
+    ASSERT_EQ(s.materials.size(), 2u + 5u + 2u + 5u);
+    EXPECT_FLOAT_EQ(s.materials[1].shininess, 5.0f);
+    EXPECT_FLOAT_EQ(s.materials[2].reflection, 1.0f);  // materials.gltf's metal, first copy
+    EXPECT_FLOAT_EQ(s.materials[9].reflection, 1.0f);  // and second
+    ASSERT_EQ(s.triangles.size(), 6u + 2u + 6u);
+    for (std::uint32_t i = 0; i < 5; ++i) EXPECT_EQ(s.triangles[i].material, 2u + i);
+    const Triangle& tb = s.triangles[6];  // usemtl b
+    const Triangle& ta = s.triangles[7];  // usemtl a
+    ASSERT_LT(tb.material, s.materials.size());
+    ASSERT_LT(ta.material, s.materials.size());
+    EXPECT_FLOAT_EQ(s.materials[ta.material].shininess, 7.0f);
+    EXPECT_FLOAT_EQ(s.materials[tb.material].shininess, 9.0f);
+    EXPECT_GE(ta.material, 7u);
+    EXPECT_LE(ta.material, 8u);
+    expect_vec(ta.color, 1, 0, 0);
+    expect_vec(tb.color, 0, 1, 0);
+    for (std::uint32_t i = 0; i < 5; ++i) EXPECT_EQ(s.triangles[8 + i].material, 9u + i);
+}
+
 TEST(Gltf, SceneFileErrorsNameTheSceneLineAndTheModel) {
     EXPECT_EQ(
         scene_error(k_head + "<Mesh>\nfile: bad_cycle.gltf\nmaterial: 1\n<end>\n"),
@@ -386,6 +487,8 @@ TEST(Gltf, SceneFileErrorsNameTheSceneLineAndTheModel) {
             "/bad_cycle.gltf: node 0 is reached twice: the node hierarchy has a cycle or a node with two parents");
     EXPECT_EQ(scene_error(k_head + "<Mesh>\nfile: modes.gltf\nmaterial: 1\ntexture: x.png\n<end>\n"),
               k_dir + "/s.txt:27: mesh texture is for OBJ meshes: a glTF model brings its own textures");
+    EXPECT_EQ(scene_error(k_head + "<Mesh>\nfile: modes.gltf\nmaterial: 1\nmtl: on\n<end>\n"),
+              k_dir + "/s.txt:27: mesh mtl is for OBJ meshes: a glTF model brings its own materials");
     std::string v11 = k_head;
     v11.replace(v11.find("1.2\n"), 4, "1.1\nNumber of lights: 1\nNumber of objects: 1\nNumber of materials: 1\n");
     v11.erase(v11.find("look at"), std::string("look at: 0, 0, 0\nup: 0, 1, 0\nfov: 40\n").size());

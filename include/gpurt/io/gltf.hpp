@@ -11,7 +11,8 @@
 ///
 /// What is read: the default scene's node tree (matrix or TRS), triangle primitives (lists,
 /// strips and fans; indexed or not) with POSITION, NORMAL and TEXCOORD_0, pbrMetallicRoughness
-/// materials with KHR_materials_transmission, _ior and _volume, KHR_lights_punctual lights and
+/// materials with KHR_materials_transmission, _ior, _volume and _emissive_strength (emissive
+/// triangles become triangle lights, as MTL Ke faces do), KHR_lights_punctual lights and
 /// the first perspective camera. docs/scene-format.md ("glTF 2.0 models") has the mapping onto
 /// gpurt's materials and lights. Host-only; never prints (warnings are returned); link
 /// TinyGLTF::TinyGLTF.
@@ -95,9 +96,14 @@ struct GltfModel {
     std::vector<PointLight> point_lights;
     std::vector<SpotLight> spot_lights;
     std::vector<DirectionalLight> directional_lights;
+    /// One triangle light per triangle of an emissive material (emissiveFactor > 0), the
+    /// lights of OBJ/MTL Ke faces (docs/rendering.md, "Emission and triangle lights").
+    std::vector<AreaLight> triangle_lights;
     GltfCamera camera;
     std::vector<std::string> warnings;  ///< the asset's and the placement's
-    std::size_t light_count() const { return point_lights.size() + spot_lights.size() + directional_lights.size(); }
+    std::size_t light_count() const {
+        return point_lights.size() + spot_lights.size() + directional_lights.size() + triangle_lights.size();
+    }
 };
 
 namespace detail {
@@ -285,12 +291,10 @@ inline GltfAsset parse_gltf_file(InputFile& file, const std::string& path, const
     bool ktx2 = st.ktx2 || used("KHR_texture_basisu");
     for (const tinygltf::Image& img : m.images) ktx2 = ktx2 || img.mimeType == "image/ktx2";
     if (ktx2) missing.emplace_back("KTX2 images");
-    bool emissive = false;  // shaded by its base color only: gpurt's materials do not emit
-    for (const tinygltf::Material& mat : m.materials) {
-        emissive = emissive || mat.emissiveTexture.index >= 0;
-        for (double e : mat.emissiveFactor) emissive = emissive || e != 0.0;
-    }
-    if (emissive) missing.emplace_back("emission (emissiveFactor, emissiveTexture)");
+    bool emissive_texture = false;  // the emissiveFactor is used, its texture not
+    for (const tinygltf::Material& mat : m.materials)
+        emissive_texture = emissive_texture || mat.emissiveTexture.index >= 0;
+    if (emissive_texture) missing.emplace_back("emissive textures");
     if (!missing.empty()) {
         std::string line = path + ": warning: not supported, left out: ";
         for (std::size_t i = 0; i < missing.size(); ++i) line += (i ? ", " : "") + missing[i];
@@ -498,6 +502,18 @@ inline Material gltf_material(const tinygltf::Material& g, Vec3& color) {
             m.absorption = Vec3(s[0], s[1], s[2]);
         }
     }
+    // Emission: emissiveFactor (radiance, linear) times KHR_materials_emissive_strength.
+    double strength = 1.0;
+    if (const tinygltf::Value* e = detail::gltf_extension(g.extensions, "KHR_materials_emissive_strength")) {
+        const double v = detail::gltf_number(*e, "emissiveStrength", 1.0);
+        if (std::isfinite(v) && v >= 0.0) strength = v;
+    }
+    float em[3];
+    for (int i = 0; i < 3; ++i) {
+        const double x = factor(g.emissiveFactor, static_cast<std::size_t>(i), 0.0) * strength;
+        em[i] = x > 0.0 ? static_cast<float>(std::min(x, 1e30)) : 0.0f;
+    }
+    m.emission = Vec3(em[0], em[1], em[2]);
     return m;
 }
 
@@ -792,6 +808,13 @@ inline GltfModel place_gltf(const GltfAsset& asset, const GltfLoadOptions& opt) 
                     out.shading.push_back(s);
                     t.shading = static_cast<std::uint32_t>(out.shading.size());
                 }
+                if (mat >= 0 && emits(out.materials[static_cast<std::size_t>(mat)])) {
+                    if (out.triangle_lights.size() >= k_max_triangle_lights)
+                        fail("more than " + std::to_string(k_max_triangle_lights) +
+                             " emissive triangles (triangles of a material with an emissiveFactor; each is a light)");
+                    out.triangle_lights.push_back(
+                        triangle_light(t.a, t.b, t.c, out.materials[static_cast<std::size_t>(mat)].emission));
+                }
                 out.triangles.push_back(t);
                 if (out.triangles.size() > opt.max_triangles)
                     fail("the model has more than " + std::to_string(opt.max_triangles) + " triangles");
@@ -862,6 +885,7 @@ inline void append_gltf_to_scene(Scene& scene, const GltfModel& model, std::uint
         scene.triangles.push_back(t);
     }
     scene.lights.insert(scene.lights.end(), model.point_lights.begin(), model.point_lights.end());
+    scene.area_lights.insert(scene.area_lights.end(), model.triangle_lights.begin(), model.triangle_lights.end());
     scene.spot_lights.insert(scene.spot_lights.end(), model.spot_lights.begin(), model.spot_lights.end());
     scene.directional_lights.insert(scene.directional_lights.end(), model.directional_lights.begin(),
                                     model.directional_lights.end());

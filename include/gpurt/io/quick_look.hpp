@@ -1,15 +1,19 @@
 #pragma once
 /// \file io/quick_look.hpp
-/// The scene of `gpurt render model.obj` (or model.glb, model.gltf): a mesh on its own, framed by a default camera,
-/// lit by two lights, standing on a slightly reflective floor. A quick look at a model, with
+/// The scene of `gpurt render model.obj` (or model.glb, model.gltf): a mesh on its own, framed
+/// by a default camera, lit by two lights (none when the model brings its own: emissive MTL
+/// materials or glTF lights), standing on a slightly reflective floor; the model keeps its MTL
+/// or glTF materials. A quick look at a model, with
 /// no scene file to write. It uses what scene format 1.2 gives: smooth shading (the model's
 /// normals, or normals computed from its faces), 2 × 2 samples a pixel; the program writes it
 /// sRGB-encoded (docs/cli.md).
 #include "gpurt/io/gltf.hpp"
 #include "gpurt/io/obj.hpp"
+#include "gpurt/io/texture_file.hpp"
 #include "gpurt/scene.hpp"
 
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -67,8 +71,11 @@ inline void frame_quick_look(Scene& scene, int width, int height, bool keep_came
     scene.triangles.push_back(f0);
     scene.triangles.push_back(f1);
 
-    // One white light above, to the front right; a fainter fill light to the left.
-    if (scene.lights.empty() && scene.spot_lights.empty() && scene.directional_lights.empty()) {
+    // One white light above, to the front right; a fainter fill light to the left — unless
+    // the model brings its own light (emissive faces, glTF lights): then it is lit as its
+    // author lit it.
+    if (scene.lights.empty() && scene.area_lights.empty() && scene.spot_lights.empty() &&
+        scene.directional_lights.empty()) {
         scene.lights.push_back(PointLight{c + radius * Vec3(2.0f, 4.0f, 3.0f), Vec3(0.9f)});
         scene.lights.push_back(PointLight{c + radius * Vec3(-3.0f, 2.0f, 2.0f), Vec3(0.3f)});
     }
@@ -81,7 +88,9 @@ inline void frame_quick_look(Scene& scene, int width, int height, bool keep_came
 /// width × height), depth 2, 2 × 2 samples, smooth shading, vertical field of view 40°,
 /// looking at the model's bounding box centre from its front — +z, the side OBJ and glTF
 /// models face by convention — in a three-quarter view (30° to the right, 20° above), the
-/// whole bounding sphere in view. A `.gltf` or `.glb` file (io/gltf.hpp) brings its own
+/// whole bounding sphere in view. An OBJ model keeps its MTL materials, whole
+/// (docs/scene-format.md, "OBJ/MTL materials"), after the two of the quick look; its emissive
+/// faces become triangle lights. A `.gltf` or `.glb` file (io/gltf.hpp) brings its own
 /// materials (after the two of the quick look), lights and first perspective camera; the
 /// quick look's lights and camera stand in where it has none. Its warnings go to `*warnings`.
 /// `control` can cancel the read (Cancelled); errors are load_obj's or load_gltf's.
@@ -133,7 +142,40 @@ inline Scene quick_look_scene(const std::string& path, int width = 1280, int hei
     opt.control = control;
     opt.opened_files = &scene.input_files;
     opt.smooth = true;
-    scene.triangles = load_obj(path, opt, &scene.triangle_shading, 0);
+    // The model's MTL materials, whole (docs/scene-format.md, "OBJ/MTL materials"), after
+    // the two above; its emissive faces become triangle lights.
+    InputFile file(path, detail::obj_spec());
+    detail::MtlCache mtl_cache;
+    const ObjMesh mesh = parse_obj_file(file, path, opt.max_triangles, control, mtl_cache, &scene.input_files);
+    std::map<std::string, std::uint32_t> texture_ids;
+    const ObjSceneMaterials mtl = add_mtl_materials(mesh, scene.materials, 2, [&](const ObjMesh::Material& o) {
+        const auto found = texture_ids.find(o.texture);
+        if (found != texture_ids.end()) return found->second;
+        TextureImage t;
+        try {
+            t = read_texture_file(o.texture, control);
+            scene.input_files.push_back(o.texture);
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, o.library, static_cast<int>(std::min<unsigned long long>(o.texture_line, 1u << 30)),
+                        "cannot load texture of material '" + detail::show_text(o.name) + "': " + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, o.library + ":" + std::to_string(o.texture_line) +
+                                     ": cannot load texture of material '" + detail::show_text(o.name) +
+                                     "': " + e.what());
+        }
+        if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, o.library, 0,
+                        "the textures of the model have more than " + std::to_string(k_max_scene_texels) +
+                            " texels together (the limit)");
+        const auto index = static_cast<std::uint32_t>(scene.textures.size());
+        scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
+        scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
+        texture_ids.emplace(o.texture, index);
+        return index;
+    });
+    opt.mtl = &mtl;
+    opt.emitters = &scene.area_lights;
+    scene.triangles = place_obj_mesh(mesh, opt, path, &scene.triangle_shading, 0);
     detail::frame_quick_look(scene, width, height, false);
     return scene;
 }

@@ -201,10 +201,14 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
     MtlCache mtl_cache;                                       // and each MTL file
     std::map<FileId, std::uint32_t> texture_ids;              // and each texture (its index)
     std::map<FileId, std::shared_ptr<const GltfAsset>> gltf_assets;  // each glTF file read once
-    // The materials of glTF meshes join the scene's after all of its own (whose numbers the
-    // file fixes): until then their triangles carry k_gltf_pending | index in gltf_materials.
-    constexpr std::uint32_t k_gltf_pending = 0x80000000u;
-    std::vector<Material> gltf_materials;
+    // The materials of `mtl: on` OBJ meshes (docs/scene-format.md, "OBJ/MTL materials") and of
+    // glTF meshes, in the order the meshes come: kept apart and appended after the file's own
+    // materials at the end (a <Material> block after a <Mesh> keeps its number); until then a
+    // triangle's material is k_mtl_pending | its index in mtl_materials. Each OBJ file's MTL
+    // materials are made once.
+    constexpr std::uint32_t k_mtl_pending = 0x80000000u;
+    std::vector<Material> mtl_materials;
+    std::map<FileId, ObjSceneMaterials> mtl_made;
     // The look-at camera (SPEC §8.0) is made at the end, when <Screen> has given the height.
     struct LookAt {
         bool set = false;
@@ -246,6 +250,25 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         return static_cast<std::uint32_t>(f.integer - 1);
     };
 
+    // Reads the image file `path` once per file (by identity) into the scene's textures;
+    // returns its index. Throws the reader's and decoder's InputError / IoError as they come.
+    auto add_texture = [&](const std::string& path) -> std::uint32_t {
+        InputFile img(path, texture_spec());
+        scene.input_files.push_back(path);
+        const auto found = texture_ids.find(img.id());
+        if (found != texture_ids.end()) return found->second;
+        const TextureImage t = decode_texture(img.read_all(options.control), path);
+        if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, path, 0,
+                    "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
+                        " texels together (the limit)");
+        const auto index = static_cast<std::uint32_t>(scene.textures.size());
+        scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
+        scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
+        texture_ids.emplace(img.id(), index);
+        return index;
+    };
+
     // A <Mesh>'s texture (SPEC §8.5): read once per file (by identity), however it is spelled;
     // returns its index in scene.textures.
     auto load_texture = [&](const SceneField& tf) -> std::uint32_t {
@@ -254,20 +277,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
         const std::string where = "cannot load texture " + scene_quote(file) + ": ";
         try {
-            InputFile img(path, texture_spec());
-            scene.input_files.push_back(path);
-            const auto found = texture_ids.find(img.id());
-            if (found != texture_ids.end()) return found->second;
-            const TextureImage t = decode_texture(img.read_all(options.control), path);
-            if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
-                GPURT_THROW(InputError, path, 0,
-                            "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
-                                " texels together (the limit)");
-            const auto index = static_cast<std::uint32_t>(scene.textures.size());
-            scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
-            scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
-            texture_ids.emplace(img.id(), index);
-            return index;
+            return add_texture(path);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, tf.line, where + e.what());
         } catch (const IoError& e) {
@@ -285,6 +295,9 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         if (fields["texture"].set)
             GPURT_THROW(InputError, name, fields["texture"].line,
                         "mesh texture is for OBJ meshes: a glTF model brings its own textures");
+        if (fields["mtl"].set)
+            GPURT_THROW(InputError, name, fields["mtl"].line,
+                        "mesh mtl is for OBJ meshes: a glTF model brings its own materials");
         GltfLoadOptions opt;
         opt.transform = obj_opt.transform;
         opt.smooth = !fields["smooth"].set || fields["smooth"].integer != 0;
@@ -309,17 +322,32 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             GPURT_THROW(InputError, name, file_field.line,
                         where + "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
                             " texels together (the limit)");
-        if (gltf_materials.size() + model.materials.size() > k_max_materials)
-            GPURT_THROW(
-                InputError, name, file_field.line,
-                where + "the glTF meshes have more materials than the limit of " + std::to_string(k_max_materials));
-        const auto pending_base = static_cast<std::uint32_t>(gltf_materials.size());
-        gltf_materials.insert(gltf_materials.end(), model.materials.begin(), model.materials.end());
-        append_gltf_to_scene(scene, model, k_gltf_pending | pending_base, material, obj_opt.color,
+        if (mtl_materials.size() + model.materials.size() > k_max_materials)
+            GPURT_THROW(InputError, name, file_field.line,
+                        where + "the glTF and MTL meshes have more materials than the limit of " +
+                            std::to_string(k_max_materials));
+        const auto pending_base = static_cast<std::uint32_t>(mtl_materials.size());
+        mtl_materials.insert(mtl_materials.end(), model.materials.begin(), model.materials.end());
+        append_gltf_to_scene(scene, model, k_mtl_pending | pending_base, material, obj_opt.color,
                              obj_opt.override_color);
         if (warnings)
             for (const std::string& w : model.warnings)
                 warnings->push_back(name + ":" + std::to_string(file_field.line) + ": " + w);
+    };
+
+    // The map_Kd texture of an MTL material (`mtl: on`): read once per file like a <Mesh>'s
+    // texture; errors name the MTL file and the line of its map_Kd.
+    auto load_mtl_texture = [&](const ObjMesh::Material& o) -> std::uint32_t {
+        options.control.check();
+        const int line = static_cast<int>(std::min<unsigned long long>(o.texture_line, 1u << 30));
+        const std::string where = "cannot load texture of material '" + show_text(o.name) + "': ";
+        try {
+            return add_texture(o.texture);
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, o.library, line, where + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, o.library + ":" + std::to_string(line) + ": " + where + e.what());
+        }
     };
 
     // A <Mesh>: its OBJ file is opened to learn its identity (device and inode), parsed the
@@ -354,6 +382,17 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             if (!mesh)
                 mesh = std::make_shared<const ObjMesh>(
                     parse_obj_file(obj, path, opt.max_triangles, options.control, mtl_cache, &scene.input_files));
+            if (fields["mtl"].set && fields["mtl"].integer != 0) {
+                auto made = mtl_made.find(obj.id());
+                if (made == mtl_made.end()) {
+                    ObjSceneMaterials m = add_mtl_materials(
+                        *mesh, mtl_materials, k_mtl_pending | static_cast<std::uint32_t>(mtl_materials.size()),
+                        [&](const ObjMesh::Material& o) { return load_mtl_texture(o); });
+                    made = mtl_made.emplace(obj.id(), std::move(m)).first;
+                }
+                opt.mtl = &made->second;
+                opt.emitters = &scene.area_lights;
+            }
             tris = place_obj_mesh(*mesh, opt, path, &scene.triangle_shading, 0);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, file_field.line, where + e.what());
@@ -726,27 +765,6 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                             (defined_materials ? scene_plural(defined_materials, "material", "materials") + " (1.." +
                                                      std::to_string(defined_materials) + ")"
                                                : std::string("no materials")));
-    if (!gltf_materials.empty()) {  // the glTF meshes' materials, after the file's own
-        const std::size_t base = scene.materials.size();
-        if (base + gltf_materials.size() > k_max_materials)
-            GPURT_THROW(InputError, name, 0,
-                        "the scene has " + std::to_string(base) + " materials and its glTF meshes " +
-                            std::to_string(gltf_materials.size()) + ", more than the limit of " +
-                            std::to_string(k_max_materials) + " together");
-        scene.materials.insert(scene.materials.end(), gltf_materials.begin(), gltf_materials.end());
-        for (Triangle& t : scene.triangles)
-            if (t.material & k_gltf_pending)
-                t.material = (t.material & ~k_gltf_pending) + static_cast<std::uint32_t>(base);
-    }
-    {
-        const std::size_t lights =
-            scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() + scene.directional_lights.size();
-        if (lights > k_max_lights)
-            GPURT_THROW(InputError, name, 0,
-                        "the scene has " + std::to_string(lights) +
-                            " lights (its glTF meshes' lights included), more than the limit of " +
-                            std::to_string(k_max_lights));
-    }
     // Meshes add many triangles per object; spheres and triangles read after a mesh could
     // still push the total past the limit.
     if (scene.object_count() > k_max_objects)
@@ -754,6 +772,30 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                     "the scene has " + std::to_string(scene.object_count()) +
                         " primitives (spheres + triangles, mesh triangles included), more than the limit of " +
                         std::to_string(k_max_objects));
+    {
+        // Every light counts against the limit: point, area, spot and directional lights, the
+        // triangle lights of emissive `mtl: on` faces and a glTF mesh's lights.
+        const std::size_t lights =
+            scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() + scene.directional_lights.size();
+        if (lights > k_max_lights)
+            GPURT_THROW(InputError, name, 0,
+                        "the scene has " + std::to_string(lights) +
+                            " lights (point, area, spot and directional, the triangle lights of emissive mesh faces "
+                            "and the lights of its glTF meshes together), more than the limit of " +
+                            std::to_string(k_max_lights));
+    }
+    if (!mtl_materials.empty()) {  // `mtl: on` meshes: their materials after the file's own
+        if (scene.materials.size() + mtl_materials.size() > k_max_materials)
+            GPURT_THROW(InputError, name, 0,
+                        "the scene has " + std::to_string(scene.materials.size() + mtl_materials.size()) +
+                            " materials (its own and those of its `mtl: on` and glTF meshes), more than the limit "
+                            "of " +
+                            std::to_string(k_max_materials));
+        const auto base = static_cast<std::uint32_t>(scene.materials.size());
+        scene.materials.insert(scene.materials.end(), mtl_materials.begin(), mtl_materials.end());
+        for (Triangle& t : scene.triangles)
+            if (t.material & k_mtl_pending) t.material = base + (t.material & ~k_mtl_pending);
+    }
     if (look_at.set) {  // SPEC §8.0
         const Vec3 to = look_at.look_at - look_at.position;
         const float dist = glm::length(to);
