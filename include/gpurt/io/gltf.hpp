@@ -771,6 +771,14 @@ inline GltfModel place_gltf(const GltfAsset& asset, const GltfLoadOptions& opt) 
                 }
             }
             const Vec3 color = mat >= 0 ? material_color[static_cast<std::size_t>(mat)] : Vec3(0.8f);
+            // Room for the primitive's triangles at once (at least doubling, so that many small
+            // primitives stay linear): not a doubling per push_back, which copies a million
+            // triangles' 64 + 80 bytes some 20 times.
+            const auto make_room = [](auto& v, std::size_t more) {
+                if (v.capacity() < v.size() + more) v.reserve(std::max(v.size() + more, 2 * v.capacity()));
+            };
+            make_room(out.triangles, corners.size() / 3);
+            if (opt.smooth || !uv.empty()) make_room(out.shading, corners.size() / 3);
             for (std::size_t k = 0; k + 2 < corners.size(); k += 3) {
                 const std::uint32_t ia = corners[k], ib = corners[k + 1], ic = corners[k + 2];
                 Triangle t{};
