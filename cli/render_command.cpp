@@ -176,7 +176,11 @@ void print_stats(const RenderOptions& opt, const Scene& scene, const Camera& cam
     print("scene       %s: %s, %s, %s; %dx%d, depth %d\n", opt.scene_path.c_str(),
           count(scene.spheres.size(), "sphere", "spheres").c_str(),
           count(scene.triangles.size(), "triangle", "triangles").c_str(),
-          count(scene.lights.size(), "light", "lights").c_str(), cam.width, cam.height, settings.depth);
+          count(scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() +
+                    scene.directional_lights.size(),
+                "light", "lights")
+              .c_str(),
+          cam.width, cam.height, settings.depth);
     print("device      %s\n", device_text.c_str());
     print("output      %s: %s\n", opt.output_path.c_str(), describe_output(output_flags(opt), opt.output_path).c_str());
     print("read        %10.3f ms\n", read_ms);

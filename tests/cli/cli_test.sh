@@ -518,6 +518,8 @@ test_quick_look_cornell() {
     [[ -r $obj ]] || skip "$obj is absent"
     run render "$obj" -o c.png --size 160x90 --stats --device cpu
     expect_rc 0
+    # --stats counts the lamp's two triangle lights, and no quick-look light.
+    grep -Eq '^scene .*, 2 lights; 160x90' stdout.txt || fail "stats line: $(head -n 1 stdout.txt)"
     [[ $(png_size c.png) == "160 90" ]] || fail "c.png is $(png_size c.png), expected 160 90"
     local shadow
     shadow=$(awk '/shadow/ {print $NF}' stdout.txt)
