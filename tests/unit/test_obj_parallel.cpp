@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <dirent.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -324,6 +325,34 @@ TEST(ObjParallel, TextsForTheSerialPathAreHandedBack) {
     detail::ObjMaterialReader reader("./", cache, k_no_cancel);
     EXPECT_FALSE(detail::obj_parse_parallel(base + "f 1 2 3\nf 1 2 4\n", 1, k_max_face_vertices, k_max_line_bytes, {},
                                             &reader, &a, &shapes, &materials, nullptr, nullptr));
+}
+
+// Under an address-space limit (RLIMIT_AS) the file goes to the serial path: threads would
+// reserve stacks and malloc arenas that a limit sized by the input cannot pay for
+// (docs/robustness.md). A soft limit of 2^62 bytes is finite and takes nothing away.
+TEST(ObjParallel, AnAddressSpaceLimitSendsTheFileToTheSerialPath) {
+    struct rlimit old_limit {};
+    ASSERT_EQ(::getrlimit(RLIMIT_AS, &old_limit), 0);
+    if (old_limit.rlim_cur != RLIM_INFINITY || old_limit.rlim_max != RLIM_INFINITY)
+        GTEST_SKIP() << "the test runs under an address-space limit already";
+    std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    for (int i = 0; i < 100000; ++i) text += "f 1 2 3\n";
+    const auto parse = [&] {
+        tinyobj::attrib_t a;
+        std::vector<tinyobj::shape_t> shapes;
+        std::vector<tinyobj::material_t> materials;
+        detail::MtlCache cache;
+        detail::ObjMaterialReader reader("./", cache, k_no_cancel);
+        return detail::obj_parse_parallel(text, 1u << 24, k_max_face_vertices, k_max_line_bytes, {}, &reader, &a,
+                                          &shapes, &materials, nullptr, nullptr);
+    };
+    EXPECT_TRUE(parse());
+    struct rlimit limited = old_limit;
+    limited.rlim_cur = rlim_t(1) << 62;
+    ASSERT_EQ(::setrlimit(RLIMIT_AS, &limited), 0);
+    const bool parallel = parse();
+    ASSERT_EQ(::setrlimit(RLIMIT_AS, &old_limit), 0);
+    EXPECT_FALSE(parallel);
 }
 
 // The serial path's errors still name their lines: a bad corner found by the bands is

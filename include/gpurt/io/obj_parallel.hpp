@@ -31,6 +31,8 @@
 #include <thread>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include <tiny_obj_loader.h>
 
 namespace gpurt::detail {
@@ -235,6 +237,13 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
                                std::vector<tinyobj::material_t>* materials, std::string* warn, std::string* err,
                                std::size_t band_bytes = std::size_t(1) << 18, unsigned max_bands = 0) {
     (void)max_face_vertices;  // faces of more than 4 corners go to the serial path anyway
+    // Under an address-space limit (ulimit -v, RLIMIT_AS) the serial path reads the file: each
+    // thread here reserves a stack, and the first allocation on it a malloc arena of 64 MiB of
+    // address space, which a limit sized by the input (docs/robustness.md) cannot pay for.
+    if (max_bands == 0) {
+        struct rlimit as {};
+        if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) return false;
+    }
     const char* const data = text.data();
     const std::size_t size = text.size();
     const unsigned hw = max_bands > 0 ? max_bands : std::min(16u, std::max(1u, std::thread::hardware_concurrency()));
