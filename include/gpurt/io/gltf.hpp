@@ -774,8 +774,9 @@ inline GltfModel place_gltf(const GltfAsset& asset, const GltfLoadOptions& opt) 
             // Room for the primitive's triangles at once (at least doubling, so that many small
             // primitives stay linear): not a doubling per push_back, which copies a million
             // triangles' 64 + 80 bytes some 20 times.
-            const auto make_room = [](auto& v, std::size_t more) {
-                if (v.capacity() < v.size() + more) v.reserve(std::max(v.size() + more, 2 * v.capacity()));
+            const auto make_room = [](auto& array, std::size_t more) {
+                if (array.capacity() < array.size() + more)
+                    array.reserve(std::max(array.size() + more, 2 * array.capacity()));
             };
             make_room(out.triangles, corners.size() / 3);
             if (opt.smooth || !uv.empty()) make_room(out.shading, corners.size() / 3);
