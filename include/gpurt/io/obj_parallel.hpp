@@ -261,9 +261,9 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
     }
     std::atomic<bool> stop{false};
     // Runs job(b, tick) for every band on its own thread while this thread asks the cancel
-    // hook once per tick (a band calls tick() per k_obj_tick_bytes it has passed), so the
-    // hook is asked per MiB of each pass as the serial reader asks it, from this thread
-    // only, and as often on any machine; true when every job returned true.
+    // hook once per tick (a band calls tick() per k_obj_tick_bytes it has passed and at its
+    // end), so the hook is asked at least as often as the serial reader asks it (per MiB),
+    // from this thread only, and as often on any machine; true when every job returned true.
     const auto run_bands = [&](auto&& job) {
         std::vector<char> ok(band_count, 0);
         std::vector<std::thread> workers;
@@ -290,11 +290,12 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
             }
             wake.notify_one();
         };
+        workers.reserve(band_count);  // before any thread starts: only a thread's start can fail below
         for (std::size_t b = 0; b < band_count; ++b) {
             try {
                 workers.emplace_back(run, b);
-            } catch (const std::system_error&) {
-                run(b);  // no thread: this band here, its ticks asked below
+            } catch (...) {  // no thread (system_error, or bad_alloc for its state)
+                run(b);      // this band here, its ticks asked below
             }
         }
         std::unique_lock<std::mutex> lock(m);
