@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <dirent.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -416,8 +417,11 @@ TEST(Cancel, TheHookIsAskedWhileALargeFileIsRead) {
     opt.control.cancel = [&asked] { return ++asked >= 1000000; };  // never, in practice
     EXPECT_EQ(gpurt::load_obj(obj, opt).size(), (text.size() - k_tri.size()) / 8);
     // Per MiB read (8), then per 256 KiB of each of the parallel reader's three passes
-    // (at least 3 x 32), on any number of cores: the count does not depend on timing.
-    EXPECT_GE(asked, 8 + 3 * 32) << "the hook was asked only " << asked << " times over 8 MB";
+    // (at least 3 x 32), on any number of cores: the count does not depend on timing. Under
+    // an address-space limit the serial reader parses, asking per MiB scanned and parsed.
+    struct rlimit as {};
+    const bool limited = ::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY;
+    EXPECT_GE(asked, limited ? 8 + 2 * 8 : 8 + 3 * 32) << "the hook was asked only " << asked << " times over 8 MB";
 }
 
 // ---- issue 11 item 6: keys by name; "did you mean" --------------------------------------
