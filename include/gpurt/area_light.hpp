@@ -5,8 +5,9 @@
 /// fixed hash of sampling.hpp). Not geometry: no ray hits it.
 ///
 /// The same struct, with shape k_area_triangle, is the light of an emissive triangle of an
-/// OBJ/MTL mesh (`Ke`, docs/rendering.md) or a glTF model (`emissiveFactor`): the triangle corner, corner + edge1, corner + edge2,
-/// sampled by the same n × n grid folded onto the triangle (triangle_fold), each sample a point
+/// OBJ/MTL mesh (`Ke`, docs/rendering.md) or a glTF model (`emissiveFactor`): the triangle
+/// corner, corner + edge1, corner + edge2, sampled by the same n × n grid folded onto the
+/// triangle (triangle_fold), each sample a point
 /// light whose color follows the emitter's radiance, area, cosine and distance
 /// (triangle_sample_color). The triangle itself is geometry (it is in the mesh); the light is not.
 #include "gpurt/math.hpp"
