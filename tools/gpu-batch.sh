@@ -4,9 +4,42 @@
 # feature benchmarks, the command-to-image wall time of the dragon (issue 16), and the old
 # build against the new. Each part has its own time limit, so a slow one cannot starve the
 # rest; logs go to $OUT, the tables last.
-#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S]   (COMPARE_S 0 or absent: no comparison)
+# With .carry/cpu (staged by `pack`) it also runs the CPU paths on the device machine's cores:
+# bench/cpu_rays (binary, wide and Embree on the mesh-rays workload, 16 threads; issue 16) and
+# bench/load_gltf (the dragon as OBJ and as glb; issue 14).
+#   here:   tools/gpu-batch.sh pack CPU_BUILD_DIR   (after gpu-suite.sh build and gpu-compare.sh pack:
+#           stages .carry/cpu and gzips the big binaries so that all fits the 64 MiB carry)
+#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S]
+#           (COMPARE_S or CPU_S 0 or absent: that part left out)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [ "${1:-}" = pack ]; then
+    set -e
+    build=${2:?CPU build dir}
+    rm -rf "$ROOT/.carry/cpu"
+    mkdir -p "$ROOT/.carry/cpu"
+    cp "$build/bench/gpurt_cpu_rays" "$build/bench/gpurt_load_gltf" "$ROOT/.carry/cpu/"
+    strip "$ROOT/.carry/cpu/"gpurt_*
+    for lib in $(ldd "$ROOT/.carry/cpu/"gpurt_* | awk '/=>/ {print $3}' | sort -u); do
+        case "$(basename "$lib")" in
+            libc.so*|libm.so*|libstdc++.so*|libgcc_s.so*|libpthread.so*|libdl.so*|librt.so*|ld-linux*) ;;
+            *) echo "staging $lib"; gzip -6 -c "$lib" >"$ROOT/.carry/cpu/$(basename "$lib").gz" ;;
+        esac
+    done
+    gzip -6 -c "$ROOT/../shared/meshes/stanford-bunny.obj" >"$ROOT/.carry/cpu/stanford-bunny.obj.gz"
+    # The big binaries travel gzipped (unpacked there, below).
+    for g in "$ROOT"/.carry/gpu/bin/gpurt_gpu_tests "$ROOT"/.carry/gpu/bin/gpurt "$ROOT"/.carry/cmp/render_scene_*; do
+        case "$g" in *.gz) continue ;; esac
+        if [ -f "$g" ]; then gzip -6 -f "$g"; fi
+    done
+    du -sh "$ROOT"/.carry/*
+    du -sch "$ROOT"/.carry/cpu "$ROOT"/.carry/gpu "$ROOT"/.carry/cmp | tail -1
+    exit 0
+fi
+for g in "$ROOT"/.carry/gpu/bin/*.gz "$ROOT"/.carry/cmp/render_scene_*.gz; do
+    [ -f "$g" ] || continue
+    [ -f "${g%.gz}" ] || { gunzip -k "$g" && chmod +x "${g%.gz}"; }
+done
 OUT=${OUT:-/tmp/gpu-batch}
 mkdir -p "$OUT"
 start=$(date +%s)
@@ -39,8 +72,22 @@ e2e() {  # the dragon from the command to the closed PNG, three times (the first
 }
 part e2e "${3:-60}" e2e
 [ "${4:-0}" -gt 0 ] && part compare "$4" "$ROOT/tools/gpu-compare.sh" run 3
+cpu() {  # the CPU paths on this machine's cores (issue 16's SIMD target, issue 14's load target)
+    local c="$ROOT/.carry/cpu" f
+    cd "$c" || return 1
+    for f in *.gz; do [ -f "${f%.gz}" ] || gunzip -k "$f"; done
+    [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
+    export LD_LIBRARY_PATH="$c"
+    nproc
+    ./gpurt_cpu_rays stanford-bunny.obj --threads 16 --frames 5
+    ./gpurt_cpu_rays "$ROOT/.carry/cmp/dragon_vrip.obj" --threads 16 --frames 5
+    ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 5
+    ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 3 --copies 2
+}
+[ "${5:-0}" -gt 0 ] && part cpu "$5" cpu
 echo "==== suite summary"; cat "$OUT/suite-summary.txt"
 echo "==== features"; tail -12 "$OUT/features.log"
 echo "==== e2e"; cat "$OUT/e2e.log"
 echo "==== compare"; tail -6 "$OUT/compare.log"
+echo "==== cpu"; grep -v "^\s*$" "$OUT/cpu.log" 2>/dev/null | tail -40
 echo "==== parts"; cat "$OUT/parts.txt"

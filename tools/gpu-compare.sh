@@ -37,7 +37,7 @@ run() {
     local r which scene
     for r in $(seq 1 "$rounds"); do
         for scene in "thesis-frame.txt --accel none" "dragon.txt --accel bvh"; do
-            for which in old new $(ls render_scene_* | sed -n 's/^render_scene_//p' | grep -vx 'old\|new'); do
+            for which in old new $(ls render_scene_* | grep -v "\.gz$" | sed -n 's/^render_scene_//p' | grep -vx 'old\|new'); do
                 # shellcheck disable=SC2086
                 ./render_scene_$which $scene --runs 20 --no-cpu "$@" >/tmp/cmp-run.txt 2>&1
                 local k t
