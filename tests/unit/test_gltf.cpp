@@ -3,14 +3,18 @@
 // tinygltf's own writer here, the quick look (io/quick_look.hpp) and <Mesh> file: x.gltf in
 // scene files 1.2 (io/scene_file.hpp). Expected numbers are worked out in the comments.
 #include "gpurt/io/gltf.hpp"
+#include "gpurt/io/parallel_for.hpp"
 #include "gpurt/io/quick_look.hpp"
 #include "gpurt/io/scene_file.hpp"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -304,6 +308,186 @@ TEST(Gltf, FilesWrittenByTinygltfReadBackAsGlbGltfAndDataUri) {
         // The .gltf that names a .bin opened two files, the others one.
         EXPECT_EQ(opened.size(), std::string(name) == "quad.gltf" ? 2u : 1u);
     }
+}
+
+// parallel_for_bands covers [0, count) once, band by band in order, for any band count; an
+// exception of a band comes back once all have stopped, the lowest band's first.
+TEST(ParallelFor, BandsCoverTheRangeOnceAndTheLowestBandsErrorComesBack) {
+    for (std::size_t count : {0u, 1u, 5u, 97u}) {
+        for (std::size_t bands = 1; bands <= 20; ++bands) {
+            std::vector<int> hits(count, 0);
+            std::vector<std::size_t> begin(bands), end(bands);
+            detail::parallel_for_bands(count, bands, [&](std::size_t b, std::size_t from, std::size_t to) {
+                begin[b] = from, end[b] = to;
+                for (std::size_t i = from; i < to; ++i) ++hits[i];
+            });
+            for (std::size_t i = 0; i < count; ++i) EXPECT_EQ(hits[i], 1) << count << " " << bands << " " << i;
+            EXPECT_EQ(begin[0], 0u);
+            EXPECT_EQ(end[bands - 1], count);
+            for (std::size_t b = 1; b < bands; ++b) EXPECT_EQ(begin[b], end[b - 1]);
+        }
+    }
+    try {
+        detail::parallel_for_bands(100, 6, [&](std::size_t b, std::size_t, std::size_t) {
+            if (b == 4 || b == 2) throw std::runtime_error("band " + std::to_string(b));
+        });
+        ADD_FAILURE() << "no exception";
+    } catch (const std::runtime_error& e) { EXPECT_STREQ(e.what(), "band 2"); }
+    EXPECT_EQ(detail::parallel_bands(10, 100), 1u);
+    EXPECT_LE(detail::parallel_bands(std::size_t(1) << 30, 1), 16u);
+}
+
+namespace {
+
+/// A grid of w × h vertices at (0.01 x, 0.01 y, 0), its (w-1)(h-1) quads as 2 triangles each,
+/// every fifth triangle made degenerate (three times one corner); TEXCOORD_0 (x, y) / 1000
+/// with a NaN at vertex `nan_vertex` (none when out of range) when `uv`.
+tinygltf::Model grid_model(int w, int h, bool uv, std::size_t nan_vertex) {
+    std::vector<float> pos, tex;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            pos.insert(pos.end(), {0.01f * static_cast<float>(x), 0.01f * static_cast<float>(y), 0.0f});
+            tex.insert(tex.end(), {static_cast<float>(x) / 1000.0f, static_cast<float>(y) / 1000.0f});
+        }
+    if (nan_vertex < tex.size() / 2) tex[2 * nan_vertex] = std::numeric_limits<float>::quiet_NaN();
+    std::vector<std::uint32_t> idx;
+    std::size_t t = 0;
+    for (int y = 0; y + 1 < h; ++y)
+        for (int x = 0; x + 1 < w; ++x) {
+            const std::uint32_t i = static_cast<std::uint32_t>(y * w + x), W = static_cast<std::uint32_t>(w);
+            const std::array<std::uint32_t, 3> halves[2] = {{i, i + 1, i + W + 1}, {i, i + W + 1, i + W}};
+            for (const std::array<std::uint32_t, 3>& c : halves) {
+                if (t++ % 5 == 4) idx.insert(idx.end(), {c[0], c[0], c[0]});
+                else idx.insert(idx.end(), {c[0], c[1], c[2]});
+            }
+        }
+    tinygltf::Model m;
+    m.asset.version = "2.0";
+    tinygltf::Buffer buf;
+    const std::size_t pb = pos.size() * 4, tb = uv ? tex.size() * 4 : 0, ib = idx.size() * 4;
+    buf.data.resize(pb + tb + ib);
+    std::memcpy(buf.data.data(), pos.data(), pb);
+    if (uv) std::memcpy(buf.data.data() + pb, tex.data(), tb);
+    std::memcpy(buf.data.data() + pb + tb, idx.data(), ib);
+    m.buffers.push_back(buf);
+    const auto view = [&](std::size_t offset, std::size_t length) {
+        tinygltf::BufferView v;
+        v.buffer = 0;
+        v.byteOffset = offset;
+        v.byteLength = length;
+        m.bufferViews.push_back(v);
+        return static_cast<int>(m.bufferViews.size() - 1);
+    };
+    const auto accessor = [&](int v, int component, int type, std::size_t count) {
+        tinygltf::Accessor a;
+        a.bufferView = v;
+        a.componentType = component;
+        a.type = type;
+        a.count = count;
+        if (type == TINYGLTF_TYPE_VEC3) {
+            a.minValues = {0, 0, 0};
+            a.maxValues = {0.01 * (w - 1), 0.01 * (h - 1), 0};
+        }
+        m.accessors.push_back(a);
+        return static_cast<int>(m.accessors.size() - 1);
+    };
+    tinygltf::Primitive p;
+    p.attributes["POSITION"] = accessor(view(0, pb), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, pos.size() / 3);
+    if (uv) p.attributes["TEXCOORD_0"] = accessor(view(pb, tb), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2,
+                                                  tex.size() / 2);
+    p.indices = accessor(view(pb + tb, ib), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size());
+    p.mode = TINYGLTF_MODE_TRIANGLES;
+    tinygltf::Mesh mesh;
+    mesh.primitives.push_back(p);
+    m.meshes.push_back(mesh);
+    tinygltf::Node node;
+    node.mesh = 0;
+    node.translation = {1, 2, 3};
+    m.nodes.push_back(node);
+    tinygltf::Scene scene;
+    scene.nodes = {0};
+    m.scenes.push_back(scene);
+    m.defaultScene = 0;
+    return m;
+}
+
+}  // namespace
+
+// A primitive of 239,400 triangles is placed in bands (io/parallel_for.hpp, 32,768 triangles
+// a band, so on a machine of two or more threads several): the triangles kept (4 of each 5;
+// every fifth is degenerate and dropped) come out in file order, corner by corner, with their
+// shading records numbered in that order; a texture coordinate that is not finite or the
+// light limit is the error the one loop would meet first.
+TEST(Gltf, LargePrimitivesArePlacedInBandsAsOneLoopWould) {
+    TempDir dir;
+    const int w = 400, h = 301;
+    tinygltf::TinyGLTF writer;
+    tinygltf::Model model = grid_model(w, h, false, 0);
+    ASSERT_TRUE(writer.WriteGltfSceneToFile(&model, dir.path + "/grid.glb", false, true, false, true));
+    const GltfModel m = load_gltf(dir.path + "/grid.glb");
+    const std::size_t quads = static_cast<std::size_t>(w - 1) * (h - 1), all = 2 * quads;
+    ASSERT_EQ(all, 239400u);
+    ASSERT_EQ(m.triangles.size(), all - all / 5);
+    ASSERT_EQ(m.shading.size(), m.triangles.size());
+    std::size_t k = 0, t = 0;
+    for (int y = 0; y + 1 < h; ++y)
+        for (int x = 0; x + 1 < w; ++x)
+            for (int half = 0; half < 2; ++half) {
+                if (t++ % 5 == 4) continue;
+                const Triangle& tri = m.triangles[k];
+                const double x0 = 1 + 0.01 * x, y0 = 2 + 0.01 * y, x1 = x0 + 0.01, y1 = y0 + 0.01;
+                if (half == 0) {
+                    expect_vec(tri.a, x0, y0, 3, 1e-5);
+                    expect_vec(tri.b, x1, y0, 3, 1e-5);
+                } else {
+                    expect_vec(tri.a, x0, y0, 3, 1e-5);
+                    expect_vec(tri.c, x0, y1, 3, 1e-5);
+                }
+                EXPECT_EQ(tri.shading, k + 1);
+                ASSERT_FALSE(::testing::Test::HasFailure()) << "triangle " << k;
+                ++k;
+            }
+    for (std::size_t i = 0; i < m.shading.size(); i += 997) expect_vec(m.shading[i].nb, 0, 0, 1);
+
+    // Textured: a NaN texture coordinate at a vertex of the last row of quads is an error.
+    ASSERT_EQ(std::system(("cp '" + std::string(GPURT_SOURCE_DIR) + "/scenes/meshes/crate.png' '" + dir.path +
+                           "/crate.png'")
+                              .c_str()),
+              0);
+    const auto with_texture = [&](tinygltf::Model g, bool emissive) {
+        tinygltf::Image image;
+        image.uri = "crate.png";
+        g.images.push_back(image);
+        tinygltf::Texture texture;
+        texture.source = 0;
+        g.textures.push_back(texture);
+        tinygltf::Material mat;
+        mat.pbrMetallicRoughness.baseColorTexture.index = 0;
+        if (emissive) mat.emissiveFactor = {1.0, 1.0, 1.0};
+        g.materials.push_back(mat);
+        g.meshes[0].primitives[0].material = 0;
+        return g;
+    };
+    const auto error_with = [&](std::size_t nan_vertex, bool emissive) {
+        tinygltf::Model g = with_texture(grid_model(w, h, true, nan_vertex), emissive);
+        const std::string file = dir.path + "/tex.gltf";
+        if (!writer.WriteGltfSceneToFile(&g, file, false, true, true, false)) return std::string("(not written)");
+        try {
+            const GltfModel got = load_gltf(file);
+            return "(no error: " + std::to_string(got.triangles.size()) + " triangles)";
+        } catch (const InputError& e) { return std::string(e.what()); }
+    };
+    const std::size_t last_row = static_cast<std::size_t>(w) * (h - 1) + 7;
+    EXPECT_NE(error_with(last_row, false).find("mesh 0 primitive 0 has a TEXCOORD_0 that is not finite"),
+              std::string::npos)
+        << error_with(last_row, false);
+    EXPECT_EQ(error_with(std::size_t(-1), false), "(no error: " + std::to_string(m.triangles.size()) + " triangles)");
+    // Emissive: each kept triangle a light, so the 1025th kept one (in the second row of quads)
+    // passes the light limit before the NaN of the last row; a NaN in the first row comes first.
+    EXPECT_NE(error_with(last_row, true).find("more than 1024 emissive triangles"), std::string::npos)
+        << error_with(last_row, true);
+    EXPECT_NE(error_with(3, true).find("has a TEXCOORD_0 that is not finite"), std::string::npos)
+        << error_with(3, true);
 }
 
 // emissiveFactor × KHR_materials_emissive_strength is the material's emission, and each

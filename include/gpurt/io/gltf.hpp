@@ -17,8 +17,10 @@
 /// gpurt's materials and lights. Host-only; never prints (warnings are returned); link
 /// TinyGLTF::TinyGLTF.
 #include "gpurt/aabb.hpp"
+#include "gpurt/bvh_arrays.hpp"
 #include "gpurt/error.hpp"
 #include "gpurt/io/obj.hpp"
+#include "gpurt/io/parallel_for.hpp"
 #include "gpurt/io/read_file.hpp"
 #include "gpurt/io/texture_file.hpp"
 #include "gpurt/light.hpp"
@@ -35,6 +37,7 @@
 #include <cstdint>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -56,6 +59,8 @@ constexpr std::size_t k_max_gltf_nodes = std::size_t(1) << 20;
 
 /// Triangle::material of a glTF triangle whose primitive has no material: the caller's own.
 constexpr std::uint32_t k_gltf_no_material = 0xffffffffu;
+/// Vertices or triangles per band of a primitive's placement (io/parallel_for.hpp).
+constexpr std::size_t k_gltf_grain = std::size_t(1) << 15;
 
 /// A glTF file as tinygltf read it, its images decoded: what a scene that places one file many
 /// times keeps once.
@@ -87,9 +92,11 @@ struct GltfCamera {
 /// model (append_gltf_to_scene renumbers them).
 struct GltfModel {
     /// material: index into `materials`, or k_gltf_no_material; shading: 0 or 1 + index into
-    /// `shading`, whose `texture` indexes `textures` (offsets into `texels`).
-    std::vector<Triangle> triangles;
-    std::vector<TriangleShading> shading;
+    /// `shading`, whose `texture` indexes `textures` (offsets into `texels`). PodVectors
+    /// (bvh_arrays.hpp): their resize leaves the memory to the placement's bands, which are
+    /// the first to touch (and fault in) the pages they fill.
+    PodVector<Triangle> triangles;
+    PodVector<TriangleShading> shading;
     std::vector<Material> materials;
     std::vector<Texture> textures;
     std::vector<Vec3> texels;
@@ -737,7 +744,8 @@ inline GltfModel place_gltf(const GltfAsset& asset, const GltfLoadOptions& opt) 
             // Corners of each triangle (lists, strips with every other one turned, fans).
             std::vector<std::uint32_t> corners;
             if (mode == TINYGLTF_MODE_TRIANGLES) {
-                corners.assign(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(idx.size() / 3 * 3));
+                corners = std::move(idx);
+                corners.resize(corners.size() / 3 * 3);
             } else {
                 for (std::size_t k = 2; k < idx.size(); ++k) {
                     const bool strip = mode == TINYGLTF_MODE_TRIANGLE_STRIP;
@@ -746,22 +754,31 @@ inline GltfModel place_gltf(const GltfAsset& asset, const GltfLoadOptions& opt) 
                     else corners.insert(corners.end(), {a, b, c});
                 }
             }
-            if (corners.size() / 3 > opt.max_triangles - std::min(opt.max_triangles, out.triangles.size()))
+            const std::size_t nt = corners.size() / 3;
+            if (nt > opt.max_triangles - std::min(opt.max_triangles, out.triangles.size()))
                 fail("the model has more than " + std::to_string(opt.max_triangles) + " triangles");
-            std::vector<Vec3> placed(nv);
-            for (std::size_t k = 0; k < nv; ++k)
-                placed[k] = place_point(v.world, Vec3(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]));
+            // The vertices and triangles of a large primitive are placed in bands on every core
+            // (io/parallel_for.hpp), in the same order and with the same arithmetic as one loop.
+            PodVector<Vec3> placed(nv);
+            detail::parallel_for(nv, k_gltf_grain, [&](std::size_t, std::size_t b, std::size_t e) {
+                for (std::size_t k = b; k < e; ++k)
+                    placed[k] = place_point(v.world, Vec3(pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]));
+            });
             // Vertex normals: the file's (by the inverse transpose, then the mesh transform's
-            // MeshTransform::normal), else summed from the faces around each vertex.
+            // MeshTransform::normal), else summed from the faces around each vertex (one loop:
+            // each sum in face order).
             std::vector<Vec3> vn;
             if (opt.smooth) {
                 vn.assign(nv, Vec3(0.0f));
                 if (!nrm.empty()) {
-                    for (std::size_t k = 0; k < nv; ++k) {
-                        const glm::dvec3 q = normal_matrix * glm::dvec3(nrm[3 * k], nrm[3 * k + 1], nrm[3 * k + 2]);
-                        vn[k] = opt.transform.normal(
-                            Vec3(static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z)));
-                    }
+                    detail::parallel_for(nv, k_gltf_grain, [&](std::size_t, std::size_t b, std::size_t e) {
+                        for (std::size_t k = b; k < e; ++k) {
+                            const glm::dvec3 q =
+                                normal_matrix * glm::dvec3(nrm[3 * k], nrm[3 * k + 1], nrm[3 * k + 2]);
+                            vn[k] = opt.transform.normal(
+                                Vec3(static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(q.z)));
+                        }
+                    });
                 } else {
                     for (std::size_t k = 0; k + 2 < corners.size(); k += 3) {
                         const Vec3 &a = placed[corners[k]], &b = placed[corners[k + 1]], &c = placed[corners[k + 2]];
@@ -770,65 +787,104 @@ inline GltfModel place_gltf(const GltfAsset& asset, const GltfLoadOptions& opt) 
                     }
                 }
             }
+            opt.control.check();
             const Vec3 color = mat >= 0 ? material_color[static_cast<std::size_t>(mat)] : Vec3(0.8f);
-            // Room for the primitive's triangles at once (at least doubling, so that many small
-            // primitives stay linear): not a doubling per push_back, which copies a million
-            // triangles' 64 + 80 bytes some 20 times.
-            const auto make_room = [](auto& array, std::size_t more) {
-                if (array.capacity() < array.size() + more)
-                    array.reserve(std::max(array.size() + more, 2 * array.capacity()));
+            const bool shaded = opt.smooth || !uv.empty();  // every kept triangle has a shading record
+            const bool emissive = mat >= 0 && emits(out.materials[static_cast<std::size_t>(mat)]);
+            const auto area2_of = [&](std::size_t k) {
+                const Vec3 &a = placed[corners[k]], &b = placed[corners[k + 1]], &c = placed[corners[k + 2]];
+                return glm::length(glm::cross(b - a, c - a));
             };
-            make_room(out.triangles, corners.size() / 3);
-            if (opt.smooth || !uv.empty()) make_room(out.shading, corners.size() / 3);
-            for (std::size_t k = 0; k + 2 < corners.size(); k += 3) {
-                const std::uint32_t ia = corners[k], ib = corners[k + 1], ic = corners[k + 2];
-                Triangle t{};
-                t.a = placed[ia];
-                t.b = placed[ib];
-                t.c = placed[ic];
-                const Vec3 fn = glm::cross(t.b - t.a, t.c - t.a);
-                const float area2 = glm::length(fn);
-                if (!(area2 > 0.0f) || !std::isfinite(area2)) continue;
-                t.color = color;
-                t.material = mat >= 0 ? static_cast<std::uint32_t>(mat) : k_gltf_no_material;
-                TriangleShading s{};
-                s.texture = k_no_texture;
-                if (opt.smooth) {
-                    const Vec3 own = fn / area2;
-                    Vec3* dst[3] = {&s.na, &s.nb, &s.nc};
-                    const std::uint32_t ids[3] = {ia, ib, ic};
-                    for (int j = 0; j < 3; ++j) {
-                        const Vec3 q = vn[ids[j]];
-                        const float len = glm::length(q);
-                        *dst[j] = len > 0.0f && std::isfinite(len) ? q / len : own;
+            const auto uv_finite = [&](std::size_t k) {
+                for (int j = 0; j < 3; ++j) {
+                    const std::uint32_t i = corners[k + static_cast<std::size_t>(j)];
+                    if (!std::isfinite(uv[2 * i]) || !std::isfinite(1.0f - uv[2 * i + 1])) return false;
+                }
+                return true;
+            };
+            // Pass 1: each band counts the triangles it keeps (a degenerate one is dropped), up
+            // to its first texture coordinate that is not finite.
+            struct Band {
+                std::size_t kept = 0;
+                std::size_t bad_uv = std::numeric_limits<std::size_t>::max();  // that triangle's number
+            };
+            const std::size_t band_count = detail::parallel_bands(nt, k_gltf_grain);
+            std::vector<Band> bands(band_count);
+            detail::parallel_for_bands(nt, band_count, [&](std::size_t bi, std::size_t b, std::size_t e) {
+                Band& band = bands[bi];
+                for (std::size_t t = b; t < e; ++t) {
+                    const float area2 = area2_of(3 * t);
+                    if (!(area2 > 0.0f) || !std::isfinite(area2)) continue;
+                    if (!uv.empty() && !uv_finite(3 * t)) {
+                        band.bad_uv = t;
+                        return;
                     }
-                    s.flags |= k_shade_normals;
+                    ++band.kept;
                 }
-                if (!uv.empty()) {
-                    s.ua = uv[2 * ia], s.va = 1.0f - uv[2 * ia + 1];  // glTF's v runs down the image
-                    s.ub = uv[2 * ib], s.vb = 1.0f - uv[2 * ib + 1];
-                    s.uc = uv[2 * ic], s.vc = 1.0f - uv[2 * ic + 1];
-                    for (float f : {s.ua, s.va, s.ub, s.vb, s.uc, s.vc})
-                        if (!std::isfinite(f)) fail(what + " has a TEXCOORD_0 that is not finite");
-                    s.flags |= k_shade_uv;
-                    s.texture = material_texture[static_cast<std::size_t>(mat)];
-                }
-                if (s.flags != 0) {
-                    out.shading.push_back(s);
-                    t.shading = static_cast<std::uint32_t>(out.shading.size());
-                }
-                if (mat >= 0 && emits(out.materials[static_cast<std::size_t>(mat)])) {
-                    if (out.triangle_lights.size() >= k_max_triangle_lights)
-                        fail("more than " + std::to_string(k_max_triangle_lights) +
-                             " emissive triangles (triangles of a material with an emissiveFactor; each is a light)");
-                    out.triangle_lights.push_back(
-                        triangle_light(t.a, t.b, t.c, out.materials[static_cast<std::size_t>(mat)].emission));
-                }
-                out.triangles.push_back(t);
-                if (out.triangles.size() > opt.max_triangles)
-                    fail("the model has more than " + std::to_string(opt.max_triangles) + " triangles");
-                if ((out.triangles.size() & 0xFFFFF) == 0) opt.control.check();
+            });
+            // The first error the one loop would meet: a texture coordinate, or the light limit.
+            std::size_t kept = 0;
+            for (const Band& band : bands) {
+                kept += band.kept;  // the light limit strikes at a kept triangle before this band's bad one
+                if (emissive && out.triangle_lights.size() + kept > k_max_triangle_lights)
+                    fail("more than " + std::to_string(k_max_triangle_lights) +
+                         " emissive triangles (triangles of a material with an emissiveFactor; each is a light)");
+                if (band.bad_uv != std::numeric_limits<std::size_t>::max())
+                    fail(what + " has a TEXCOORD_0 that is not finite");
             }
+            // Pass 2: each band writes its kept triangles (and their shading records and
+            // lights) at the count of the bands before it.
+            const std::size_t tri_base = out.triangles.size(), shade_base = out.shading.size(),
+                              light_base = out.triangle_lights.size();
+            out.triangles.resize(tri_base + kept);
+            if (shaded) out.shading.resize(shade_base + kept);
+            if (emissive) out.triangle_lights.resize(light_base + kept);
+            const Material* const material = mat >= 0 ? &out.materials[static_cast<std::size_t>(mat)] : nullptr;
+            detail::parallel_for_bands(nt, band_count, [&](std::size_t bi, std::size_t b, std::size_t e) {
+                std::size_t at = 0;
+                for (std::size_t j = 0; j < bi; ++j) at += bands[j].kept;
+                for (std::size_t tk = b; tk < e; ++tk) {
+                    const std::size_t k = 3 * tk;
+                    const std::uint32_t ia = corners[k], ib = corners[k + 1], ic = corners[k + 2];
+                    Triangle t{};
+                    t.a = placed[ia];
+                    t.b = placed[ib];
+                    t.c = placed[ic];
+                    const Vec3 fn = glm::cross(t.b - t.a, t.c - t.a);
+                    const float area2 = glm::length(fn);
+                    if (!(area2 > 0.0f) || !std::isfinite(area2)) continue;
+                    t.color = color;
+                    t.material = mat >= 0 ? static_cast<std::uint32_t>(mat) : k_gltf_no_material;
+                    if (shaded) {
+                        TriangleShading s{};
+                        s.texture = k_no_texture;
+                        if (opt.smooth) {
+                            const Vec3 own = fn / area2;
+                            Vec3* dst[3] = {&s.na, &s.nb, &s.nc};
+                            const std::uint32_t ids[3] = {ia, ib, ic};
+                            for (int j = 0; j < 3; ++j) {
+                                const Vec3 q = vn[ids[j]];
+                                const float len = glm::length(q);
+                                *dst[j] = len > 0.0f && std::isfinite(len) ? q / len : own;
+                            }
+                            s.flags |= k_shade_normals;
+                        }
+                        if (!uv.empty()) {
+                            s.ua = uv[2 * ia], s.va = 1.0f - uv[2 * ia + 1];  // glTF's v runs down the image
+                            s.ub = uv[2 * ib], s.vb = 1.0f - uv[2 * ib + 1];
+                            s.uc = uv[2 * ic], s.vc = 1.0f - uv[2 * ic + 1];
+                            s.flags |= k_shade_uv;
+                            s.texture = material_texture[static_cast<std::size_t>(mat)];
+                        }
+                        out.shading[shade_base + at] = s;
+                        t.shading = static_cast<std::uint32_t>(shade_base + at + 1);
+                    }
+                    if (emissive) out.triangle_lights[light_base + at] = triangle_light(t.a, t.b, t.c, material->emission);
+                    out.triangles[tri_base + at] = t;
+                    ++at;
+                }
+            });
+            opt.control.check();
         }
     }
     if (lines_skipped > 0)
