@@ -32,7 +32,9 @@ static_assert(std::is_trivially_copyable<BvhNode>::value, "BvhNode crosses to th
 
 /// A primitive as the leaves hold it, in leaf order: the traversal tests these without
 /// going back to the scene's arrays (one dependent load less per test), and reports `prim`.
-/// A sphere has radius > 0 and its centre in `a`; a triangle has radius 0 and vertices a, b, c.
+/// A sphere has radius > 0 and its centre in `a`; a triangle has radius 0 and vertices a, b, c;
+/// any other primitive (format 1.3, shape.hpp) has radius −1 and is tested through the
+/// scene's shape array (Hit::prim − sphere_count − triangle_count indexes it).
 struct alignas(16) LeafPrim {
     Vec3 a;
     float radius;

@@ -2,6 +2,7 @@
 /// \file intersect.hpp
 /// Nearest-hit and any-hit queries of a ray against the whole scene, through the BVH or by
 /// testing every primitive, and the surface data of a hit.
+#include "gpurt/csg.hpp"
 #include "gpurt/scene_view.hpp"
 
 namespace gpurt {
@@ -12,6 +13,58 @@ GPURT_HD GPURT_INLINE bool intersect_leaf_prim(const LeafPrim& p, const Ray& ray
     return p.radius > 0.0f ? intersect_sphere(ray, p.a, p.radius, t) : intersect_triangle(ray, w, p.a, p.b, p.c, t);
 }
 
+// On the GPU the shape tests are real calls: the sphere/triangle leaf loop keeps its registers
+// and its code size however many kinds the table holds (docs/design.md).
+#if defined(__CUDACC__)
+#define GPURT_SHAPE_CALL __noinline__
+#else
+#define GPURT_SHAPE_CALL inline
+#endif
+
+/// Nearest hit of top-level shape `index` (a primitive, or a CSG object: its first
+/// surface point, csg.hpp) with t_min < t < t_max: writes t and the shape index whose surface
+/// it is (the operand, for CSG) and returns true; false on a miss.
+GPURT_HD GPURT_SHAPE_CALL bool shape_closest(const SceneView& scene, std::uint32_t index, const Ray& ray, float& t,
+                                             std::uint32_t& leaf) {
+    const Shape s = load_readonly(scene.shapes + index);
+    if (s.kind != k_shape_kind_csg) {
+        leaf = index;
+        return shape_leaf_hit(s, shape_object_ray(s, ray), ray.t_min, ray.t_max, t);
+    }
+    bool found = false;
+    csg_walk(scene.shapes, scene.csg_ops, s, ray, [&](float at, std::uint32_t which) {
+        t = at;
+        leaf = which;
+        found = true;
+        return false;
+    });
+    return found;
+}
+
+/// Transparency of shape `index`'s material.
+GPURT_HD GPURT_INLINE float shape_transparency(const SceneView& scene, std::uint32_t index) {
+    return load_readonly(scene.materials + load_readonly(scene.shapes + index).material).transparency;
+}
+
+/// SPEC §8.6's product of transparencies over the crossings of `ray` with top-level shape
+/// `index` in (t_min, t_max); for a CSG object, the crossings of its solid's surface.
+GPURT_HD GPURT_SHAPE_CALL float shape_transmittance(const SceneView& scene, std::uint32_t index, const Ray& ray) {
+    const Shape s = load_readonly(scene.shapes + index);
+    float through = 1.0f;
+    if (s.kind != k_shape_kind_csg) {
+        const int n = shape_leaf_crossings(s, ray);
+        if (n == 0) return 1.0f;
+        const float tau = shape_transparency(scene, index);
+        for (int i = 0; i < n; ++i) through *= tau;
+        return through;
+    }
+    csg_walk(scene.shapes, scene.csg_ops, s, ray, [&](float, std::uint32_t which) {
+        through *= shape_transparency(scene, which);
+        return through > 0.0f;
+    });
+    return through;
+}
+
 /// Nearest primitive hit with ray.t_min < t < ray.t_max (SPEC §2), or a Hit with
 /// prim == k_no_hit and t == ray.t_max. Through the BVH when the scene has one (thesis
 /// §7.2), else by testing every primitive (the thesis's brute force, §4.3); both find the
@@ -20,15 +73,32 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
     Ray r = ray;
     Hit best = no_hit(ray.t_max);
     const WatertightRay w = make_watertight_ray(r.dir);
+    const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
+    for (std::uint32_t i = 0; i < scene.unbounded_shape_count; ++i) {  // planes: before the BVH, to cull it
+        float t;
+        std::uint32_t leaf;
+        if (shape_closest(scene, scene.top_shapes[i], r, t, leaf)) {
+            best = Hit{t, shape_base + leaf};
+            r.t_max = t;
+        }
+    }
     if (scene.bvh.node_count > 0) {
-        traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
+        traverse_bvh(scene.bvh, r, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             r.t_max = t_max;
             for (std::uint32_t i = first; i < first + count; ++i) {
                 const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
                 float t;
-                if (intersect_leaf_prim(p, r, w, t)) {
-                    best = Hit{t, p.prim};
-                    r.t_max = t;
+                if (p.radius >= 0.0f) {
+                    if (intersect_leaf_prim(p, r, w, t)) {
+                        best = Hit{t, p.prim};
+                        r.t_max = t;
+                    }
+                } else {
+                    std::uint32_t leaf;
+                    if (shape_closest(scene, p.prim - shape_base, r, t, leaf)) {
+                        best = Hit{t, shape_base + leaf};
+                        r.t_max = t;
+                    }
                 }
             }
             return r.t_max;
@@ -51,6 +121,14 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
             r.t_max = t;
         }
     }
+    for (std::uint32_t i = scene.unbounded_shape_count; i < scene.top_shape_count; ++i) {
+        float t;
+        std::uint32_t leaf;
+        if (shape_closest(scene, scene.top_shapes[i], r, t, leaf)) {
+            best = Hit{t, shape_base + leaf};
+            r.t_max = t;
+        }
+    }
     return best;
 }
 
@@ -58,12 +136,18 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
 /// such primitive (shadow rays, §2.3.3).
 GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
     const WatertightRay w = make_watertight_ray(ray.dir);
+    const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
+    float t;
+    std::uint32_t leaf;
+    for (std::uint32_t i = 0; i < scene.unbounded_shape_count; ++i)
+        if (shape_closest(scene, scene.top_shapes[i], ray, t, leaf)) return true;
     if (scene.bvh.node_count > 0) {
         bool hit = false;
         traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             for (std::uint32_t i = first; i < first + count; ++i) {
-                float t;
-                if (intersect_leaf_prim(load_readonly(scene.bvh.leaf_prims + i), ray, w, t)) {
+                const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
+                if (p.radius >= 0.0f ? intersect_leaf_prim(p, ray, w, t)
+                                     : shape_closest(scene, p.prim - shape_base, ray, t, leaf)) {
                     hit = true;
                     return -1.0f;
                 }
@@ -74,21 +158,23 @@ GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
     }
     for (std::uint32_t i = 0; i < scene.sphere_count; ++i) {
         const Sphere s = load_readonly(scene.spheres + i);
-        float t;
         if (intersect_sphere(ray, s.center, s.radius, t)) return true;
     }
     for (std::uint32_t i = 0; i < scene.triangle_count; ++i) {
         const Triangle tri = load_readonly(scene.triangles + i);
-        float t;
         if (intersect_triangle(ray, w, tri.a, tri.b, tri.c, t)) return true;
     }
+    for (std::uint32_t i = scene.unbounded_shape_count; i < scene.top_shape_count; ++i)
+        if (shape_closest(scene, scene.top_shapes[i], ray, t, leaf)) return true;
     return false;
 }
 
 /// Transparency of primitive `prim` (Hit::prim numbering): its material's.
 GPURT_HD GPURT_INLINE float prim_transparency(const SceneView& scene, std::uint32_t prim) {
+    const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
     const std::uint32_t m = prim < scene.sphere_count ? load_readonly(scene.spheres + prim).material
-                                                      : load_readonly(scene.triangles + (prim - scene.sphere_count)).material;
+                            : prim < shape_base ? load_readonly(scene.triangles + (prim - scene.sphere_count)).material
+                                                : load_readonly(scene.shapes + (prim - shape_base)).material;
     return load_readonly(scene.materials + m).transparency;
 }
 
@@ -124,11 +210,18 @@ GPURT_HD GPURT_INLINE float transmittance(const SceneView& scene, const Ray& ray
         const float tau = prim_transparency(scene, prim);
         through *= n == 2 ? tau * tau : tau;
     };
+    const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
+    for (std::uint32_t i = 0; i < scene.unbounded_shape_count && through > 0.0f; ++i)
+        through *= shape_transmittance(scene, scene.top_shapes[i], ray);
+    if (!(through > 0.0f)) return 0.0f;
     if (scene.bvh.node_count > 0) {
         traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             for (std::uint32_t i = first; i < first + count; ++i) {
                 const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
-                cross_prim(p.prim, p.radius > 0.0f, p.a, p.radius, p.b, p.c);
+                if (p.radius >= 0.0f)
+                    cross_prim(p.prim, p.radius > 0.0f, p.a, p.radius, p.b, p.c);
+                else
+                    through *= shape_transmittance(scene, p.prim - shape_base, ray);
                 if (!(through > 0.0f)) return -1.0f;
             }
             return t_max;
@@ -143,13 +236,15 @@ GPURT_HD GPURT_INLINE float transmittance(const SceneView& scene, const Ray& ray
         const Triangle tri = load_readonly(scene.triangles + i);
         cross_prim(scene.sphere_count + i, false, tri.a, 0.0f, tri.b, tri.c);
     }
+    for (std::uint32_t i = scene.unbounded_shape_count; i < scene.top_shape_count && through > 0.0f; ++i)
+        through *= shape_transmittance(scene, scene.top_shapes[i], ray);
     return through > 0.0f ? through : 0.0f;
 }
 
 /// What shading needs to know about a hit point.
 struct SurfacePoint {
     Vec3 position;
-    Vec3 normal;          ///< geometric unit normal N (outward for spheres, (B−A)×(C−A) for triangles)
+    Vec3 normal;          ///< geometric unit normal N (outward for spheres and shapes, (B−A)×(C−A) for triangles)
     Vec3 shading_normal;  ///< N_s of SPEC §8.5 (interpolated vertex normals), else N; not yet facing
     Vec3 color;           ///< the object's color, or its texture's at this point (SPEC §8.5)
     std::uint32_t material;
@@ -161,7 +256,15 @@ GPURT_HD GPURT_INLINE SurfacePoint surface_at(const SceneView& scene, const Ray&
     SurfacePoint s;
     s.position = point_at(ray, hit.t);
     s.textured = false;
-    if (hit.prim < scene.sphere_count) {
+    const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
+    if (hit.prim >= shape_base) {  // format 1.3 primitives; for CSG the operand, its normal turned to the result
+        const Shape sh = load_readonly(scene.shapes + (hit.prim - shape_base));
+        const Vec3 n = shape_normal_to_world(sh, shape_leaf_normal(sh, shape_to_object_point(sh, s.position)));
+        s.normal = (sh.flags & k_shape_flip) ? -n : n;
+        s.shading_normal = s.normal;
+        s.color = sh.color;
+        s.material = sh.material;
+    } else if (hit.prim < scene.sphere_count) {
         const Sphere sp = load_readonly(scene.spheres + hit.prim);
         s.normal = sphere_normal(sp, s.position);
         s.shading_normal = s.normal;

@@ -8,6 +8,7 @@
 #include "gpurt/camera.hpp"
 #include "gpurt/light.hpp"
 #include "gpurt/material.hpp"
+#include "gpurt/shape.hpp"
 #include "gpurt/sphere.hpp"
 #include "gpurt/texture.hpp"
 #include "gpurt/triangle.hpp"
@@ -37,6 +38,15 @@ struct SceneView {
     std::uint32_t triangle_shading_count;
     std::uint32_t texture_count;
     std::uint32_t texel_count;
+    // Version 1.3 (docs/scene-format.md); all counts 0 in an older scene. Hit::prim of shape
+    // j is sphere_count + triangle_count + j.
+    const Shape* shapes;              ///< primitives beyond spheres and triangles, CSG objects and their operands
+    const std::uint32_t* top_shapes;  ///< the shapes traced on their own: unbounded ones (planes) first
+    const std::uint32_t* csg_ops;     ///< postfix CSG trees (csg.hpp)
+    std::uint32_t shape_count;
+    std::uint32_t top_shape_count;
+    std::uint32_t unbounded_shape_count;  ///< top_shapes[0 .. this) lie outside the BVH, tested first
+    std::uint32_t csg_op_count;
 };
 static_assert(std::is_trivially_copyable<SceneView>::value, "SceneView is passed by value to kernels");
 

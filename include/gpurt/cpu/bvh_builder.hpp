@@ -449,8 +449,13 @@ inline Bvh build_bvh_from(std::size_t count, const BvhBuildOptions& opt, MakeRef
     return bvh;
 }
 
-/// Box of scene primitive `i` (spheres first, then triangles).
+/// Box of scene primitive `i` (spheres first, then triangles, then the bounded top-level
+/// shapes in top_shapes order: their prim index comes from bvh_prim_index).
 inline Aabb primitive_box(const SceneView& scene, std::size_t i) {
+    if (i >= scene.sphere_count + scene.triangle_count) {
+        const std::size_t k = i - scene.sphere_count - scene.triangle_count + scene.unbounded_shape_count;
+        return shape_world_box(scene.shapes, scene.csg_ops, scene.top_shapes[k]);
+    }
     if (i < scene.sphere_count) {
         const Sphere& s = scene.spheres[i];
         return Aabb{s.center - Vec3(s.radius), s.center + Vec3(s.radius)};
@@ -463,16 +468,25 @@ inline Aabb primitive_box(const SceneView& scene, std::size_t i) {
     return b;
 }
 
+/// Hit::prim of build primitive `i` (primitive_box's numbering).
+inline std::uint32_t bvh_prim_index(const SceneView& scene, std::size_t i) {
+    const std::size_t base = scene.sphere_count + scene.triangle_count;
+    if (i < base) return static_cast<std::uint32_t>(i);
+    return static_cast<std::uint32_t>(base + scene.top_shapes[i - base + scene.unbounded_shape_count]);
+}
+
 }  // namespace detail
 
-/// Builds a BVH over all primitives of `scene` (spheres, then triangles: Hit::prim order),
-/// with their geometry copied into leaf order.
+/// Builds a BVH over all primitives of `scene` (spheres, then triangles: Hit::prim order,
+/// then the bounded top-level shapes; unbounded ones stay outside), with their geometry
+/// copied into leaf order.
 inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
-    Bvh bvh =
-        detail::build_bvh_from(scene.sphere_count + scene.triangle_count, opt, [&](std::size_t i, detail::BuildRef& r) {
-            const Aabb b = detail::primitive_box(scene, i);
-            r = detail::BuildRef{b, b.center(), static_cast<std::uint32_t>(i)};
-        });
+    const std::size_t count =
+        scene.sphere_count + scene.triangle_count + (scene.top_shape_count - scene.unbounded_shape_count);
+    Bvh bvh = detail::build_bvh_from(count, opt, [&](std::size_t i, detail::BuildRef& r) {
+        const Aabb b = detail::primitive_box(scene, i);
+        r = detail::BuildRef{b, b.center(), detail::bvh_prim_index(scene, i)};
+    });
     const auto t0 = std::chrono::steady_clock::now();
     bvh.leaf_prims.resize(bvh.prim_order.size());
     detail::parallel_chunks(bvh.prim_order.size(), detail::thread_count(opt), [&](std::size_t b, std::size_t e) {
@@ -481,7 +495,9 @@ inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
             LeafPrim& lp = bvh.leaf_prims[k];
             lp = LeafPrim{};  // zero padding: the arrays are uploaded byte for byte
             lp.prim = p;
-            if (p < scene.sphere_count) {
+            if (p >= scene.sphere_count + scene.triangle_count) {
+                lp.radius = -1.0f;  // a shape: tested through scene.shapes
+            } else if (p < scene.sphere_count) {
                 lp.a = scene.spheres[p].center;
                 lp.radius = scene.spheres[p].radius;
             } else {

@@ -28,6 +28,9 @@ public:
         d_triangle_shading_.upload(host.triangle_shading, host.triangle_shading_count);
         d_textures_.upload(host.textures, host.texture_count);
         d_texels_.upload(host.texels, host.texel_count);  // textures are uploaded once, as linear texels
+        d_shapes_.upload(host.shapes, host.shape_count);  // every kind of shapes/shape_table.hpp in one array
+        d_top_shapes_.upload(host.top_shapes, host.top_shape_count);
+        d_csg_ops_.upload(host.csg_ops, host.csg_op_count);
         view_ = host;                       // counts and epsilon from the host view ...
         view_.spheres = d_spheres_.data();  // ... pointers to the device copies
         view_.triangles = d_triangles_.data();
@@ -40,6 +43,9 @@ public:
         view_.triangle_shading = d_triangle_shading_.data();
         view_.textures = d_textures_.data();
         view_.texels = d_texels_.data();
+        view_.shapes = d_shapes_.data();
+        view_.top_shapes = d_top_shapes_.data();
+        view_.csg_ops = d_csg_ops_.data();
     }
 
     /// The view kernels trace; its pointers are device pointers, valid while *this lives.
@@ -49,7 +55,8 @@ public:
     std::size_t bytes() const {
         return d_spheres_.bytes() + d_triangles_.bytes() + d_materials_.bytes() + d_lights_.bytes() +
                d_bvh_nodes_.bytes() + d_bvh_prims_.bytes() + d_leaf_prims_.bytes() + d_area_lights_.bytes() +
-               d_triangle_shading_.bytes() + d_textures_.bytes() + d_texels_.bytes();
+               d_triangle_shading_.bytes() + d_textures_.bytes() + d_texels_.bytes() + d_shapes_.bytes() +
+               d_top_shapes_.bytes() + d_csg_ops_.bytes();
     }
 
 private:
@@ -64,6 +71,9 @@ private:
     DeviceBuffer<TriangleShading> d_triangle_shading_;
     DeviceBuffer<Texture> d_textures_;
     DeviceBuffer<Vec3> d_texels_;
+    DeviceBuffer<Shape> d_shapes_;
+    DeviceBuffer<std::uint32_t> d_top_shapes_;
+    DeviceBuffer<std::uint32_t> d_csg_ops_;
     SceneView view_{};
 };
 

@@ -40,6 +40,15 @@ struct SceneReadOptions {
 /// The returned scene has 0-based material indices, unit camera vectors and its epsilon set.
 /// Non-fatal findings (a mirrored camera) are appended to `*warnings` as "FILE:LINE: warning: ..."
 /// when `warnings` is not null; the reader never prints.
+namespace detail {
+/// True for a tag that version 1.3 adds.
+inline bool scene_tag_v13(std::string_view t) {
+    for (int k = tag_shape_first; k < tag_count; ++k)
+        if (t == scene_tag_spec(k).tag) return true;
+    return false;
+}
+}  // namespace detail
+
 inline Scene parse_scene_text(const std::string& text, const std::string& name,
                               std::vector<std::string>* warnings = nullptr, const SceneReadOptions& options = {});
 
@@ -133,11 +142,14 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                         "expected the header line 'scene file version 1.0', got " + scene_quote(scene_trim(l)));
         const std::string vtext = words.substr(prefix.size());
         int& v = version_number;
-        if (vtext != "1.0" && vtext != "1.1" && vtext != "1.2")
+        if (vtext != "1.0" && vtext != "1.1" && vtext != "1.2" && vtext != "1.3")
             GPURT_THROW(InputError, name, line_no,
                         "unsupported scene file version " + scene_quote(vtext) +
-                            ": this reader reads versions 1.0, 1.1 and 1.2");
-        v = vtext == "1.2" ? k_scene_v12 : vtext == "1.1" ? k_scene_v11 : k_scene_v10;
+                            ": this reader reads versions 1.0, 1.1, 1.2 and 1.3");
+        v = vtext == "1.3"   ? k_scene_v13
+            : vtext == "1.2" ? k_scene_v12
+            : vtext == "1.1" ? k_scene_v11
+                             : k_scene_v10;
     }
     const bool v12 = version >= k_scene_v12;
     lines.comments = v12;  // SPEC §8.0: after the version line, '#' starts a comment
@@ -306,6 +318,132 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         scene.triangles.insert(scene.triangles.end(), tris.begin(), tris.end());
     };
 
+    // Version 1.3: named objects are CSG operands (each a postfix subtree), drawn only as part
+    // of the CSG object that names them; a name may be used by several.
+    struct CsgSub {
+        std::vector<ShapeDesc> leaves;
+        std::vector<std::uint32_t> ops;
+        int depth = 0;
+        int line = 0;
+    };
+    std::map<std::string, CsgSub> named;
+    // The desc of the current 1.3 primitive object, from its fields (after the range checks).
+    auto shape_desc = [&](std::uint32_t kind, std::uint32_t material) {
+        const ShapeKindInfo& info = shape_kind_info(kind);
+        ShapeDesc d;
+        d.kind = kind;
+        d.material = material;
+        d.color = fields["color"].set ? fields["color"].v[0] : Vec3(0.8f);
+        for (int i = 0; i < info.key_count; ++i) {
+            const ShapeKeyDef& k = info.keys[i];
+            const SceneField& f = fields[k.name];
+            switch (k.kind) {
+                case ShapeKeyKind::vec3: d.v[k.slot] = f.set ? f.v[0] : Vec3(k.fallback); break;
+                case ShapeKeyKind::number: d.n[k.slot] = f.set ? f.number : k.fallback; break;
+                case ShapeKeyKind::on_off:
+                    if (f.set ? f.integer != 0 : k.fallback != 0.0f) d.on_off |= 1u << k.slot;
+                    break;
+            }
+        }
+        if (fields["position"].set) d.position = fields["position"].v[0];
+        if (fields["scale"].set) d.scale = fields["scale"].v[0];
+        if (fields["rotation"].set) d.rotation_deg = fields["rotation"].v[0];
+        return d;
+    };
+    // A named object: kept for the CSG objects that use it.
+    auto keep_named = [&](const SceneField& nf, const ShapeDesc& d, const char* noun) {
+        const std::string key(nf.text);
+        const auto found = named.find(key);
+        if (found != named.end())
+            GPURT_THROW(InputError, name, nf.line,
+                        std::string(noun) + " name " + scene_quote(key) + " is already used (at line " +
+                            std::to_string(found->second.line) + ")");
+        Shape s;
+        if (const char* e = make_shape(d, s)) GPURT_THROW(InputError, name, object_line, e);
+        if (!shape_closed(s))
+            GPURT_THROW(InputError, name, nf.line,
+                        std::string(noun) + " " + scene_quote(key) +
+                            " is named, but only closed primitives are CSG operands (a disc, or a cylinder or cone "
+                            "with 'capped: off', bounds no solid)");
+        CsgSub sub;
+        sub.leaves.push_back(d);
+        sub.ops.push_back(k_csg_leaf);
+        sub.line = nf.line;
+        named.emplace(key, std::move(sub));
+    };
+    // A <CSG>: its operands combined as its operation says; union and intersection as balanced
+    // trees, A − B − C ... as A − (B ∪ C ∪ ...).
+    auto close_csg = [&]() {
+        const SceneField& opf = fields["operation"];
+        const SceneField& of = fields["operands"];
+        std::vector<const CsgSub*> subs;
+        std::string_view rest = of.text;
+        while (true) {
+            const std::size_t comma = rest.find(',');
+            const std::string item(scene_trim(rest.substr(0, comma)));
+            const auto found = named.find(item);
+            if (item.empty() || found == named.end()) {
+                std::string known;
+                for (const auto& n : named) known += (known.empty() ? "" : ", ") + n.first;
+                GPURT_THROW(InputError, name, of.line,
+                            "CSG operand " + scene_quote(item) + " is not the name of an object defined before it" +
+                                (known.empty() ? std::string(" (no named objects yet)") : " (named: " + known + ")"));
+            }
+            subs.push_back(&found->second);
+            if (comma == std::string_view::npos) break;
+            rest = rest.substr(comma + 1);
+        }
+        if (subs.size() < 2)
+            GPURT_THROW(InputError, name, of.line, "CSG operands must name at least 2 objects, got " + scene_quote(of.text));
+        const std::uint32_t op = opf.text == "union"          ? k_csg_union
+                                 : opf.text == "intersection" ? k_csg_intersection
+                                                              : k_csg_difference;
+        const auto combine = [](const CsgSub& a, const CsgSub& b, std::uint32_t code) {
+            CsgSub r = a;
+            r.leaves.insert(r.leaves.end(), b.leaves.begin(), b.leaves.end());
+            r.ops.insert(r.ops.end(), b.ops.begin(), b.ops.end());
+            r.ops.push_back(code);
+            r.depth = 1 + std::max(a.depth, b.depth);
+            return r;
+        };
+        const auto balanced = [&](std::size_t lo, std::size_t hi, std::uint32_t code) {
+            std::vector<CsgSub> level;
+            for (std::size_t i = lo; i < hi; ++i) level.push_back(*subs[i]);
+            while (level.size() > 1) {
+                std::vector<CsgSub> up;
+                for (std::size_t i = 0; i + 1 < level.size(); i += 2) up.push_back(combine(level[i], level[i + 1], code));
+                if (level.size() % 2) up.push_back(level.back());
+                level.swap(up);
+            }
+            return level[0];
+        };
+        CsgSub tree = op == k_csg_difference ? combine(*subs[0], balanced(1, subs.size(), k_csg_union), op)
+                                             : balanced(0, subs.size(), op);
+        tree.line = object_line;
+        if (tree.depth > k_csg_max_depth)
+            GPURT_THROW(InputError, name, object_line,
+                        "CSG tree is nested " + std::to_string(tree.depth) + " deep, more than the limit of " +
+                            std::to_string(k_csg_max_depth));
+        if (tree.leaves.size() > static_cast<std::size_t>(k_csg_max_leaves))
+            GPURT_THROW(InputError, name, object_line,
+                        "CSG object has " + std::to_string(tree.leaves.size()) + " primitives, more than the limit of " +
+                            std::to_string(k_csg_max_leaves));
+        if (fields["name"].set) {
+            const std::string key(fields["name"].text);
+            const auto found = named.find(key);
+            if (found != named.end())
+                GPURT_THROW(InputError, name, fields["name"].line,
+                            "CSG name " + scene_quote(key) + " is already used (at line " +
+                                std::to_string(found->second.line) + ")");
+            tree.line = fields["name"].line;
+            named.emplace(key, std::move(tree));
+            count_defined(defined_objects, 1, object_line);
+            return;
+        }
+        if (count_defined(defined_objects, 1, object_line))
+            if (const char* e = add_csg(scene, tree.leaves, tree.ops)) GPURT_THROW(InputError, name, object_line, e);
+    };
+
     auto close_object = [&]() {
         const SceneTagSpec& spec = scene_tag_spec(tag);
         // <Camera> of 1.2: the look-at form when any of its keys is given (SPEC §8.0).
@@ -443,6 +581,17 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             }
             case tag_sphere: {
                 const std::uint32_t m = check_material(fields["material"], "sphere");
+                if (fields["name"].set) {  // 1.3: a CSG operand
+                    ShapeDesc d;
+                    d.kind = k_shape_kind_ball;
+                    d.v[0] = fields["position"].v[0];
+                    d.n[0] = fields["radius"].number;
+                    d.color = fields["color"].v[0];
+                    d.material = m;
+                    keep_named(fields["name"], d, "sphere");
+                    count_defined(defined_objects, 1, object_line);
+                    break;
+                }
                 if (count_defined(defined_objects, 1, object_line))
                     scene.spheres.push_back(
                         Sphere{fields["position"].v[0], fields["radius"].number, fields["color"].v[0], m});
@@ -477,7 +626,20 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                 if (count_defined(defined_objects, 1, object_line)) place_mesh(m);
                 break;
             }
-            default: break;
+            case tag_csg: close_csg(); break;
+            default:
+                if (scene_is_shape_tag(tag)) {
+                    const auto kind = static_cast<std::uint32_t>(tag - tag_shape_first);
+                    const std::uint32_t m = check_material(fields["material"], shape_kind_info(kind).noun);
+                    const ShapeDesc d = shape_desc(kind, m);
+                    if (fields["name"].set) {
+                        keep_named(fields["name"], d, shape_kind_info(kind).noun);
+                        count_defined(defined_objects, 1, object_line);
+                    } else if (count_defined(defined_objects, 1, object_line)) {
+                        if (const char* e = add_shape(scene, d)) GPURT_THROW(InputError, name, object_line, e);
+                    }
+                }
+                break;
         }
     };
 
@@ -509,6 +671,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                                      ? std::string("; <Mesh> needs 'scene file version 1.1'")
                                  : t == "<AreaLight>" && version < k_scene_v12
                                      ? std::string("; <AreaLight> needs 'scene file version 1.2'")
+                                 : scene_tag_v13(t) && version < k_scene_v13
+                                     ? "; " + std::string(t) + " needs 'scene file version 1.3'"
                                      : scene_suggestion(t, tags)));
             }
             if (tag >= 0)
@@ -545,7 +709,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             GPURT_THROW(InputError, name, line_no,
                         "unknown key " + scene_quote(key) + " in " + spec.tag +
                             " (expected one of: " + scene_key_list(spec, false, version) + ")" +
-                            (k >= 0 ? "; " + scene_quote(key) + " needs 'scene file version 1.2'"
+                            (k >= 0 ? "; " + scene_quote(key) + " needs 'scene file version " +
+                                          (spec.keys[k].v13 ? "1.3'" : "1.2'")
                                     : scene_suggestion(key, names)));
         }
         SceneField& f = fields.at(k);
@@ -679,7 +844,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                         "camera fov is too small: the zoom it makes, (height/2)/tan(fov/2), overflows a float");
         scene.camera = cam;
     }
-    scene.epsilon = scene_epsilon(scene.spheres, scene.triangles);
+    scene.epsilon = scene_epsilon(scene);
     return scene;
 }
 

@@ -9,6 +9,7 @@
 #include "gpurt/config.hpp"
 #include "gpurt/render_settings.hpp"
 #include "gpurt/scene.hpp"
+#include "gpurt/shapes/shape_table.hpp"
 #include "gpurt/io/scene_lexer.hpp"
 
 #include <algorithm>
@@ -43,10 +44,12 @@ struct SceneKey {
     bool optional = false;  ///< <Mesh> (version 1.1) and every key of version 1.2
     bool v12 = false;       ///< the key needs scene file version 1.2 (SPEC §8)
     int form = form_any;    ///< <Camera> only: the form it belongs to
+    bool v13 = false;       ///< the key needs scene file version 1.3 (docs/scene-format.md)
 };
 
 /// The block types of SPEC §1 and their keys, in the order the docs list them; <Mesh> from
-/// version 1.1, <AreaLight> from 1.2.
+/// version 1.1, <AreaLight> from 1.2; from 1.3 one block per kind of shapes/shape_table.hpp
+/// that has a tag (tag_shape_first + kind), and <CSG>.
 enum SceneTag {
     tag_camera,
     tag_screen,
@@ -56,11 +59,16 @@ enum SceneTag {
     tag_triangle,
     tag_mesh,
     tag_area_light,
+    tag_shape_first,
+    tag_csg = tag_shape_first + k_shape_block_count,
     tag_count
 };
 
+/// True for the block of a primitive of the shape table.
+inline bool scene_is_shape_tag(int tag) { return tag >= tag_shape_first && tag < tag_csg; }
+
 /// Largest key count of a block.
-constexpr int k_scene_max_keys = 9;
+constexpr int k_scene_max_keys = 12;
 
 struct SceneTagSpec {
     const char* tag;   ///< "<Camera>"
@@ -70,7 +78,45 @@ struct SceneTagSpec {
 };
 
 /// Scene file versions this reader reads, as numbers (1.0 -> 10).
-constexpr int k_scene_v10 = 10, k_scene_v11 = 11, k_scene_v12 = 12;
+constexpr int k_scene_v10 = 10, k_scene_v11 = 11, k_scene_v12 = 12, k_scene_v13 = 13;
+
+/// The keys every primitive block of 1.3 has after its own: those of <Mesh> (material, color,
+/// position, scale, rotation) and `name` (a named object is a CSG operand, not drawn alone).
+constexpr int k_shape_common_keys = 6;
+
+/// SceneKind of a shape key.
+inline SceneKind scene_kind_of(ShapeKeyKind k) {
+    return k == ShapeKeyKind::vec3 ? SceneKind::vec3 : k == ShapeKeyKind::number ? SceneKind::number : SceneKind::on_off;
+}
+
+/// The table entry of a 1.3 block (made from the shape table once).
+inline SceneTagSpec scene_shape_tag_spec(int tag) {
+    SceneTagSpec spec{};
+    if (tag == tag_csg) {
+        spec.tag = "<CSG>";
+        spec.noun = "CSG";
+        spec.key_count = 3;
+        spec.keys[0] = {"operation", SceneKind::word, false, false, form_any, true};
+        spec.keys[1] = {"operands", SceneKind::text, false, false, form_any, true};
+        spec.keys[2] = {"name", SceneKind::text, true, false, form_any, true};
+        return spec;
+    }
+    const ShapeKindInfo& info = shape_kind_info(static_cast<std::uint32_t>(tag - tag_shape_first));
+    spec.tag = info.tag;
+    spec.noun = info.noun;
+    int k = 0;
+    for (int i = 0; i < info.key_count; ++i)
+        spec.keys[k++] = {info.keys[i].name, scene_kind_of(info.keys[i].kind), info.keys[i].optional, false, form_any,
+                          true};
+    spec.keys[k++] = {"material", SceneKind::integer, false, false, form_any, true};
+    spec.keys[k++] = {"color", SceneKind::vec3, true, false, form_any, true};
+    spec.keys[k++] = {"position", SceneKind::vec3, true, false, form_any, true};
+    spec.keys[k++] = {"scale", SceneKind::vec3_or_number, true, false, form_any, true};
+    spec.keys[k++] = {"rotation", SceneKind::vec3, true, false, form_any, true};
+    spec.keys[k++] = {"name", SceneKind::text, true, false, form_any, true};
+    spec.key_count = k;
+    return spec;
+}
 
 inline const SceneTagSpec& scene_tag_spec(int tag) {
     // The vector form of <Camera> is "required" unless a file of version 1.2 uses the look-at
@@ -113,11 +159,12 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"absorption", SceneKind::vec3, true, true}}},
         {"<Sphere>",
          "sphere",
-         4,
+         5,
          {{"position", SceneKind::vec3},
           {"radius", SceneKind::number},
           {"color", SceneKind::vec3},
-          {"material", SceneKind::integer}}},
+          {"material", SceneKind::integer},
+          {"name", SceneKind::text, true, false, form_any, true}}},
         {"<Triangle>",
          "triangle",
          4,
@@ -146,11 +193,21 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"samples", SceneKind::integer_pair},
           {"jitter", SceneKind::on_off, true}}},
     };
-    return specs[tag];
+    static const auto more = [] {
+        struct More {
+            SceneTagSpec specs[tag_count - tag_shape_first];
+        } m{};
+        for (int t = tag_shape_first; t < tag_count; ++t) m.specs[t - tag_shape_first] = scene_shape_tag_spec(t);
+        return m;
+    }();
+    return tag < tag_shape_first ? specs[tag] : more.specs[tag - tag_shape_first];
 }
 
-/// True when a file of `version` may use key `key` (1.2 keys only in 1.2 files).
-inline bool scene_key_allowed(const SceneKey& key, int version) { return !key.v12 || version >= k_scene_v12; }
+/// True when a file of `version` may use key `key` (1.2 keys only in 1.2 files and later, 1.3
+/// keys only in 1.3 files).
+inline bool scene_key_allowed(const SceneKey& key, int version) {
+    return (!key.v12 || version >= k_scene_v12) && (!key.v13 || version >= k_scene_v13);
+}
 
 /// The block's keys a file of `version` may use, comma-separated; only the required ones
 /// when `required_only` (for <Camera>: those of `form`, with position).
@@ -167,9 +224,12 @@ inline std::string scene_key_list(const SceneTagSpec& spec, bool required_only =
 }
 
 /// Number of block types a file of this version may use (<Mesh> from 1.1 on, <AreaLight>
-/// from 1.2 on).
+/// from 1.2 on, the primitives and <CSG> from 1.3 on).
 inline int scene_tag_count(int version) {
-    return version >= k_scene_v12 ? tag_count : version >= k_scene_v11 ? tag_area_light : tag_mesh;
+    return version >= k_scene_v13   ? tag_count
+           : version >= k_scene_v12 ? tag_shape_first
+           : version >= k_scene_v11 ? tag_area_light
+                                    : tag_mesh;
 }
 
 inline std::string scene_tag_list(int version) {
@@ -339,10 +399,16 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
             if (key == "file" && f.text.empty()) ctx.fail("mesh file must name an OBJ file");
             if (key == "texture" && f.text.empty()) ctx.fail("mesh texture must name a PNG or JPEG file");
             break;
+        case tag_csg:
+            if (key == "operation" && f.text != "union" && f.text != "intersection" && f.text != "difference")
+                ctx.fail("CSG operation must be 'union', 'intersection' or 'difference', got " + scene_quote(f.text));
+            if (key == "name" && f.text.empty()) ctx.fail("CSG name must not be empty");
+            break;
         case tag_sphere:
         case tag_triangle: {
             const char* noun = tag == tag_sphere ? "sphere" : "triangle";
             if (key == "radius" && !(f.number > 0.0f)) ctx.fail("sphere radius must be > 0, got " + got);
+            if (key == "name" && f.text.empty()) ctx.fail("sphere name must not be empty");
             if (key == "color") nonneg3(tag == tag_sphere ? "sphere color" : "triangle color");
             if (key == "material" && f.integer < 1)
                 ctx.fail(std::string(noun) + " material must be >= 1 (materials are numbered from 1), got " + got);
@@ -363,7 +429,31 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
             }
             break;
         }
-        default: break;
+        default:
+            if (scene_is_shape_tag(tag)) {
+                const ShapeKindInfo& info = shape_kind_info(static_cast<std::uint32_t>(tag - tag_shape_first));
+                const std::string noun = info.noun;
+                if (key == "color") nonneg3((noun + " color").c_str());
+                if (key == "material" && f.integer < 1)
+                    ctx.fail(noun + " material must be >= 1 (materials are numbered from 1), got " + got);
+                if (key == "scale") {
+                    const Vec3& v = f.v[0];
+                    if (!(v.x > 0.0f && v.y > 0.0f && v.z > 0.0f)) ctx.fail(noun + " scale must be > 0, got " + got);
+                }
+                if (key == "name" && f.text.empty()) ctx.fail(noun + " name must not be empty");
+                for (int i = 0; i < info.key_count; ++i) {
+                    const ShapeKeyDef& d = info.keys[i];
+                    if (key != d.name) continue;
+                    const bool zero = f.v[0].x == 0.0f && f.v[0].y == 0.0f && f.v[0].z == 0.0f;
+                    if (d.check == ShapeKeyCheck::positive && !(f.number > 0.0f))
+                        ctx.fail(noun + " " + key + " must be > 0, got " + got);
+                    if (d.check == ShapeKeyCheck::nonnegative && !(f.number >= 0.0f))
+                        ctx.fail(noun + " " + key + " must be >= 0, got " + got);
+                    if (d.check == ShapeKeyCheck::nonzero && zero)
+                        ctx.fail(noun + " " + key + " must be a non-zero vector, got " + got);
+                }
+            }
+            break;
     }
 }
 

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace gpurt {
 
@@ -41,6 +42,77 @@ inline bool scene_needs_v12(const Scene& scene) {
     return false;
 }
 
+/// The keys of a 1.3 primitive block for `d` (its own keys, then the <Mesh> keys that differ
+/// from their defaults), and `name: NAME` when `name` is not empty.
+inline std::string scene_shape_keys(const ShapeDesc& d, const std::string& name) {
+    std::string s;
+    if (d.kind == k_shape_kind_ball) {  // a named <Sphere>
+        s += "position: " + scene_vec(d.v[0]) + "\nradius: " + scene_float(d.n[0]) + "\n";
+    } else {
+        const ShapeKindInfo& info = shape_kind_info(d.kind);
+        for (int i = 0; i < info.key_count; ++i) {
+            const ShapeKeyDef& k = info.keys[i];
+            s += std::string(k.name) + ": ";
+            switch (k.kind) {
+                case ShapeKeyKind::vec3: s += scene_vec(d.v[k.slot]); break;
+                case ShapeKeyKind::number: s += scene_float(d.n[k.slot]); break;
+                case ShapeKeyKind::on_off: s += (d.on_off >> k.slot) & 1u ? "on" : "off"; break;
+            }
+            s += "\n";
+        }
+        if (d.position != Vec3(0.0f)) s += "position: " + scene_vec(d.position) + "\n";
+        if (d.scale != Vec3(1.0f)) s += "scale: " + scene_vec(d.scale) + "\n";
+        if (d.rotation_deg != Vec3(0.0f)) s += "rotation: " + scene_vec(d.rotation_deg) + "\n";
+    }
+    s += "color: " + scene_vec(d.color) + "\n";
+    s += "material: " + std::to_string(d.material + 1) + "\n";
+    if (!name.empty()) s += "name: " + name + "\n";
+    return s;
+}
+
+/// Blocks of the 1.3 primitives and CSG objects of `scene`; adds the objects it writes to
+/// `objects` (a CSG object is its named operands and one <CSG> per operation).
+inline std::string scene_shapes_text(const Scene& scene, std::size_t& objects) {
+    std::string s;
+    for (std::size_t i = 0; i < scene.shapes.size(); ++i) {
+        const Shape& sh = scene.shapes[i];
+        if (sh.flags & k_shape_csg_leaf) continue;
+        if (sh.kind != k_shape_kind_csg) {
+            s += std::string(shape_kind_info(sh.kind).tag) + "\n" + scene_shape_keys(scene.shape_descs[i], "") +
+                 "<end>\n\n";
+            ++objects;
+            continue;
+        }
+        const std::uint32_t base = csg_leaf_base(sh);
+        std::vector<std::string> stack;
+        std::uint32_t leaf = 0;
+        for (std::uint32_t k = 0; k < sh.count; ++k) {
+            const std::uint32_t op = scene.csg_ops[sh.first + k];
+            const std::string id = "csg" + std::to_string(i) + "_" + std::to_string(k);
+            ++objects;
+            if (op == k_csg_leaf) {
+                const ShapeDesc& d = scene.shape_descs[base + leaf++];
+                s += std::string(d.kind == k_shape_kind_ball ? "<Sphere>" : shape_kind_info(d.kind).tag) + "\n" +
+                     scene_shape_keys(d, id) + "<end>\n";
+                stack.push_back(id);
+                continue;
+            }
+            const std::string b = stack.back();
+            stack.pop_back();
+            const std::string a = stack.back();
+            stack.pop_back();
+            s += "<CSG>\noperation: ";
+            s += op == k_csg_union ? "union" : op == k_csg_intersection ? "intersection" : "difference";
+            s += "\noperands: " + a + ", " + b + "\n";
+            if (k + 1 < sh.count) s += "name: " + id + "\n";
+            s += "<end>\n";
+            stack.push_back(id);
+        }
+        s += "\n";
+    }
+    return s;
+}
+
 }  // namespace detail
 
 /// Scene file text of `scene`: header, <Camera> (the scene's camera, image size in
@@ -49,11 +121,15 @@ inline bool scene_needs_v12(const Scene& scene) {
 /// uses a 1.2 feature: then version 1.2, with the <Screen> keys that differ from their
 /// defaults, <AreaLight> blocks, the material keys that are on, and `normals` of triangles
 /// with vertex normals. A triangle with texture coordinates cannot be written (a texture
-/// is a <Mesh> key, with the OBJ file's vt): UsageError.
+/// is a <Mesh> key, with the OBJ file's vt): UsageError. With format 1.3 primitives, version
+/// 1.3: each primitive its own block, each CSG object its operands (named) and operations.
 inline std::string scene_to_text(const Scene& scene) {
     using detail::scene_float;
     using detail::scene_vec;
-    const bool v12 = detail::scene_needs_v12(scene);
+    const bool v13 = !scene.shapes.empty();
+    const bool v12 = v13 || detail::scene_needs_v12(scene);
+    std::size_t shape_objects = 0;
+    const std::string shapes_text = detail::scene_shapes_text(scene, shape_objects);
     for (const Triangle& t : scene.triangles)
         if (t.shading != 0) {
             if (t.shading > scene.triangle_shading.size())
@@ -63,9 +139,9 @@ inline std::string scene_to_text(const Scene& scene) {
                                         "texture needs its <Mesh> and OBJ file)");
         }
     std::string s;
-    s += v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
+    s += v13 ? "scene file version 1.3\n" : v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
     s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size()) + "\n";
-    s += "Number of objects: " + std::to_string(scene.spheres.size() + scene.triangles.size()) + "\n";
+    s += "Number of objects: " + std::to_string(scene.spheres.size() + scene.triangles.size() + shape_objects) + "\n";
     s += "Number of materials: " + std::to_string(scene.materials.size()) + "\n\n";
 
     const Camera& c = scene.camera;
@@ -148,6 +224,7 @@ inline std::string scene_to_text(const Scene& scene) {
         }
         s += "<end>\n";
     }
+    if (!shapes_text.empty()) s += "\n" + shapes_text;
     return s;
 }
 

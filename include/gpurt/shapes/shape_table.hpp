@@ -1,0 +1,220 @@
+#pragma once
+/// \file shapes/shape_table.hpp
+/// The table of primitive kinds beyond the sphere and the triangle: one line of
+/// GPURT_SHAPE_TABLE per kind, and everything that switches on the kind made from it — the
+/// object-space hit, normal and inside tests (GPURT_HD), the object-space bounds, the key
+/// list the reader and writer use (io/scene_keys.hpp, io/scene_writer.hpp) and the placement
+/// of a ShapeDesc into a Shape. A new kind is a header in shapes/ with the members of
+/// shapes/box.hpp and one line here (docs/design.md, "Adding a primitive").
+#include "gpurt/shapes/ball.hpp"
+#include "gpurt/shapes/box.hpp"
+#include "gpurt/shapes/cone.hpp"
+#include "gpurt/shapes/cylinder.hpp"
+#include "gpurt/shapes/disc.hpp"
+#include "gpurt/shapes/plane.hpp"
+#include "gpurt/shapes/torus.hpp"
+
+#include <cmath>
+
+namespace gpurt {
+
+/// X(name, Type): Type is a struct with tag, noun, key_count, keys, make, closed, bounds,
+/// hit, normal and inside (shapes/box.hpp is the model). The order is the kind number.
+#define GPURT_SHAPE_TABLE(X) \
+    X(plane, PlaneShape)     \
+    X(box, BoxShape)         \
+    X(cylinder, CylinderShape) \
+    X(cone, ConeShape)       \
+    X(disc, DiscShape)       \
+    X(torus, TorusShape)     \
+    X(ball, BallShape)
+
+/// Kinds with a block of their own come first (the reader's tags are made from them); a kind
+/// with tag nullptr (the CSG sphere, read from <Sphere>) comes after them.
+enum ShapeKindId : std::uint32_t {
+#define GPURT_SHAPE_ENUM(name, Type) k_shape_kind_##name,
+    GPURT_SHAPE_TABLE(GPURT_SHAPE_ENUM)
+#undef GPURT_SHAPE_ENUM
+    k_shape_kind_count,
+    k_shape_kind_csg = k_shape_kind_count,  ///< a CSG object (csg.hpp), not a row of the table
+};
+
+/// Number of kinds that have a block of their own (a tag).
+constexpr int k_shape_block_count = 0
+#define GPURT_SHAPE_HAS_TAG(name, Type) +(Type::tag != nullptr ? 1 : 0)
+    GPURT_SHAPE_TABLE(GPURT_SHAPE_HAS_TAG)
+#undef GPURT_SHAPE_HAS_TAG
+    ;
+
+/// Nearest crossing of a primitive (not a CSG object) with t_lo < t < t_hi, in its frame.
+GPURT_HD GPURT_INLINE bool shape_leaf_hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
+    switch (s.kind) {
+#define GPURT_SHAPE_HIT(name, Type) \
+    case k_shape_kind_##name: return Type::hit(s, r, t_lo, t_hi, t);
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_HIT)
+#undef GPURT_SHAPE_HIT
+        default: return false;
+    }
+}
+
+/// Outward normal (object space, any length) at object-space point p on the primitive.
+GPURT_HD GPURT_INLINE Vec3 shape_leaf_normal(const Shape& s, const Vec3& p) {
+    switch (s.kind) {
+#define GPURT_SHAPE_NORMAL(name, Type) \
+    case k_shape_kind_##name: return Type::normal(s, p);
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_NORMAL)
+#undef GPURT_SHAPE_NORMAL
+        default: return Vec3(0.0f, 1.0f, 0.0f);
+    }
+}
+
+/// True when object-space point p is inside a closed primitive (false for open ones).
+GPURT_HD GPURT_INLINE bool shape_leaf_inside(const Shape& s, const Vec3& p) {
+    switch (s.kind) {
+#define GPURT_SHAPE_INSIDE(name, Type) \
+    case k_shape_kind_##name: return Type::inside(s, p);
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_INSIDE)
+#undef GPURT_SHAPE_INSIDE
+        default: return false;
+    }
+}
+
+/// What the reader and writer need of a kind.
+struct ShapeKindInfo {
+    const char* tag;  ///< "<Box>"; nullptr for a kind with no block of its own
+    const char* noun;
+    int key_count;
+    const ShapeKeyDef* keys;
+};
+
+inline const ShapeKindInfo& shape_kind_info(std::uint32_t kind) {
+    static const ShapeKindInfo infos[k_shape_kind_count] = {
+#define GPURT_SHAPE_INFO(name, Type) {Type::tag, Type::noun, Type::key_count, Type::keys},
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_INFO)
+#undef GPURT_SHAPE_INFO
+    };
+    return infos[kind];
+}
+
+/// Bounds of a primitive in its own frame (infinite for a plane).
+inline Aabb shape_object_bounds(const Shape& s) {
+    switch (s.kind) {
+#define GPURT_SHAPE_BOUNDS(name, Type) \
+    case k_shape_kind_##name: return Type::bounds(s);
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_BOUNDS)
+#undef GPURT_SHAPE_BOUNDS
+        default: return Aabb::empty();
+    }
+}
+
+/// True when the primitive bounds a solid (a CSG operand): capped cylinders and cones,
+/// boxes, tori, spheres, planes (a half-space); not discs and open cylinders or cones.
+inline bool shape_closed(const Shape& s) {
+    switch (s.kind) {
+#define GPURT_SHAPE_CLOSED(name, Type) \
+    case k_shape_kind_##name: return Type::closed(s);
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_CLOSED)
+#undef GPURT_SHAPE_CLOSED
+        default: return false;
+    }
+}
+
+namespace detail {
+/// R_z R_y R_x of the <Mesh> rotation (degrees), in double, as rows.
+inline void shape_rotation(const Vec3& deg, double r[3][3]) {
+    const double k = 3.14159265358979323846 / 180.0;
+    const double cx = std::cos(deg.x * k), sx = std::sin(deg.x * k);
+    const double cy = std::cos(deg.y * k), sy = std::sin(deg.y * k);
+    const double cz = std::cos(deg.z * k), sz = std::sin(deg.z * k);
+    const double rx[3][3] = {{1, 0, 0}, {0, cx, -sx}, {0, sx, cx}};
+    const double ry[3][3] = {{cy, 0, sy}, {0, 1, 0}, {-sy, 0, cy}};
+    const double rz[3][3] = {{cz, -sz, 0}, {sz, cz, 0}, {0, 0, 1}};
+    double yx[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            yx[i][j] = 0;
+            for (int k2 = 0; k2 < 3; ++k2) yx[i][j] += ry[i][k2] * rx[k2][j];
+        }
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            r[i][j] = 0;
+            for (int k2 = 0; k2 < 3; ++k2) r[i][j] += rz[i][k2] * yx[k2][j];
+        }
+}
+}  // namespace detail
+
+/// The Shape of `d`: its kind's parameters and the world-to-object map of the inverse of
+/// p' = R (scale ⊙ p) + position. Returns the kind's complaint about its keys (nullptr when
+/// they are fine); `out` is then unusable.
+inline const char* make_shape(const ShapeDesc& d, Shape& out) {
+    out = Shape{};
+    out.kind = d.kind;
+    out.color = d.color;
+    out.material = d.material;
+    const char* error = nullptr;
+    switch (d.kind) {
+#define GPURT_SHAPE_MAKE(name, Type) \
+    case k_shape_kind_##name: error = Type::make(d, out); break;
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_MAKE)
+#undef GPURT_SHAPE_MAKE
+        default: return "unknown primitive kind";
+    }
+    if (error) return error;
+    double r[3][3];
+    detail::shape_rotation(d.rotation_deg, r);
+    // M = diag(1/scale) Rᵀ, w = −M position
+    for (int i = 0; i < 3; ++i) {
+        const double inv_s = 1.0 / component(d.scale, i);
+        double m[3];
+        for (int j = 0; j < 3; ++j) m[j] = r[j][i] * inv_s;
+        const double w = -(m[0] * d.position.x + m[1] * d.position.y + m[2] * d.position.z);
+        out.to_object[i] = Vec4(static_cast<float>(m[0]), static_cast<float>(m[1]), static_cast<float>(m[2]),
+                                static_cast<float>(w));
+    }
+    return nullptr;
+}
+
+/// World point of object-space point q: the inverse of the world-to-object map, by the
+/// adjugate in double. Host-only.
+inline Vec3 shape_to_world_point(const Shape& s, const Vec3& q) {
+    double m[3][3], w[3];
+    for (int i = 0; i < 3; ++i) {
+        m[i][0] = s.to_object[i].x;
+        m[i][1] = s.to_object[i].y;
+        m[i][2] = s.to_object[i].z;
+        w[i] = s.to_object[i].w;
+    }
+    double inv[3][3];
+    inv[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    inv[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+    inv[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+    inv[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    inv[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+    inv[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+    inv[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    inv[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+    inv[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    const double det = m[0][0] * inv[0][0] + m[0][1] * inv[1][0] + m[0][2] * inv[2][0];
+    const double d[3] = {q.x - w[0], q.y - w[1], q.z - w[2]};
+    Vec3 p;
+    for (int i = 0; i < 3; ++i) p[i] = static_cast<float>((inv[i][0] * d[0] + inv[i][1] * d[1] + inv[i][2] * d[2]) / det);
+    return p;
+}
+
+/// World-space box of a primitive (not a CSG object): its object box's corners through
+/// shape_to_world_point; infinite when the primitive is unbounded.
+inline Aabb shape_world_bounds(const Shape& s) {
+    const Aabb ob = shape_object_bounds(s);
+    const Vec3 e = ob.extent();
+    if (!(std::isfinite(e.x) && std::isfinite(e.y) && std::isfinite(e.z)))
+        return Aabb{Vec3(-infinity_f()), Vec3(infinity_f())};
+    Aabb b = Aabb::empty();
+    for (int c = 0; c < 8; ++c)
+        b.extend(shape_to_world_point(
+            s, Vec3((c & 1) ? ob.hi.x : ob.lo.x, (c & 2) ? ob.hi.y : ob.lo.y, (c & 4) ? ob.hi.z : ob.lo.z)));
+    // slack for the rounding of the corners and of the map (the surface is not rounded so)
+    const Vec3 pad = 1e-5f * (b.hi - b.lo) + Vec3(1e-30f);
+    return Aabb{b.lo - pad, b.hi + pad};
+}
+
+}  // namespace gpurt

@@ -1,0 +1,394 @@
+// Unit tests of the format 1.3 primitives (include/gpurt/shapes/) and CSG (csg.hpp): each kind
+// against the independent double-precision reference of tests/support/shape_oracle.hpp on random
+// rays and random placements, rays through edges and tangents, rays from inside, the torus near
+// grazing and from far away, the CSG identities, shadows through shapes and CSG objects, the
+// BVH against brute force on a mixed scene.
+#include "gpurt/cpu/bvh_builder.hpp"
+#include "gpurt/intersect.hpp"
+#include "gpurt/scene.hpp"
+#include "gpurt/trace.hpp"
+#include "shape_oracle.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace gpurt;
+using gpurt_test::D3;
+
+namespace {
+
+Ray ray(const Vec3& o, const Vec3& d, float t_min = 0.0f) { return Ray{o, t_min, glm::normalize(d), infinity_f()}; }
+
+Scene one_material_scene(float transparency = 0.0f) {
+    Scene s;
+    Material m{};
+    m.transparency = transparency;
+    m.refraction = 1.0f;
+    s.materials.push_back(m);
+    return s;
+}
+
+ShapeDesc desc(std::uint32_t kind) {
+    ShapeDesc d;
+    d.kind = kind;
+    return d;
+}
+ShapeDesc box(Vec3 lo, Vec3 hi) {
+    ShapeDesc d = desc(k_shape_kind_box);
+    d.v[0] = lo;
+    d.v[1] = hi;
+    return d;
+}
+ShapeDesc ball(Vec3 c, float r) {
+    ShapeDesc d = desc(k_shape_kind_ball);
+    d.v[0] = c;
+    d.n[0] = r;
+    return d;
+}
+ShapeDesc cylinder(float r, float h, bool capped = true) {
+    ShapeDesc d = desc(k_shape_kind_cylinder);
+    d.n[0] = r;
+    d.n[2] = h;
+    d.on_off = capped ? 1u : 0u;
+    return d;
+}
+ShapeDesc cone(float r0, float r1, float h, bool capped = true) {
+    ShapeDesc d = desc(k_shape_kind_cone);
+    d.n[0] = r0;
+    d.n[1] = r1;
+    d.n[2] = h;
+    d.on_off = capped ? 1u : 0u;
+    return d;
+}
+ShapeDesc torus(float R, float r) {
+    ShapeDesc d = desc(k_shape_kind_torus);
+    d.n[0] = R;
+    d.n[1] = r;
+    return d;
+}
+ShapeDesc disc(float r, float ri) {
+    ShapeDesc d = desc(k_shape_kind_disc);
+    d.n[0] = r;
+    d.n[1] = ri;
+    return d;
+}
+ShapeDesc plane(Vec3 n, Vec3 p) {
+    ShapeDesc d = desc(k_shape_kind_plane);
+    d.v[0] = n;
+    d.v[1] = p;
+    return d;
+}
+
+/// Nearest hit t of one shape alone (-1 on a miss).
+float hit_t(const ShapeDesc& d, const Ray& r) {
+    Shape s;
+    EXPECT_EQ(make_shape(d, s), nullptr);
+    float t;
+    return shape_leaf_hit(s, shape_object_ray(s, r), r.t_min, r.t_max, t) ? t : -1.0f;
+}
+
+/// Random rays aimed at points near the shape's box, from outside it, against the oracle:
+/// hit/miss agree on all but `allowed` rays (grazing rays within float error of the
+/// silhouette), and t agrees within 1e-4 of the distance where both hit.
+void check_against_oracle(ShapeDesc d, std::uint32_t seed, int rays = 3000, int allowed = 3) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    d.position = Vec3(u(rng), u(rng), u(rng));
+    d.rotation_deg = Vec3(180.0f * u(rng), 180.0f * u(rng), 180.0f * u(rng));
+    d.scale = Vec3(1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng));
+    Shape s;
+    ASSERT_EQ(make_shape(d, s), nullptr);
+    const Aabb b = shape_world_bounds(s);
+    const Vec3 c = b.center(), e = b.extent();
+    int disagree = 0, hits = 0;
+    for (int i = 0; i < rays; ++i) {
+        const Vec3 target = c + 0.6f * Vec3(u(rng) * e.x, u(rng) * e.y, u(rng) * e.z);
+        Vec3 dir(u(rng), u(rng), u(rng));
+        if (glm::dot(dir, dir) < 1e-4f) dir = Vec3(1, 0, 0);
+        dir = glm::normalize(dir);
+        const Vec3 o = target - 3.0f * glm::length(e) * dir;
+        const Ray r{o, 0.0f, dir, infinity_f()};
+        const float t = hit_t(d, r);
+        const double ref = gpurt_test::first_crossing(d, gpurt_test::d3(o), gpurt_test::d3(dir), 0.0, 1e30);
+        if ((t >= 0.0f) != (ref >= 0.0)) {
+            ++disagree;
+            continue;
+        }
+        if (t < 0.0f) continue;
+        ++hits;
+        EXPECT_NEAR(t, ref, 1e-4 * ref + 1e-5) << "ray " << i << " of kind " << d.kind;
+    }
+    EXPECT_LE(disagree, allowed) << "kind " << d.kind;
+    EXPECT_GT(hits, rays / 10) << "the rays must hit often enough to test anything";
+}
+
+}  // namespace
+
+TEST(ShapeOracle, Box) { check_against_oracle(box(Vec3(-1, -0.5f, -0.25f), Vec3(1, 0.5f, 0.75f)), 1); }
+TEST(ShapeOracle, Sphere) { check_against_oracle(ball(Vec3(0.2f, 0, 0), 0.8f), 2); }
+TEST(ShapeOracle, CylinderCapped) { check_against_oracle(cylinder(0.5f, 1.5f), 3); }
+TEST(ShapeOracle, ConeCapped) { check_against_oracle(cone(0.7f, 0.0f, 1.2f), 4); }
+TEST(ShapeOracle, FrustumCapped) { check_against_oracle(cone(0.7f, 0.3f, 1.2f), 5); }
+TEST(ShapeOracle, Torus) { check_against_oracle(torus(1.0f, 0.3f), 6); }
+TEST(ShapeOracle, ThinTorus) { check_against_oracle(torus(1.0f, 0.05f), 7, 3000, 5); }
+TEST(ShapeOracle, Disc) { check_against_oracle(disc(1.0f, 0.4f), 8); }
+TEST(ShapeOracle, Plane) { check_against_oracle(plane(Vec3(0.3f, 1, 0.2f), Vec3(0, 0.1f, 0)), 9); }
+
+// The sides of a box, edges and corners: a ray along an edge's line hits it, a ray just past
+// a corner misses, a ray exactly through a corner hits at the corner's distance.
+TEST(ShapeEdges, BoxEdgesAndCorners) {
+    const ShapeDesc b = box(Vec3(-1), Vec3(1));
+    EXPECT_FLOAT_EQ(hit_t(b, ray(Vec3(-3, 1, 0), Vec3(1, 0, 0))), 2.0f);  // grazes the top face along x
+    EXPECT_FLOAT_EQ(hit_t(b, ray(Vec3(-3, 1, 1), Vec3(1, 0, 0))), 2.0f);  // along an edge
+    EXPECT_LT(hit_t(b, ray(Vec3(-3, 1.0001f, 1), Vec3(1, 0, 0))), 0.0f);
+    EXPECT_NEAR(hit_t(b, ray(Vec3(-3, -3, -3), Vec3(1, 1, 1))), 2.0f * std::sqrt(3.0f), 1e-5);  // corner
+    EXPECT_LT(hit_t(b, ray(Vec3(-3, -3, -2.99f), Vec3(1, 1, 1))), 0.0f);  // misses past the corner
+}
+
+// A ray tangent to a cylinder's side hits once there; one a hair outside misses; the rim is
+// part of the capped cylinder; an open cylinder is seen through its ends.
+TEST(ShapeEdges, CylinderTangentAndRim) {
+    const ShapeDesc c = cylinder(1.0f, 2.0f);
+    EXPECT_NEAR(hit_t(c, ray(Vec3(1, 1, -5), Vec3(0, 0, 1))), 5.0f, 1e-3);
+    EXPECT_LT(hit_t(c, ray(Vec3(1.001f, 1, -5), Vec3(0, 0, 1))), 0.0f);
+    EXPECT_NEAR(hit_t(c, ray(Vec3(0, 5, 0), Vec3(0, -1, 0))), 3.0f, 1e-6);  // the top cap
+    EXPECT_NEAR(hit_t(cylinder(1.0f, 2.0f, false), ray(Vec3(0, 5, 0), Vec3(0, -1, 0))), -1.0f, 0.0f);
+    EXPECT_NEAR(hit_t(cylinder(1.0f, 2.0f, false), ray(Vec3(0, 1, 0), Vec3(1, 0, 0))), 1.0f, 1e-6);
+    // through the rim of the top cap, at 45°
+    EXPECT_NEAR(hit_t(c, ray(Vec3(-2, 3, 0), Vec3(1, -1, 0))), std::sqrt(2.0f), 1e-5);
+}
+
+// From inside each closed kind, the ray leaves through the far surface.
+TEST(ShapeInside, RaysFromInside) {
+    EXPECT_NEAR(hit_t(box(Vec3(-1), Vec3(1)), ray(Vec3(0), Vec3(0, 0, 1))), 1.0f, 1e-6);
+    EXPECT_NEAR(hit_t(cylinder(1.0f, 2.0f), ray(Vec3(0, 1, 0), Vec3(1, 0, 0))), 1.0f, 1e-6);
+    EXPECT_NEAR(hit_t(cylinder(1.0f, 2.0f), ray(Vec3(0, 1, 0), Vec3(0, 1, 0))), 1.0f, 1e-6);
+    EXPECT_NEAR(hit_t(cone(1.0f, 0.0f, 1.0f), ray(Vec3(0, 0.25f, 0), Vec3(0, 1, 0))), 0.75f, 1e-5);
+    EXPECT_NEAR(hit_t(cone(1.0f, 0.0f, 1.0f), ray(Vec3(0, 0.5f, 0), Vec3(1, 0, 0))), 0.5f, 1e-5);
+    EXPECT_NEAR(hit_t(torus(1.0f, 0.25f), ray(Vec3(1, 0, 0), Vec3(1, 0, 0))), 0.25f, 1e-5);  // in the tube
+    EXPECT_NEAR(hit_t(torus(1.0f, 0.25f), ray(Vec3(1, 0, 0), Vec3(0, 1, 0))), 0.25f, 1e-5);
+    // along the tube's centre circle's tangent: leaves the tube at √(1.25² − 1) = 0.75
+    EXPECT_NEAR(hit_t(torus(1.0f, 0.25f), ray(Vec3(1, 0, 0), Vec3(0, 0, 1))), 0.75f, 1e-5);
+    EXPECT_TRUE(shape_leaf_inside([] {
+        Shape s;
+        make_shape(torus(1.0f, 0.25f), s);
+        return s;
+    }(), Vec3(1, 0.1f, 0)));
+}
+
+// The torus quartic near grazing: a ray over the top of the tube (y = r) touches it, one
+// slightly above misses, one slightly below hits near the top; through the hole along the axis
+// misses; tangent to the inner equator; and from 10⁴ away the hit is as accurate as from near.
+TEST(ShapeTorus, GrazingHoleAndFar) {
+    const ShapeDesc t = torus(1.0f, 0.25f);
+    EXPECT_LT(hit_t(t, ray(Vec3(-5, 0.2501f, 0), Vec3(1, 0, 0))), 0.0f);
+    const float below = hit_t(t, ray(Vec3(-5, 0.2499f, 0), Vec3(1, 0, 0)));
+    EXPECT_NEAR(below, 4.0f, 0.02f);  // x ≈ −1, the top of the left tube
+    EXPECT_LT(hit_t(t, ray(Vec3(0, 5, 0), Vec3(0, -1, 0))), 0.0f);  // through the hole
+    EXPECT_NEAR(hit_t(t, ray(Vec3(0, 5, 1), Vec3(0, -1, 0))), 4.75f, 1e-5);  // down onto the tube's top
+    // tangent to the inner equator (ρ = 0.75) in the plane y = 0, just inside it: hits the tube
+    EXPECT_GT(hit_t(t, ray(Vec3(-5, 0, 0.7499f), Vec3(1, 0, 0))), 0.0f);
+    const float near = hit_t(t, ray(Vec3(-3, 0, 0), Vec3(1, 0, 0)));
+    const float far = hit_t(t, ray(Vec3(-1e4f, 0, 0), Vec3(1, 0, 0)));
+    EXPECT_NEAR(near, 1.75f, 1e-5);
+    EXPECT_NEAR(far - (1e4f - 3.0f), 1.75f, 2e-3);  // float spacing at 1e4 is 1e-3
+    // the four roots of a ray through both tubes, one by one
+    const Ray r = ray(Vec3(-3, 0, 0), Vec3(1, 0, 0));
+    Shape s;
+    make_shape(t, s);
+    const float expect[4] = {1.75f, 2.25f, 3.75f, 4.25f};
+    float lo = 0.0f;
+    for (float e : expect) {
+        float x;
+        ASSERT_TRUE(shape_leaf_hit(s, shape_object_ray(s, r), lo, infinity_f(), x));
+        EXPECT_NEAR(x, e, 1e-5);
+        lo = x;
+    }
+    float x;
+    EXPECT_FALSE(shape_leaf_hit(s, shape_object_ray(s, r), lo, infinity_f(), x));
+}
+
+// Normals point out of the solid, through the placement (a scaled box keeps axis normals).
+TEST(ShapeNormals, Outward) {
+    Scene sc = one_material_scene();
+    ShapeDesc b = box(Vec3(-1), Vec3(1));
+    b.scale = Vec3(2, 1, 1);
+    b.rotation_deg = Vec3(0, 0, 90);
+    ASSERT_EQ(add_shape(sc, b), nullptr);
+    ASSERT_EQ(add_shape(sc, torus(1.0f, 0.25f)), nullptr);
+    sc.epsilon = scene_epsilon(sc);
+    const SceneView v = make_view(sc);
+    // rotated 90° about z: the long axis (2) is y
+    const Ray r = ray(Vec3(0, 5, 0), Vec3(0, -1, 0));
+    const Hit h = closest_hit(v, r);
+    ASSERT_TRUE(h.found());
+    EXPECT_NEAR(h.t, 3.0f, 1e-5);
+    const SurfacePoint p = surface_at(v, r, h);
+    EXPECT_NEAR(p.normal.y, 1.0f, 1e-5);
+}
+
+// CSG identities: A − A is empty; A ∩ A hits where A does; A ∪ B and B ∪ A hit alike.
+TEST(Csg, Identities) {
+    const ShapeDesc a = box(Vec3(-1), Vec3(1));
+    const ShapeDesc b = ball(Vec3(1, 0, 0), 0.8f);
+    Scene diff = one_material_scene(), inter = one_material_scene(), ab = one_material_scene(),
+          ba = one_material_scene(), alone = one_material_scene();
+    ASSERT_EQ(add_csg(diff, {a, a}, {k_csg_leaf, k_csg_leaf, k_csg_difference}), nullptr);
+    ASSERT_EQ(add_csg(inter, {a, a}, {k_csg_leaf, k_csg_leaf, k_csg_intersection}), nullptr);
+    ASSERT_EQ(add_csg(ab, {a, b}, {k_csg_leaf, k_csg_leaf, k_csg_union}), nullptr);
+    ASSERT_EQ(add_csg(ba, {b, a}, {k_csg_leaf, k_csg_leaf, k_csg_union}), nullptr);
+    ASSERT_EQ(add_shape(alone, a), nullptr);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    int hits = 0;
+    for (int i = 0; i < 4000; ++i) {
+        const Vec3 o(3.0f * u(rng), 3.0f * u(rng), 3.0f * u(rng));
+        const Ray r = ray(o, Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-3f));
+        EXPECT_FALSE(closest_hit(make_view(diff), r).found());
+        EXPECT_FALSE(occluded(make_view(diff), r));
+        const Hit h1 = closest_hit(make_view(inter), r), h0 = closest_hit(make_view(alone), r);
+        ASSERT_EQ(h1.found(), h0.found());
+        if (h0.found()) {
+            EXPECT_EQ(h1.t, h0.t);
+        }
+        const Hit h2 = closest_hit(make_view(ab), r), h3 = closest_hit(make_view(ba), r);
+        ASSERT_EQ(h2.found(), h3.found());
+        if (h2.found()) {
+            ++hits;
+            EXPECT_EQ(h2.t, h3.t);
+            EXPECT_EQ(surface_at(make_view(ab), r, h2).normal, surface_at(make_view(ba), r, h3).normal);
+        }
+    }
+    EXPECT_GT(hits, 500);
+}
+
+// A cube minus a sphere at its face's centre: a ray into the dimple meets the sphere's surface
+// at the sphere's far side, with the normal turned towards the ray (out of the result); a ray
+// that misses the dimple meets the face.
+TEST(Csg, DifferenceDimple) {
+    Scene s = one_material_scene();
+    ASSERT_EQ(add_csg(s, {box(Vec3(-1), Vec3(1)), ball(Vec3(0, 0, 1), 0.5f)},
+                      {k_csg_leaf, k_csg_leaf, k_csg_difference}),
+              nullptr);
+    s.epsilon = scene_epsilon(s);
+    const SceneView v = make_view(s);
+    const Ray r = ray(Vec3(0, 0, 5), Vec3(0, 0, -1));
+    const Hit h = closest_hit(v, r);
+    ASSERT_TRUE(h.found());
+    EXPECT_NEAR(h.t, 4.5f, 1e-5);  // z = 0.5, the bottom of the dimple
+    const SurfacePoint p = surface_at(v, r, h);
+    EXPECT_NEAR(p.normal.z, 1.0f, 1e-5);  // faces the ray: the result's outside
+    const Ray side = ray(Vec3(0.8f, 0.8f, 5), Vec3(0, 0, -1));
+    const Hit hs = closest_hit(v, side);
+    ASSERT_TRUE(hs.found());
+    EXPECT_NEAR(hs.t, 4.0f, 1e-5);
+    // from inside the dimple's wall (in the cube, outside the sphere), towards the sphere
+    const Hit hi = closest_hit(v, ray(Vec3(0, 0, -0.5f), Vec3(0, 0, 1)));
+    ASSERT_TRUE(hi.found());
+    EXPECT_NEAR(hi.t, 1.0f, 1e-5);
+}
+
+// Filtered shadows (SPEC §8.6) through shapes: a glass box is crossed twice (τ²); a CSG
+// glass cube with a hole bored through it is crossed four times on a ray through the solid
+// part and twice through the hole... along the hole's axis, not at all.
+TEST(Csg, TransmittanceThroughShapes) {
+    Scene s = one_material_scene(0.5f);
+    ASSERT_EQ(add_shape(s, box(Vec3(-1), Vec3(1))), nullptr);
+    EXPECT_FLOAT_EQ(transmittance(make_view(s), ray(Vec3(0, 0, -5), Vec3(0, 0, 1))), 0.25f);
+    Scene c = one_material_scene(0.5f);
+    ShapeDesc hole = cylinder(0.3f, 4.0f);
+    hole.position = Vec3(0, -2, 0);
+    ASSERT_EQ(add_csg(c, {box(Vec3(-1), Vec3(1)), hole}, {k_csg_leaf, k_csg_leaf, k_csg_difference}), nullptr);
+    const SceneView v = make_view(c);
+    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0, -5, 0), Vec3(0, 1, 0))), 1.0f);       // down the hole
+    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0, 0, -5), Vec3(0, 0, 1))), 0.0625f);    // across it: 4 walls
+    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0.6f, 0, -5), Vec3(0, 0, 1))), 0.25f);   // beside it
+    EXPECT_FALSE(occluded(v, ray(Vec3(0, -5, 0), Vec3(0, 1, 0))));
+    EXPECT_TRUE(occluded(v, ray(Vec3(0.6f, 0, -5), Vec3(0, 0, 1))));
+}
+
+// Refraction through a CSG lens (sphere ∩ sphere) with index 1: the ray passes straight through,
+// entering and leaving by the tree's inside/outside; the color is the background behind it.
+TEST(Csg, RefractionThroughCsgIsStraight) {
+    Scene s;
+    Material glass{};
+    glass.transparency = 1.0f;
+    glass.refraction = 1.0f;
+    s.materials.push_back(glass);
+    Material matte{};
+    matte.specular = 0.0f;
+    s.materials.push_back(matte);
+    ShapeDesc a = ball(Vec3(0, 0, 0.5f), 1.0f), b = ball(Vec3(0, 0, -0.5f), 1.0f);
+    ASSERT_EQ(add_csg(s, {a, b}, {k_csg_leaf, k_csg_leaf, k_csg_intersection}), nullptr);
+    ShapeDesc wall = plane(Vec3(0, 0, 1), Vec3(0, 0, -5));
+    wall.material = 1;
+    wall.color = Vec3(0.25f, 0.5f, 0.75f);
+    ASSERT_EQ(add_shape(s, wall), nullptr);
+    s.lights.push_back(PointLight{Vec3(0, 10, -4), Vec3(1.0f)});
+    s.settings.depth = 4;
+    s.epsilon = scene_epsilon(s);
+    const SceneView v = make_view(s);
+    RayCounts counts{};
+    const Vec3 through = trace_tree(v, s.settings, ray(Vec3(0.1f, 0, 10), Vec3(0, 0, -1)), counts);
+    Scene bare = s;
+    bare.shapes.clear();
+    bare.shape_descs.clear();
+    bare.csg_ops.clear();
+    bare.top_shapes.clear();
+    bare.unbounded_shapes = 0;
+    ASSERT_EQ(add_shape(bare, wall), nullptr);
+    RayCounts c2{};
+    const Vec3 direct = trace_tree(make_view(bare), bare.settings, ray(Vec3(0.1f, 0, 10), Vec3(0, 0, -1)), c2);
+    EXPECT_NEAR(through.x, direct.x, 1e-5);
+    EXPECT_NEAR(through.y, direct.y, 1e-5);
+    EXPECT_NEAR(through.z, direct.z, 1e-5);
+    EXPECT_GT(direct.z, 0.0f);
+    EXPECT_EQ(counts.refraction, 2u);  // in and out of the lens, as the tree says
+}
+
+// The BVH (planes outside it) and brute force find the same hits in a mixed scene.
+TEST(ShapeBvh, SameAsBruteForce) {
+    Scene s = one_material_scene();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (int i = 0; i < 60; ++i) {
+        const std::uint32_t kinds[6] = {k_shape_kind_box, k_shape_kind_cylinder, k_shape_kind_cone,
+                                        k_shape_kind_disc, k_shape_kind_torus, k_shape_kind_box};
+        ShapeDesc d = desc(kinds[i % 6]);
+        d.v[0] = Vec3(-0.2f);
+        d.v[1] = Vec3(0.2f);
+        d.n[0] = 0.2f;
+        d.n[1] = 0.05f;
+        d.n[2] = 0.3f;
+        d.on_off = 1;
+        d.position = Vec3(3 * u(rng), 3 * u(rng), 3 * u(rng));
+        d.rotation_deg = Vec3(90 * u(rng), 90 * u(rng), 0);
+        ASSERT_EQ(add_shape(s, d), nullptr);
+        s.spheres.push_back(Sphere{Vec3(3 * u(rng), 3 * u(rng), 3 * u(rng)), 0.1f, Vec3(1), 0});
+    }
+    ASSERT_EQ(add_shape(s, plane(Vec3(0, 1, 0), Vec3(0, -3, 0))), nullptr);
+    ASSERT_EQ(add_csg(s, {box(Vec3(-0.3f), Vec3(0.3f)), ball(Vec3(0.3f), 0.3f)},
+                      {k_csg_leaf, k_csg_leaf, k_csg_difference}),
+              nullptr);
+    EXPECT_EQ(s.unbounded_shapes, 1u);
+    EXPECT_EQ(s.top_shapes[0], 60u);
+    s.epsilon = scene_epsilon(s);
+    const SceneView brute = make_view(s);
+    build_scene_bvh(s);
+    const SceneView bvh = make_view(s);
+    ASSERT_GT(bvh.bvh.node_count, 0u);
+    int hits = 0;
+    for (int i = 0; i < 5000; ++i) {
+        const Ray r = ray(Vec3(6 * u(rng), 6 * u(rng), 6 * u(rng)), Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-3f));
+        const Hit a = closest_hit(brute, r), b = closest_hit(bvh, r);
+        ASSERT_EQ(a.found(), b.found()) << i;
+        if (!a.found()) continue;
+        ++hits;
+        EXPECT_EQ(a.t, b.t);
+        EXPECT_EQ(a.prim, b.prim);
+        EXPECT_EQ(occluded(brute, r), occluded(bvh, r));
+        EXPECT_FLOAT_EQ(transmittance(brute, r), transmittance(bvh, r));
+    }
+    EXPECT_GT(hits, 1000);
+}
