@@ -101,7 +101,7 @@ TEST(Scene13, RangeChecks) {
     const std::string b = s13("<Box>\nmin: 0, 0, 0\nmax: 1, 0, 1\nmaterial: 1\n<end>\n");
     expect_error_at(b, line_of(b, "<Box>"), "box min must be below max in every component");
     const std::string c = s13("<Cylinder>\nradius: 0\nheight: 1\nmaterial: 1\n<end>\n");
-    expect_error_at(c, line_of(c, "radius:"), "cylinder radius must be > 0, got '0'");
+    expect_error_at(c, line_of(c, "radius:"), "cylinder radius must be > 0, got 0");
     const std::string t = s13("<Torus>\nmajor radius: 1\nminor radius: 1\nmaterial: 1\n<end>\n");
     expect_error_at(t, line_of(t, "<Torus>"), "torus minor radius must be below major radius");
     const std::string p = s13("<Plane>\nnormal: 0, 0, 0\nmaterial: 1\n<end>\n");

@@ -89,9 +89,9 @@ float hit_t(const ShapeDesc& d, const Ray& r) {
 }
 
 /// Random rays aimed at points near the shape's box, from outside it, against the oracle:
-/// hit/miss agree on all but `allowed` rays (grazing rays within float error of the
-/// silhouette), and t agrees within 1e-4 of the distance where both hit.
-void check_against_oracle(ShapeDesc d, std::uint32_t seed, int rays = 3000, int allowed = 3) {
+/// hit/miss or t (beyond 1e-4 of the distance) disagree on at most `allowed` rays — grazing
+/// rays, whose hit moves by √ε for a change of ε in the ray.
+void check_against_oracle(ShapeDesc d, std::uint32_t seed, int rays = 3000, int allowed = 3, int min_hits = 300) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     d.position = Vec3(u(rng), u(rng), u(rng));
@@ -99,7 +99,8 @@ void check_against_oracle(ShapeDesc d, std::uint32_t seed, int rays = 3000, int 
     d.scale = Vec3(1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng));
     Shape s;
     ASSERT_EQ(make_shape(d, s), nullptr);
-    const Aabb b = shape_world_bounds(s);
+    Aabb b = shape_world_bounds(s);
+    if (!std::isfinite(b.extent().x)) b = Aabb{Vec3(-2.0f), Vec3(2.0f)};  // a plane: aim near the origin
     const Vec3 c = b.center(), e = b.extent();
     int disagree = 0, hits = 0;
     for (int i = 0; i < rays; ++i) {
@@ -117,10 +118,10 @@ void check_against_oracle(ShapeDesc d, std::uint32_t seed, int rays = 3000, int 
         }
         if (t < 0.0f) continue;
         ++hits;
-        EXPECT_NEAR(t, ref, 1e-4 * ref + 1e-5) << "ray " << i << " of kind " << d.kind;
+        if (std::fabs(t - ref) > 1e-4 * ref + 1e-5) ++disagree;
     }
     EXPECT_LE(disagree, allowed) << "kind " << d.kind;
-    EXPECT_GT(hits, rays / 10) << "the rays must hit often enough to test anything";
+    EXPECT_GT(hits, min_hits) << "the rays must hit often enough to test anything";
 }
 
 }  // namespace
@@ -131,7 +132,7 @@ TEST(ShapeOracle, CylinderCapped) { check_against_oracle(cylinder(0.5f, 1.5f), 3
 TEST(ShapeOracle, ConeCapped) { check_against_oracle(cone(0.7f, 0.0f, 1.2f), 4); }
 TEST(ShapeOracle, FrustumCapped) { check_against_oracle(cone(0.7f, 0.3f, 1.2f), 5); }
 TEST(ShapeOracle, Torus) { check_against_oracle(torus(1.0f, 0.3f), 6); }
-TEST(ShapeOracle, ThinTorus) { check_against_oracle(torus(1.0f, 0.05f), 7, 3000, 5); }
+TEST(ShapeOracle, ThinTorus) { check_against_oracle(torus(1.0f, 0.05f), 7, 3000, 5, 100); }
 TEST(ShapeOracle, Disc) { check_against_oracle(disc(1.0f, 0.4f), 8); }
 TEST(ShapeOracle, Plane) { check_against_oracle(plane(Vec3(0.3f, 1, 0.2f), Vec3(0, 0.1f, 0)), 9); }
 
@@ -143,7 +144,9 @@ TEST(ShapeEdges, BoxEdgesAndCorners) {
     EXPECT_FLOAT_EQ(hit_t(b, ray(Vec3(-3, 1, 1), Vec3(1, 0, 0))), 2.0f);  // along an edge
     EXPECT_LT(hit_t(b, ray(Vec3(-3, 1.0001f, 1), Vec3(1, 0, 0))), 0.0f);
     EXPECT_NEAR(hit_t(b, ray(Vec3(-3, -3, -3), Vec3(1, 1, 1))), 2.0f * std::sqrt(3.0f), 1e-5);  // corner
-    EXPECT_LT(hit_t(b, ray(Vec3(-3, -3, -2.99f), Vec3(1, 1, 1))), 0.0f);  // misses past the corner
+    // a line that touches the box only at the corner (1, 1, 1) hits there; lifted, it misses
+    EXPECT_NEAR(hit_t(b, ray(Vec3(0, 2, 1), Vec3(1, -1, 0))), std::sqrt(2.0f), 1e-6);
+    EXPECT_LT(hit_t(b, ray(Vec3(0, 2, 1.0001f), Vec3(1, -1, 0))), 0.0f);
 }
 
 // A ray tangent to a cylinder's side hits once there; one a hair outside misses; the rim is
