@@ -94,7 +94,7 @@ reflection: 0.1
 refraction: 1
 transparency: 0
 checker: 0.25, 0.25, 0.3
-checker size: 1
+checker size: 0.75
 <end>
 
 <Plane>
@@ -106,7 +106,7 @@ material: 3
 
 """
     text += die("w", (-1.3, 0, 0), 1, "0.95, 0.93, 0.88", "0.08, 0.08, 0.1")
-    text += die("g", (1.5, 0, -0.6), 2, "0.9, 0.95, 1", "0.9, 0.3, 0.2")
+    text += die("g", (1.5, 0, -0.6), 2, "0.03, 0.03, 0.03", "0.6, 0.1, 0.05")
     path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "dice.txt")
     with open(path, "w") as f:
         f.write(text)

@@ -30,6 +30,16 @@ inline constexpr Case k_cases[] = {
     {"glass", 240, 150},
 };
 
+/// Version 1.3 (primitives and CSG): compared with their references through brute force and
+/// the BVH, but not with the independent tracer, which reads no 1.3 blocks; their pixels are
+/// checked against an independent reference by tests/unit/test_shapes.cpp's oracle instead,
+/// primitive by primitive, and on the GPU by tests/gpu/test_gpu_primitives.cu.
+inline constexpr Case k_cases_13[] = {
+    {"dice", 320, 240},
+    {"primitives", 320, 200},
+    {"csg", 320, 200},
+};
+
 /// The scene's view at another image size, as the CLI's --size does it: the zoom (in
 /// pixels) scales by new width / old width, so the field of view stays.
 inline void set_image_size(gpurt::Scene& scene, int width, int height) {

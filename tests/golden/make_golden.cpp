@@ -1,7 +1,7 @@
 // make_golden: renders scene files with the CPU renderer to PNG, for the golden references.
 //
 //   make_golden SCENE OUT.png [WIDTH HEIGHT]   one scene (default: the scene's own size)
-//   make_golden --refs SOURCE_DIR              every case of golden_cases.hpp into
+//   make_golden --refs SOURCE_DIR              every case of golden_cases.hpp (both lists) into
 //                                              SOURCE_DIR/tests/golden/ref/<name>.png
 //
 // Regenerating references is a deliberate act: look at every image it writes before
@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
         if (argc == 3 && std::string(argv[1]) == "--refs") {
             const std::string dir = argv[2];
             for (const golden::Case& c : golden::k_cases)
+                render_to(golden::scene_path(dir, c), golden::ref_path(dir, c), c.width, c.height);
+            for (const golden::Case& c : golden::k_cases_13)
                 render_to(golden::scene_path(dir, c), golden::ref_path(dir, c), c.width, c.height);
             return 0;
         }

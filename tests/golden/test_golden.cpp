@@ -284,4 +284,10 @@ std::string case_name(const ::testing::TestParamInfo<golden::Case>& info) { retu
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::ValuesIn(golden::k_cases), case_name);
 
+// Format 1.3 (golden_cases.hpp, k_cases_13): the references only, brute force and BVH.
+class Golden13 : public Golden {};
+TEST_P(Golden13, cpu_render_matches_reference) { expect_matches_reference(GetParam(), reference(), false); }
+TEST_P(Golden13, cpu_render_with_bvh_matches_reference) { expect_matches_reference(GetParam(), reference(), true); }
+INSTANTIATE_TEST_SUITE_P(Scenes13, Golden13, ::testing::ValuesIn(golden::k_cases_13), case_name);
+
 }  // namespace

@@ -1,0 +1,112 @@
+// primitive_rays: issue 15's performance comparison on the GPU (bench/primitives_workload.hpp):
+// N mixed format 1.3 primitives against the same scene tessellated to triangles, closest hits of
+// the same rays through each scene's BVH with cuda/trace_rays.cuh; prints the median kernel
+// time per ray of both, their ratio (issue 15 asks ≤ 1.3), and checks the GPU's hits against
+// the CPU's on both scenes.
+//
+//   primitive_rays [--count 100000] [--segments 16] [--rays 4000000] [--runs 15]
+#include "gpurt/cpu/bvh_builder.hpp"
+#include "gpurt/cuda/device_buffer.hpp"
+#include "gpurt/cuda/device_scene.hpp"
+#include "gpurt/cuda/trace_rays.cuh"
+
+#include "bench_util.hpp"
+#include "primitives_workload.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+using namespace gpurt;
+using namespace gpurt::bench;
+
+namespace {
+
+double gpu_median_ms(int runs, const SceneView& v, const cuda::DeviceBuffer<Ray>& rays, cuda::DeviceBuffer<Hit>& hits,
+                     std::uint32_t n) {
+    for (int i = 0; i < 3; ++i) cuda::launch_closest_hit(v, rays.data(), hits.data(), n);
+    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
+    cudaEvent_t a, b;
+    GPURT_CUDA_CHECK(cudaEventCreate(&a));
+    GPURT_CUDA_CHECK(cudaEventCreate(&b));
+    std::vector<double> times;
+    for (int i = 0; i < runs; ++i) {
+        GPURT_CUDA_CHECK(cudaEventRecord(a));
+        cuda::launch_closest_hit(v, rays.data(), hits.data(), n);
+        GPURT_CUDA_CHECK(cudaEventRecord(b));
+        GPURT_CUDA_CHECK(cudaEventSynchronize(b));
+        float ms = 0.0f;
+        GPURT_CUDA_CHECK(cudaEventElapsedTime(&ms, a, b));
+        times.push_back(ms);
+    }
+    GPURT_CUDA_CHECK(cudaEventDestroy(a));
+    GPURT_CUDA_CHECK(cudaEventDestroy(b));
+    return median(times);
+}
+
+/// Rays whose GPU hit differs from the CPU's (hit/miss or primitive).
+std::size_t mismatches(const SceneView& host, const std::vector<Ray>& rays, const std::vector<Hit>& gpu) {
+    std::vector<std::size_t> bad(rays.size(), 0);
+    parallel_chunks(rays.size(), hardware_threads(), 4096, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            const Hit h = closest_hit(host, rays[i]);
+            bad[i] = h.found() != gpu[i].found() || (h.found() && h.prim != gpu[i].prim);
+        }
+    });
+    std::size_t n = 0;
+    for (std::size_t x : bad) n += x;
+    return n;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+    std::size_t count = 100000, nrays = 4000000;
+    int segments = 16, runs = 15;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const char* v = i + 1 < argc ? argv[i + 1] : "0";
+        if (a == "--count") count = std::strtoull(v, nullptr, 10), ++i;
+        else if (a == "--segments") segments = std::atoi(v), ++i;
+        else if (a == "--rays") nrays = std::strtoull(v, nullptr, 10), ++i;
+        else if (a == "--runs") runs = std::atoi(v), ++i;
+        else {
+            std::fprintf(stderr, "usage: primitive_rays [--count N] [--segments N] [--rays N] [--runs N]\n");
+            return 2;
+        }
+    }
+    Scene analytic = primitives_scene(count);
+    Scene tess = tessellated_scene(analytic, segments);
+    build_scene_bvh(analytic);
+    build_scene_bvh(tess);
+    const std::vector<Ray> rays = primitives_rays(analytic, nrays);
+    const auto n = static_cast<std::uint32_t>(rays.size());
+    cudaDeviceProp prop{};
+    GPURT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
+    cuda::DeviceBuffer<Ray> d_rays;
+    d_rays.upload(rays.data(), rays.size());
+    cuda::DeviceBuffer<Hit> d_hits(rays.size());
+    double ms[2];
+    std::size_t bad[2], hits[2];
+    const Scene* scenes[2] = {&analytic, &tess};
+    for (int k = 0; k < 2; ++k) {
+        cuda::DeviceScene d(make_view(*scenes[k]));
+        ms[k] = gpu_median_ms(runs, d.view(), d_rays, d_hits, n);
+        std::vector<Hit> h(rays.size());
+        d_hits.download(h.data(), h.size());
+        bad[k] = mismatches(make_view(*scenes[k]), rays, h);
+        hits[k] = 0;
+        for (const Hit& x : h) hits[k] += x.found();
+    }
+    std::printf("%s: %zu primitives, %zu triangles (%d segments), %zu rays, median of %d\n", prop.name, count,
+                tess.triangles.size(), segments, rays.size(), runs);
+    std::printf("primitives: %.3f ns/ray (%.1f Mrays/s), %zu hits, %zu GPU/CPU mismatches\n", 1e6 * ms[0] / n,
+                n / ms[0] / 1e3, hits[0], bad[0]);
+    std::printf("triangles:  %.3f ns/ray (%.1f Mrays/s), %zu hits, %zu GPU/CPU mismatches\n", 1e6 * ms[1] / n,
+                n / ms[1] / 1e3, hits[1], bad[1]);
+    std::printf("ratio primitives / triangles: %.3f (issue 15: at most 1.3)\n", ms[0] / ms[1]);
+    return bad[0] + bad[1] > n / 10000 ? 1 : 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "primitive_rays: %s\n", e.what());
+    return 2;
+}
