@@ -16,7 +16,9 @@ message(STATUS "gpurt: Embree oracle tests with Embree ${embree_VERSION}")
 
 # test_embree_mesh_scale.cpp: issue 4 item 4, millions of rays on the bunny and dragon
 # through the BVH; it reuses the mesh-rays rays of bench/mesh_rays_workload.hpp.
-add_executable(gpurt_oracle_tests test_embree_oracle.cpp test_embree_mesh_scale.cpp)
+# test_embree_primitives.cpp: issue 15, the format 1.3 primitives against Embree on their
+# tessellation (bench/primitives_workload.hpp), with a bound on the difference.
+add_executable(gpurt_oracle_tests test_embree_oracle.cpp test_embree_mesh_scale.cpp test_embree_primitives.cpp)
 target_link_libraries(gpurt_oracle_tests PRIVATE
   gpurt::gpurt gpurt_warnings embree tinyobjloader::tinyobjloader GTest::gtest_main)
 target_include_directories(gpurt_oracle_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_SOURCE_DIR}/bench)
