@@ -57,9 +57,10 @@ int main(int argc, char** argv) {
     }
     std::printf("primitives %zu (%zu BVH nodes)  tessellated %zu triangles at %d segments (%zu BVH nodes)\n", count,
                 analytic.bvh.nodes.size(), tess.triangles.size(), segments, tess.bvh.nodes.size());
-    std::printf("CPU %d threads, %zu rays: primitives %.1f ns/ray, triangles %.1f ns/ray, ratio %.3f; hits agree on "
-                "%.2f %% of the rays either hits\n",
-                threads, rays.size(), 1e6 * ms_a / rays.size(), 1e6 * ms_t / rays.size(), ms_a / ms_t,
-                either ? 100.0 * both / either : 100.0);
+    std::printf(
+        "CPU %d threads, %zu rays: primitives %.1f ns/ray, triangles %.1f ns/ray, ratio %.3f; hits agree on "
+        "%.2f %% of the rays either hits\n",
+        threads, rays.size(), 1e6 * ms_a / rays.size(), 1e6 * ms_t / rays.size(), ms_a / ms_t,
+        either ? 100.0 * both / either : 100.0);
     return 0;
 }

@@ -21,7 +21,9 @@ constexpr int k_csg_max_leaves = 32;
 constexpr int k_csg_max_depth = 16;
 
 /// A CSG root's leaf range, kept in param[0] (exact small integers in floats).
-GPURT_HD GPURT_INLINE std::uint32_t csg_leaf_base(const Shape& root) { return static_cast<std::uint32_t>(root.param[0].x); }
+GPURT_HD GPURT_INLINE std::uint32_t csg_leaf_base(const Shape& root) {
+    return static_cast<std::uint32_t>(root.param[0].x);
+}
 GPURT_HD GPURT_INLINE std::uint32_t csg_leaf_count(const Shape& root) {
     return static_cast<std::uint32_t>(root.param[0].y);
 }

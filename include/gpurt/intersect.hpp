@@ -218,10 +218,8 @@ GPURT_HD GPURT_INLINE float transmittance(const SceneView& scene, const Ray& ray
         traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             for (std::uint32_t i = first; i < first + count; ++i) {
                 const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
-                if (p.radius >= 0.0f)
-                    cross_prim(p.prim, p.radius > 0.0f, p.a, p.radius, p.b, p.c);
-                else
-                    through *= shape_transmittance(scene, p.prim - shape_base, ray);
+                if (p.radius >= 0.0f) cross_prim(p.prim, p.radius > 0.0f, p.a, p.radius, p.b, p.c);
+                else through *= shape_transmittance(scene, p.prim - shape_base, ray);
                 if (!(through > 0.0f)) return -1.0f;
             }
             return t_max;

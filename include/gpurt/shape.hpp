@@ -14,9 +14,9 @@
 namespace gpurt {
 
 /// Kind bits of Shape::flags.
-constexpr std::uint32_t k_shape_capped = 1u;     ///< cylinder, cone: the end discs are part of it
-constexpr std::uint32_t k_shape_csg_leaf = 2u;   ///< an operand of a CSG object: not traced alone
-constexpr std::uint32_t k_shape_flip = 4u;       ///< CSG: the leaf's normal points into the result
+constexpr std::uint32_t k_shape_capped = 1u;    ///< cylinder, cone: the end discs are part of it
+constexpr std::uint32_t k_shape_csg_leaf = 2u;  ///< an operand of a CSG object: not traced alone
+constexpr std::uint32_t k_shape_flip = 4u;      ///< CSG: the leaf's normal points into the result
 
 /// A primitive in its own frame, placed by a world-to-object affine map. The map keeps the
 /// ray parameter: the object-space ray is (M o + w) + t (M d) with the same t, so hits need no

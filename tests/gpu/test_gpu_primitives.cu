@@ -51,8 +51,7 @@ void check_scene(Scene s, const std::string& what) {
     int worst = 0;
     const double f = within1(cpu, frame, worst);
     std::printf("IMAGE %-16s frame  within1/255 %.4f %%  max %d  rays cpu %llu gpu %llu\n", what.c_str(), 100.0 * f,
-                worst, static_cast<unsigned long long>(rc.counts.total()),
-                static_cast<unsigned long long>(gc.total()));
+                worst, static_cast<unsigned long long>(rc.counts.total()), static_cast<unsigned long long>(gc.total()));
     EXPECT_GE(f, 0.999) << what << ": GPU frame against the CPU, largest difference " << worst;
     EXPECT_EQ(gc.primary, rc.counts.primary);
     EXPECT_NEAR(double(gc.total()), double(rc.counts.total()), 1e-3 * double(rc.counts.total()) + 8);

@@ -3,9 +3,10 @@
 // surface) and handed to Embree 3 as triangles; gpurt's analytic closest hit of the same random
 // rays, through its BVH, against Embree's. Bound on the difference: a chord of n segments lies
 // within the sagitta s = r (1 − cos(π/n)) of the curved surface, so where the ray meets the
-// surface at angle θ from its normal, |t_gpurt − t_embree| ≤ 2 s / cos θ (+ 1e-5 relative); rays
+// surface at angle θ from its normal, |t_gpurt − t_embree| ≤ 2 s / cos θ (+ float rounding); rays
 // within 0.1 of grazing (cos θ < 0.1), where the silhouettes legitimately differ by up to the
 // sagitta, are only counted and bounded (at most 1 % of the rays hit in one and not the other).
+// Measured when written: no hit/miss disagreement in 5 × 20,000 rays.
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/intersect.hpp"
 #include "gpurt/scene.hpp"
@@ -67,7 +68,8 @@ void check_kind(ShapeDesc d, float sagitta, std::uint32_t seed) {
                 continue;
             }
             ++compared;
-            EXPECT_LE(std::fabs(a.t - e.t), 2.0f * 1.25f * sagitta / c + 1e-5f * a.t)
+            // plus float rounding at the scene's scale (coordinates up to ~8: ulps of ~1e-6)
+            EXPECT_LE(std::fabs(a.t - e.t), 2.0f * 1.25f * sagitta / c + 1e-5f * (a.t + glm::length(o)))
                 << "kind " << d.kind << " ray " << i << " cos " << c;
         }
         std::printf("[embree-prim] kind %u: %d compared, %d grazing, %d hit/miss disagreements of %d rays\n", d.kind,
@@ -123,5 +125,6 @@ TEST(EmbreePrimitives, Torus) {
     d.n[0] = 0.6f;
     d.n[1] = 0.2f;
     // the tube at 256 steps around it, the ring at 512: the larger sagitta of the two
-    check_kind(d, (0.6f + 0.2f) * (1.0f - std::cos(3.14159265f / 512.0f)) + 0.2f * (1.0f - std::cos(3.14159265f / 256.0f)), 5);
+    check_kind(
+        d, (0.6f + 0.2f) * (1.0f - std::cos(3.14159265f / 512.0f)) + 0.2f * (1.0f - std::cos(3.14159265f / 256.0f)), 5);
 }

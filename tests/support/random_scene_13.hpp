@@ -12,8 +12,8 @@
 
 namespace random13 {
 
-using random12::Rng;
 using random12::q;
+using random12::Rng;
 
 struct Options {
     int width = 48;
@@ -27,15 +27,15 @@ inline std::string random_scene_13(std::uint64_t seed, const Options& opt = {}) 
     Rng rng(seed);
     std::string s = "scene file version 1.3\n# random scene " + std::to_string(seed) + "\n";
     s += "<Camera>\nposition: " + v3(rng.uniform(-2, 2), rng.uniform(2, 4), rng.uniform(6, 8)) +
-         "\nlook at: " + v3(rng.uniform(-0.5, 0.5), rng.uniform(0, 0.5), 0) + "\nup: 0, 1, 0\nfov: " +
-         q(rng.uniform(35, 50)) + "\n<end>\n";
+         "\nlook at: " + v3(rng.uniform(-0.5, 0.5), rng.uniform(0, 0.5), 0) +
+         "\nup: 0, 1, 0\nfov: " + q(rng.uniform(35, 50)) + "\n<end>\n";
     s += "<Screen>\nwidth: " + std::to_string(opt.width) + "\nheight: " + std::to_string(opt.height) +
-         "\ndepth: " + std::to_string(rng.int_in(2, 5)) + "\nbackground: " +
-         v3(rng.uniform(0, 0.3), rng.uniform(0, 0.3), rng.uniform(0, 0.3)) +
+         "\ndepth: " + std::to_string(rng.int_in(2, 5)) +
+         "\nbackground: " + v3(rng.uniform(0, 0.3), rng.uniform(0, 0.3), rng.uniform(0, 0.3)) +
          (rng.chance(0.5) ? "\nshadows: filtered" : "") + "\n<end>\n";
     s += "<Light>\nposition: " + v3(rng.uniform(-5, 5), rng.uniform(5, 9), rng.uniform(2, 6)) +
-         "\ncolor: 0.875, 0.875, 0.875\n<next>\nposition: " + v3(rng.uniform(-6, -2), rng.uniform(3, 6), rng.uniform(-2, 4)) +
-         "\ncolor: 0.375, 0.375, 0.4375\n<end>\n";
+         "\ncolor: 0.875, 0.875, 0.875\n<next>\nposition: " +
+         v3(rng.uniform(-6, -2), rng.uniform(3, 6), rng.uniform(-2, 4)) + "\ncolor: 0.375, 0.375, 0.4375\n<end>\n";
     // materials: 1 diffuse, 2 mirror, 3 checker floor, 4 glass (Fresnel, absorption), 5 clear glass
     s += "<Material>\nshininess: 20\nspecular: 0.375\nreflection: 0\nrefraction: 1\ntransparency: 0\n<end>\n";
     s += "<Material>\nshininess: 80\nspecular: 0.5\nreflection: 0.75\nrefraction: 1\ntransparency: 0\n<end>\n";
@@ -47,9 +47,10 @@ inline std::string random_scene_13(std::uint64_t seed, const Options& opt = {}) 
     const auto color = [&] { return v3(rng.uniform(0.2, 1), rng.uniform(0.2, 1), rng.uniform(0.2, 1)); };
     const auto material = [&] { return std::to_string(rng.int_in(1, 5) == 3 ? 1 : rng.int_in(1, 5)); };
     const auto place = [&](double spread) {
-        std::string p = "position: " + v3(rng.uniform(-spread, spread), rng.uniform(-0.5, 1), rng.uniform(-spread, spread)) +
-                        "\n";
-        if (rng.chance(0.7)) p += "rotation: " + v3(rng.uniform(-90, 90), rng.uniform(-90, 90), rng.uniform(-90, 90)) + "\n";
+        std::string p =
+            "position: " + v3(rng.uniform(-spread, spread), rng.uniform(-0.5, 1), rng.uniform(-spread, spread)) + "\n";
+        if (rng.chance(0.7))
+            p += "rotation: " + v3(rng.uniform(-90, 90), rng.uniform(-90, 90), rng.uniform(-90, 90)) + "\n";
         if (rng.chance(0.4))
             p += "scale: " + v3(rng.uniform(0.5, 1.5), rng.uniform(0.5, 1.5), rng.uniform(0.5, 1.5)) + "\n";
         return p;
@@ -69,18 +70,20 @@ inline std::string random_scene_13(std::uint64_t seed, const Options& opt = {}) 
                     "\ncapped: " + (closed || rng.chance(0.5) ? "on" : "off") + "\n";
                 break;
             case 2:
-                b = "<Cone>\nradius: " + q(rng.uniform(0.2, 0.6)) + "\ntop radius: " +
-                    q(rng.chance(0.5) ? 0.0 : rng.uniform(0.05, 0.3)) + "\nheight: " + q(rng.uniform(0.4, 1.2)) +
+                b = "<Cone>\nradius: " + q(rng.uniform(0.2, 0.6)) +
+                    "\ntop radius: " + q(rng.chance(0.5) ? 0.0 : rng.uniform(0.05, 0.3)) +
+                    "\nheight: " + q(rng.uniform(0.4, 1.2)) +
                     "\ncapped: " + (closed || rng.chance(0.5) ? "on" : "off") + "\n";
                 break;
             case 3:
-                b = "<Torus>\nmajor radius: " + q(rng.uniform(0.4, 0.7)) + "\nminor radius: " + q(rng.uniform(0.08, 0.3)) +
-                    "\n";
+                b = "<Torus>\nmajor radius: " + q(rng.uniform(0.4, 0.7)) +
+                    "\nminor radius: " + q(rng.uniform(0.08, 0.3)) + "\n";
                 break;
             case 4:
-                b = "<Sphere>\nposition: " + v3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)) +
-                    "\nradius: " + q(rng.uniform(0.2, 0.6)) + "\ncolor: " + color() + "\nmaterial: " + material() + "\n" +
-                    extra + "<end>\n";
+                b = "<Sphere>\nposition: " +
+                    v3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)) +
+                    "\nradius: " + q(rng.uniform(0.2, 0.6)) + "\ncolor: " + color() + "\nmaterial: " + material() +
+                    "\n" + extra + "<end>\n";
                 return b;  // a sphere has no transform keys
             default:
                 b = "<Disc>\nradius: " + q(rng.uniform(0.3, 0.7)) + "\ninner radius: " + q(rng.uniform(0, 0.25)) + "\n";
@@ -103,7 +106,8 @@ inline std::string random_scene_13(std::uint64_t seed, const Options& opt = {}) 
             const std::size_t at = p.find("position: ");
             if (at != std::string::npos) {
                 const std::size_t end = p.find('\n', at);
-                p = p.substr(0, at) + "position: " + v3(cx + rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.6), cz + rng.uniform(-0.3, 0.3)) +
+                p = p.substr(0, at) + "position: " +
+                    v3(cx + rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.6), cz + rng.uniform(-0.3, 0.3)) +
                     p.substr(end);
             }
             s += p;

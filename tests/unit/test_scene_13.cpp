@@ -27,9 +27,7 @@ std::string s13(const std::string& body, const std::string& version = "1.3") {
 std::string error_of(const std::string& text) {
     try {
         parse_scene_text(text, "scene.txt");
-    } catch (const InputError& e) {
-        return e.what();
-    }
+    } catch (const InputError& e) { return e.what(); }
     return "";
 }
 
@@ -143,25 +141,27 @@ TEST(Scene13, CsgIsBuiltFromNamedObjects) {
 }
 
 TEST(Scene13, CsgErrors) {
-    const std::string unknown = s13(std::string(k_dice_parts) + "<CSG>\noperation: union\noperands: cube, cub\n<end>\n");
+    const std::string unknown =
+        s13(std::string(k_dice_parts) + "<CSG>\noperation: union\noperands: cube, cub\n<end>\n");
     expect_error_at(unknown, line_of(unknown, "operands:"), "CSG operand 'cub' is not the name of an object");
     const std::string one = s13(std::string(k_dice_parts) + "<CSG>\noperation: union\noperands: cube\n<end>\n");
     expect_error_at(one, line_of(one, "operands:"), "at least 2");
     const std::string op = s13(std::string(k_dice_parts) + "<CSG>\noperation: xor\noperands: cube, pip\n<end>\n");
     expect_error_at(op, line_of(op, "operation:"), "CSG operation must be 'union', 'intersection' or 'difference'");
-    const std::string open =
-        s13("<Cylinder>\nradius: 1\nheight: 1\ncapped: off\nmaterial: 1\nname: tube\n<end>\n");
+    const std::string open = s13("<Cylinder>\nradius: 1\nheight: 1\ncapped: off\nmaterial: 1\nname: tube\n<end>\n");
     expect_error_at(open, line_of(open, "name:"), "cylinder 'tube' is named, but only closed primitives");
-    const std::string twice = s13(std::string(k_dice_parts) + "<Box>\nmin: 0, 0, 0\nmax: 1, 1, 1\nmaterial: 1\nname: cube\n<end>\n");
-    expect_error_at(twice, line_of(twice, "name: cube", 2), "box name 'cube' is already used (at line " +
-                                                                std::to_string(line_of(twice, "name: cube")) + ")");
+    const std::string twice =
+        s13(std::string(k_dice_parts) + "<Box>\nmin: 0, 0, 0\nmax: 1, 1, 1\nmaterial: 1\nname: cube\n<end>\n");
+    expect_error_at(twice, line_of(twice, "name: cube", 2),
+                    "box name 'cube' is already used (at line " + std::to_string(line_of(twice, "name: cube")) + ")");
     // 17 nested unions of two operands: one too deep, refused at the 17th <CSG>'s line
     std::string deep = "<Box>\nmin: 0, 0, 0\nmax: 1, 1, 1\nmaterial: 1\nname: n0\n<end>\n";
     for (int i = 1; i <= 17; ++i)
         deep += "<CSG>\noperation: union\noperands: n" + std::to_string(i - 1) + ", n0\nname: n" + std::to_string(i) +
                 "\n<end>\n";
     const std::string deep_text = s13(deep);
-    expect_error_at(deep_text, line_of(deep_text, "<CSG>", 17), "CSG tree is nested 17 deep, more than the limit of 16");
+    expect_error_at(deep_text, line_of(deep_text, "<CSG>", 17),
+                    "CSG tree is nested 17 deep, more than the limit of 16");
     // 16 deep is fine
     std::string ok = "<Box>\nmin: 0, 0, 0\nmax: 1, 1, 1\nmaterial: 1\nname: n0\n<end>\n";
     for (int i = 1; i <= 16; ++i)
@@ -171,12 +171,12 @@ TEST(Scene13, CsgErrors) {
 }
 
 TEST(Scene13, WriterRoundTripsBitForBit) {
-    const Scene a = parse_scene_text(
-        s13(std::string(k_all) + k_dice_parts +
-            "<CSG>\noperation: difference\noperands: cube, pip, pip2\n<end>\n"
-            "<Torus>\nmajor radius: 0.5\nminor radius: 0.1\nmaterial: 1\nname: ring\n<end>\n"
-            "<CSG>\noperation: intersection\noperands: ring, cube\n<end>\n"),
-        "scene.txt");
+    const Scene a =
+        parse_scene_text(s13(std::string(k_all) + k_dice_parts +
+                             "<CSG>\noperation: difference\noperands: cube, pip, pip2\n<end>\n"
+                             "<Torus>\nmajor radius: 0.5\nminor radius: 0.1\nmaterial: 1\nname: ring\n<end>\n"
+                             "<CSG>\noperation: intersection\noperands: ring, cube\n<end>\n"),
+                         "scene.txt");
     const std::string text = scene_to_text(a);
     EXPECT_EQ(text.rfind("scene file version 1.3\n", 0), 0u);
     const Scene b = parse_scene_text(text, "written.txt");

@@ -173,11 +173,13 @@ TEST(ShapeInside, RaysFromInside) {
     EXPECT_NEAR(hit_t(torus(1.0f, 0.25f), ray(Vec3(1, 0, 0), Vec3(0, 1, 0))), 0.25f, 1e-5);
     // along the tube's centre circle's tangent: leaves the tube at √(1.25² − 1) = 0.75
     EXPECT_NEAR(hit_t(torus(1.0f, 0.25f), ray(Vec3(1, 0, 0), Vec3(0, 0, 1))), 0.75f, 1e-5);
-    EXPECT_TRUE(shape_leaf_inside([] {
-        Shape s;
-        make_shape(torus(1.0f, 0.25f), s);
-        return s;
-    }(), Vec3(1, 0.1f, 0)));
+    EXPECT_TRUE(shape_leaf_inside(
+        [] {
+            Shape s;
+            make_shape(torus(1.0f, 0.25f), s);
+            return s;
+        }(),
+        Vec3(1, 0.1f, 0)));
 }
 
 // The torus quartic near grazing: a ray over the top of the tube (y = r) touches it, one
@@ -187,8 +189,8 @@ TEST(ShapeTorus, GrazingHoleAndFar) {
     const ShapeDesc t = torus(1.0f, 0.25f);
     EXPECT_LT(hit_t(t, ray(Vec3(-5, 0.2501f, 0), Vec3(1, 0, 0))), 0.0f);
     const float below = hit_t(t, ray(Vec3(-5, 0.2499f, 0), Vec3(1, 0, 0)));
-    EXPECT_NEAR(below, 4.0f, 0.02f);  // x ≈ −1, the top of the left tube
-    EXPECT_LT(hit_t(t, ray(Vec3(0, 5, 0), Vec3(0, -1, 0))), 0.0f);  // through the hole
+    EXPECT_NEAR(below, 4.0f, 0.02f);                                         // x ≈ −1, the top of the left tube
+    EXPECT_LT(hit_t(t, ray(Vec3(0, 5, 0), Vec3(0, -1, 0))), 0.0f);           // through the hole
     EXPECT_NEAR(hit_t(t, ray(Vec3(0, 5, 1), Vec3(0, -1, 0))), 4.75f, 1e-5);  // down onto the tube's top
     // tangent to the inner equator (ρ = 0.75) in the plane y = 0, just inside it: hits the tube
     EXPECT_GT(hit_t(t, ray(Vec3(-5, 0, 0.7499f), Vec3(1, 0, 0))), 0.0f);
@@ -252,9 +254,7 @@ TEST(Csg, Identities) {
         EXPECT_FALSE(occluded(make_view(diff), r));
         const Hit h1 = closest_hit(make_view(inter), r), h0 = closest_hit(make_view(alone), r);
         ASSERT_EQ(h1.found(), h0.found());
-        if (h0.found()) {
-            EXPECT_EQ(h1.t, h0.t);
-        }
+        if (h0.found()) { EXPECT_EQ(h1.t, h0.t); }
         const Hit h2 = closest_hit(make_view(ab), r), h3 = closest_hit(make_view(ba), r);
         ASSERT_EQ(h2.found(), h3.found());
         if (h2.found()) {
@@ -271,9 +271,9 @@ TEST(Csg, Identities) {
 // that misses the dimple meets the face.
 TEST(Csg, DifferenceDimple) {
     Scene s = one_material_scene();
-    ASSERT_EQ(add_csg(s, {box(Vec3(-1), Vec3(1)), ball(Vec3(0, 0, 1), 0.5f)},
-                      {k_csg_leaf, k_csg_leaf, k_csg_difference}),
-              nullptr);
+    ASSERT_EQ(
+        add_csg(s, {box(Vec3(-1), Vec3(1)), ball(Vec3(0, 0, 1), 0.5f)}, {k_csg_leaf, k_csg_leaf, k_csg_difference}),
+        nullptr);
     s.epsilon = scene_epsilon(s);
     const SceneView v = make_view(s);
     const Ray r = ray(Vec3(0, 0, 5), Vec3(0, 0, -1));
@@ -304,9 +304,9 @@ TEST(Csg, TransmittanceThroughShapes) {
     hole.position = Vec3(0, -2, 0);
     ASSERT_EQ(add_csg(c, {box(Vec3(-1), Vec3(1)), hole}, {k_csg_leaf, k_csg_leaf, k_csg_difference}), nullptr);
     const SceneView v = make_view(c);
-    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0, -5, 0), Vec3(0, 1, 0))), 1.0f);       // down the hole
-    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0, 0, -5), Vec3(0, 0, 1))), 0.0625f);    // across it: 4 walls
-    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0.6f, 0, -5), Vec3(0, 0, 1))), 0.25f);   // beside it
+    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0, -5, 0), Vec3(0, 1, 0))), 1.0f);      // down the hole
+    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0, 0, -5), Vec3(0, 0, 1))), 0.0625f);   // across it: 4 walls
+    EXPECT_FLOAT_EQ(transmittance(v, ray(Vec3(0.6f, 0, -5), Vec3(0, 0, 1))), 0.25f);  // beside it
     EXPECT_FALSE(occluded(v, ray(Vec3(0, -5, 0), Vec3(0, 1, 0))));
     EXPECT_TRUE(occluded(v, ray(Vec3(0.6f, 0, -5), Vec3(0, 0, 1))));
 }
@@ -356,8 +356,8 @@ TEST(ShapeBvh, SameAsBruteForce) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     for (int i = 0; i < 60; ++i) {
-        const std::uint32_t kinds[6] = {k_shape_kind_box, k_shape_kind_cylinder, k_shape_kind_cone,
-                                        k_shape_kind_disc, k_shape_kind_torus, k_shape_kind_box};
+        const std::uint32_t kinds[6] = {k_shape_kind_box,  k_shape_kind_cylinder, k_shape_kind_cone,
+                                        k_shape_kind_disc, k_shape_kind_torus,    k_shape_kind_box};
         ShapeDesc d = desc(kinds[i % 6]);
         d.v[0] = Vec3(-0.2f);
         d.v[1] = Vec3(0.2f);
@@ -371,9 +371,9 @@ TEST(ShapeBvh, SameAsBruteForce) {
         s.spheres.push_back(Sphere{Vec3(3 * u(rng), 3 * u(rng), 3 * u(rng)), 0.1f, Vec3(1), 0});
     }
     ASSERT_EQ(add_shape(s, plane(Vec3(0, 1, 0), Vec3(0, -3, 0))), nullptr);
-    ASSERT_EQ(add_csg(s, {box(Vec3(-0.3f), Vec3(0.3f)), ball(Vec3(0.3f), 0.3f)},
-                      {k_csg_leaf, k_csg_leaf, k_csg_difference}),
-              nullptr);
+    ASSERT_EQ(
+        add_csg(s, {box(Vec3(-0.3f), Vec3(0.3f)), ball(Vec3(0.3f), 0.3f)}, {k_csg_leaf, k_csg_leaf, k_csg_difference}),
+        nullptr);
     EXPECT_EQ(s.unbounded_shapes, 1u);
     EXPECT_EQ(s.top_shapes[0], 60u);
     s.epsilon = scene_epsilon(s);

@@ -146,10 +146,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             GPURT_THROW(InputError, name, line_no,
                         "unsupported scene file version " + scene_quote(vtext) +
                             ": this reader reads versions 1.0, 1.1, 1.2 and 1.3");
-        v = vtext == "1.3"   ? k_scene_v13
-            : vtext == "1.2" ? k_scene_v12
-            : vtext == "1.1" ? k_scene_v11
-                             : k_scene_v10;
+        v = vtext == "1.3" ? k_scene_v13 : vtext == "1.2" ? k_scene_v12 : vtext == "1.1" ? k_scene_v11 : k_scene_v10;
     }
     const bool v12 = version >= k_scene_v12;
     lines.comments = v12;  // SPEC §8.0: after the version line, '#' starts a comment
@@ -394,7 +391,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             rest = rest.substr(comma + 1);
         }
         if (subs.size() < 2)
-            GPURT_THROW(InputError, name, of.line, "CSG operands must name at least 2 objects, got " + scene_quote(of.text));
+            GPURT_THROW(InputError, name, of.line,
+                        "CSG operands must name at least 2 objects, got " + scene_quote(of.text));
         const std::uint32_t op = opf.text == "union"          ? k_csg_union
                                  : opf.text == "intersection" ? k_csg_intersection
                                                               : k_csg_difference;
@@ -411,7 +409,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             for (std::size_t i = lo; i < hi; ++i) level.push_back(*subs[i]);
             while (level.size() > 1) {
                 std::vector<CsgSub> up;
-                for (std::size_t i = 0; i + 1 < level.size(); i += 2) up.push_back(combine(level[i], level[i + 1], code));
+                for (std::size_t i = 0; i + 1 < level.size(); i += 2)
+                    up.push_back(combine(level[i], level[i + 1], code));
                 if (level.size() % 2) up.push_back(level.back());
                 level.swap(up);
             }
@@ -426,8 +425,8 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                             std::to_string(k_csg_max_depth));
         if (tree.leaves.size() > static_cast<std::size_t>(k_csg_max_leaves))
             GPURT_THROW(InputError, name, object_line,
-                        "CSG object has " + std::to_string(tree.leaves.size()) + " primitives, more than the limit of " +
-                            std::to_string(k_csg_max_leaves));
+                        "CSG object has " + std::to_string(tree.leaves.size()) +
+                            " primitives, more than the limit of " + std::to_string(k_csg_max_leaves));
         if (fields["name"].set) {
             const std::string key(fields["name"].text);
             const auto found = named.find(key);
@@ -665,15 +664,15 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             if (found < 0) {
                 std::vector<std::string> tags = {"<next>", "<end>"};
                 for (int k = 0; k < scene_tag_count(version); ++k) tags.emplace_back(scene_tag_spec(k).tag);
-                GPURT_THROW(InputError, name, line_no,
-                            "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(version) + ")" +
-                                (t == "<Mesh>" && version < k_scene_v11
-                                     ? std::string("; <Mesh> needs 'scene file version 1.1'")
-                                 : t == "<AreaLight>" && version < k_scene_v12
-                                     ? std::string("; <AreaLight> needs 'scene file version 1.2'")
-                                 : scene_tag_v13(t) && version < k_scene_v13
-                                     ? "; " + std::string(t) + " needs 'scene file version 1.3'"
-                                     : scene_suggestion(t, tags)));
+                GPURT_THROW(
+                    InputError, name, line_no,
+                    "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(version) + ")" +
+                        (t == "<Mesh>" && version < k_scene_v11 ? std::string("; <Mesh> needs 'scene file version 1.1'")
+                         : t == "<AreaLight>" && version < k_scene_v12
+                             ? std::string("; <AreaLight> needs 'scene file version 1.2'")
+                         : scene_tag_v13(t) && version < k_scene_v13
+                             ? "; " + std::string(t) + " needs 'scene file version 1.3'"
+                             : scene_suggestion(t, tags)));
             }
             if (tag >= 0)
                 GPURT_THROW(InputError, name, line_no,

@@ -86,7 +86,9 @@ constexpr int k_shape_common_keys = 6;
 
 /// SceneKind of a shape key.
 inline SceneKind scene_kind_of(ShapeKeyKind k) {
-    return k == ShapeKeyKind::vec3 ? SceneKind::vec3 : k == ShapeKeyKind::number ? SceneKind::number : SceneKind::on_off;
+    return k == ShapeKeyKind::vec3     ? SceneKind::vec3
+           : k == ShapeKeyKind::number ? SceneKind::number
+                                       : SceneKind::on_off;
 }
 
 /// The table entry of a 1.3 block (made from the shape table once).
@@ -106,8 +108,8 @@ inline SceneTagSpec scene_shape_tag_spec(int tag) {
     spec.noun = info.noun;
     int k = 0;
     for (int i = 0; i < info.key_count; ++i)
-        spec.keys[k++] = {info.keys[i].name, scene_kind_of(info.keys[i].kind), info.keys[i].optional, false, form_any,
-                          true};
+        spec.keys[k++] = {
+            info.keys[i].name, scene_kind_of(info.keys[i].kind), info.keys[i].optional, false, form_any, true};
     spec.keys[k++] = {"material", SceneKind::integer, false, false, form_any, true};
     spec.keys[k++] = {"color", SceneKind::vec3, true, false, form_any, true};
     spec.keys[k++] = {"position", SceneKind::vec3, true, false, form_any, true};

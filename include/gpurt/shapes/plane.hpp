@@ -33,9 +33,7 @@ struct PlaneShape {
         return true;
     }
     GPURT_HD static Vec3 normal(const Shape& s, const Vec3&) { return Vec3(s.param[0]); }
-    GPURT_HD static bool inside(const Shape& s, const Vec3& p) {
-        return glm::dot(Vec3(s.param[0]), p) < s.param[0].w;
-    }
+    GPURT_HD static bool inside(const Shape& s, const Vec3& p) { return glm::dot(Vec3(s.param[0]), p) < s.param[0].w; }
 };
 
 }  // namespace gpurt

@@ -20,13 +20,13 @@ namespace gpurt {
 
 /// X(name, Type): Type is a struct with tag, noun, key_count, keys, make, closed, bounds,
 /// hit, normal and inside (shapes/box.hpp is the model). The order is the kind number.
-#define GPURT_SHAPE_TABLE(X) \
-    X(plane, PlaneShape)     \
-    X(box, BoxShape)         \
+#define GPURT_SHAPE_TABLE(X)   \
+    X(plane, PlaneShape)       \
+    X(box, BoxShape)           \
     X(cylinder, CylinderShape) \
-    X(cone, ConeShape)       \
-    X(disc, DiscShape)       \
-    X(torus, TorusShape)     \
+    X(cone, ConeShape)         \
+    X(disc, DiscShape)         \
+    X(torus, TorusShape)       \
     X(ball, BallShape)
 
 /// Kinds with a block of their own come first (the reader's tags are made from them); a kind
@@ -35,7 +35,7 @@ enum ShapeKindId : std::uint32_t {
 #define GPURT_SHAPE_ENUM(name, Type) k_shape_kind_##name,
     GPURT_SHAPE_TABLE(GPURT_SHAPE_ENUM)
 #undef GPURT_SHAPE_ENUM
-    k_shape_kind_count,
+        k_shape_kind_count,
     k_shape_kind_csg = k_shape_kind_count,  ///< a CSG object (csg.hpp), not a row of the table
 };
 
@@ -168,8 +168,8 @@ inline const char* make_shape(const ShapeDesc& d, Shape& out) {
         double m[3];
         for (int j = 0; j < 3; ++j) m[j] = r[j][i] * inv_s;
         const double w = -(m[0] * d.position.x + m[1] * d.position.y + m[2] * d.position.z);
-        out.to_object[i] = Vec4(static_cast<float>(m[0]), static_cast<float>(m[1]), static_cast<float>(m[2]),
-                                static_cast<float>(w));
+        out.to_object[i] =
+            Vec4(static_cast<float>(m[0]), static_cast<float>(m[1]), static_cast<float>(m[2]), static_cast<float>(w));
     }
     return nullptr;
 }
@@ -197,7 +197,8 @@ inline Vec3 shape_to_world_point(const Shape& s, const Vec3& q) {
     const double det = m[0][0] * inv[0][0] + m[0][1] * inv[1][0] + m[0][2] * inv[2][0];
     const double d[3] = {q.x - w[0], q.y - w[1], q.z - w[2]};
     Vec3 p;
-    for (int i = 0; i < 3; ++i) p[i] = static_cast<float>((inv[i][0] * d[0] + inv[i][1] * d[1] + inv[i][2] * d[2]) / det);
+    for (int i = 0; i < 3; ++i)
+        p[i] = static_cast<float>((inv[i][0] * d[0] + inv[i][1] * d[1] + inv[i][2] * d[2]) / det);
     return p;
 }
 
