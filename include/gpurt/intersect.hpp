@@ -13,14 +13,6 @@ GPURT_HD GPURT_INLINE bool intersect_leaf_prim(const LeafPrim& p, const Ray& ray
     return p.radius > 0.0f ? intersect_sphere(ray, p.a, p.radius, t) : intersect_triangle(ray, w, p.a, p.b, p.c, t);
 }
 
-// On the GPU the shape tests are real calls: the sphere/triangle leaf loop keeps its registers
-// and its code size however many kinds the table holds (docs/design.md).
-#if defined(__CUDACC__)
-#define GPURT_SHAPE_CALL __noinline__
-#else
-#define GPURT_SHAPE_CALL inline
-#endif
-
 /// Nearest hit of top-level shape `index` (a primitive, or a CSG object: its first
 /// surface point, csg.hpp) with t_min < t < t_max: writes t and the shape index whose surface
 /// it is (the operand, for CSG) and returns true; false on a miss.

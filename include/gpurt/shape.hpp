@@ -13,6 +13,14 @@
 
 namespace gpurt {
 
+// On the GPU the shape tests are real calls (__noinline__): their code is there once, however
+// many places test a shape, and the sphere/triangle leaf loop does not inline it.
+#if defined(__CUDACC__)
+#define GPURT_SHAPE_CALL __noinline__
+#else
+#define GPURT_SHAPE_CALL inline
+#endif
+
 /// Kind bits of Shape::flags.
 constexpr std::uint32_t k_shape_capped = 1u;    ///< cylinder, cone: the end discs are part of it
 constexpr std::uint32_t k_shape_csg_leaf = 2u;  ///< an operand of a CSG object: not traced alone

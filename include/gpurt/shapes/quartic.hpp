@@ -9,6 +9,14 @@
 /// the host and the device alike; no recursion, fixed-size arrays.
 #include "gpurt/config.hpp"
 
+// Loops kept as loops on the GPU: unrolled, the solver's state would sit in registers that every
+// kernel reaching a shape test then reserves.
+#if defined(__CUDACC__)
+#define GPURT_NO_UNROLL _Pragma("unroll 1")
+#else
+#define GPURT_NO_UNROLL
+#endif
+
 namespace gpurt {
 
 GPURT_HD GPURT_INLINE double sqrt_d(double x) {
@@ -19,26 +27,32 @@ GPURT_HD GPURT_INLINE double sqrt_d(double x) {
 #endif
 }
 
-/// c[0] + c[1] x + ... + c[n] x^n.
-GPURT_HD GPURT_INLINE double poly_eval(const double* c, int n, double x) {
-    double v = c[n];
-    for (int i = n - 1; i >= 0; --i) v = v * x + c[i];
+/// The k-th derivative of c[0] + c[1] x + ... + c[n] x^n at x (k = 0: the value), by Horner
+/// over c[i] i!/(i−k)!: no coefficient rows are stored, so the solver's state is a handful of
+/// doubles (it runs inside the GPU's shape call, whose registers every kernel pays for).
+GPURT_HD GPURT_INLINE double poly_eval(const double* c, int n, int k, double x) {
+    double v = 0.0;
+GPURT_NO_UNROLL
+    for (int i = n; i >= k; --i) {
+        double f = c[i];
+        for (int j = 0; j < k; ++j) f *= static_cast<double>(i - j);
+        v = v * x + f;
+    }
     return v;
 }
 
-/// The root of c (degree n) in [a, b], where c(a) and c(b) differ in sign or one is 0, and c
-/// is monotone. Converges to |bracket| ≤ 1e-12 (b − a) or 64 steps.
-GPURT_HD GPURT_INLINE double poly_bracketed_root(const double* c, int n, double a, double b) {
-    double fa = poly_eval(c, n, a);
+/// The root in [a, b] of the k-th derivative of c (degree n), where it is monotone and its
+/// values at a and b differ in sign or one is 0. Converges to |bracket| ≤ 1e-12 (b − a) or 64
+/// steps.
+GPURT_HD GPURT_INLINE double poly_bracketed_root(const double* c, int n, int k, double a, double b) {
+    double fa = poly_eval(c, n, k, a);
     if (fa == 0.0) return a;
-    const double fb = poly_eval(c, n, b);
-    if (fb == 0.0) return b;
-    double dc[4];
-    for (int i = 1; i <= n; ++i) dc[i - 1] = c[i] * i;
+    if (poly_eval(c, n, k, b) == 0.0) return b;
     const double tol = 1e-12 * (b - a);
     double x = 0.5 * (a + b);
+GPURT_NO_UNROLL
     for (int it = 0; it < 64; ++it) {
-        const double f = poly_eval(c, n, x);
+        const double f = poly_eval(c, n, k, x);
         if (f == 0.0) return x;
         if ((f < 0.0) == (fa < 0.0)) {
             a = x;
@@ -47,7 +61,7 @@ GPURT_HD GPURT_INLINE double poly_bracketed_root(const double* c, int n, double 
             b = x;
         }
         if (b - a <= tol) break;
-        const double df = poly_eval(dc, n - 1, x);
+        const double df = poly_eval(c, n, k + 1, x);
         double next = df != 0.0 ? x - f / df : a;
         if (!(next > a && next < b)) next = 0.5 * (a + b);  // Newton left the bracket: bisect
         x = next;
@@ -59,34 +73,31 @@ GPURT_HD GPURT_INLINE double poly_bracketed_root(const double* c, int n, double 
 /// order; returns how many. A double root (the polynomial touches 0 at a local extremum)
 /// gives one root when the extremum is exactly 0, none when it stays on one side.
 GPURT_HD GPURT_INLINE int poly_roots_in(const double* c, int n, double lo, double hi, double* roots) {
-    // Degrees 1..n: coefficient rows of c^(n−k), k = derivative order, scaled by k!/... (kept exact).
-    double rows[5][5];
-    for (int i = 0; i <= n; ++i) rows[n][i] = c[i];
-    for (int deg = n - 1; deg >= 1; --deg)
-        for (int i = 0; i <= deg; ++i) rows[deg][i] = rows[deg + 1][i + 1] * (i + 1);
-    // Roots of the linear derivative row, then climb: the roots of row deg−1 split row deg.
-    double crit[4];
-    int ncrit = 0;
-    for (int deg = 1; deg <= n; ++deg) {
+    // From the linear (n−1)-th derivative up to c itself: the roots of the k+1-th derivative
+    // split [lo, hi] into pieces where the k-th is monotone; each sign change holds one root.
+    int count = 0;  // roots[0 .. count): those of the derivative one order up
+GPURT_NO_UNROLL
+    for (int k = n - 1; k >= 0; --k) {
         double found[4];
         int nf = 0;
         double a = lo;
-        for (int k = 0; k <= ncrit; ++k) {
-            const double b = k < ncrit ? crit[k] : hi;
-            if (b > a || (k == ncrit && b >= a)) {
-                const double fa = poly_eval(rows[deg], deg, a), fb = poly_eval(rows[deg], deg, b);
+GPURT_NO_UNROLL
+        for (int j = 0; j <= count; ++j) {
+            const double b = j < count ? roots[j] : hi;
+            if (b > a || (j == count && b >= a)) {
+                const double fa = poly_eval(c, n, k, a), fb = poly_eval(c, n, k, b);
                 if ((fa <= 0.0 && fb >= 0.0) || (fa >= 0.0 && fb <= 0.0)) {
-                    const double x = poly_bracketed_root(rows[deg], deg, a, b);
+                    const double x = poly_bracketed_root(c, n, k, a, b);
                     if (nf == 0 || x > found[nf - 1]) found[nf++] = x;  // a root on a split point once
                 }
             }
             a = b > a ? b : a;
         }
-        for (int i = 0; i < nf; ++i) crit[i] = found[i];
-        ncrit = nf;
+GPURT_NO_UNROLL
+        for (int i = 0; i < nf; ++i) roots[i] = found[i];
+        count = nf;
     }
-    for (int i = 0; i < ncrit; ++i) roots[i] = crit[i];
-    return ncrit;
+    return count;
 }
 
 }  // namespace gpurt

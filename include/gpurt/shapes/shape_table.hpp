@@ -47,7 +47,7 @@ constexpr int k_shape_block_count = 0
     ;
 
 /// Nearest crossing of a primitive (not a CSG object) with t_lo < t < t_hi, in its frame.
-GPURT_HD GPURT_INLINE bool shape_leaf_hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
+GPURT_HD GPURT_SHAPE_CALL bool shape_leaf_hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
     switch (s.kind) {
 #define GPURT_SHAPE_HIT(name, Type) \
     case k_shape_kind_##name: return Type::hit(s, r, t_lo, t_hi, t);
