@@ -140,7 +140,7 @@ std::vector<int> parse_device_numbers(const std::string& text) {
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
     CLI::App* cmd =
-        app.add_subcommand("render", "Render a scene file (format 1.0, 1.1 or 1.2) or an OBJ model to an image");
+        app.add_subcommand("render", "Render a scene file (format 1.0, 1.1, 1.2 or 1.3) or an OBJ model to an image");
     cmd->add_option("SCENE", opt.scene_path,
                     "Scene file to render (docs/scene-format.md), or an .obj model: a quick look with a default "
                     "camera, two lights and a floor")

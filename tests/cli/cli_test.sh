@@ -289,9 +289,9 @@ test_suggestions() {
 test_help_texts() {
     run render --help
     expect_rc 0
-    expect_stdout_has "format 1.0, 1.1 or 1.2" "two lights"
+    expect_stdout_has "format 1.0, 1.1, 1.2 or 1.3" "two lights"
     grep -q "camera, light and floor" stdout.txt && fail "render --help says the quick look has one light"
-    # The reader reads exactly those three versions; a 1.2 file without 1.2 features is the 1.0 image.
+    # The reader reads exactly those four versions; a 1.2 or 1.3 file without their features is the 1.0 image.
     sed 's/^scene file version 1.0$/scene file version 1.1/' "$DATA/small.txt" >v11.txt
     run render v11.txt -o v11.png --device cpu
     expect_rc 0
@@ -302,6 +302,10 @@ test_help_texts() {
     cmp -s v10.png v12.png || fail "the same file marked 1.2 renders differently from 1.0"
     sed 's/^scene file version 1.0$/scene file version 1.3/' "$DATA/small.txt" >v13.txt
     run render v13.txt -o v13.png --device cpu
+    expect_rc 0
+    cmp -s v10.png v13.png || fail "the same file marked 1.3 renders differently from 1.0"
+    sed 's/^scene file version 1.0$/scene file version 1.4/' "$DATA/small.txt" >v14.txt
+    run render v14.txt -o v14.png --device cpu
     expect_rc 2
     if [[ ${HAS_BENCH:-0} == 1 ]]; then
         run bench --help
