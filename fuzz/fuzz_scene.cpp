@@ -5,6 +5,10 @@
 // exception, a broken invariant) is a finding. docs/robustness.md says how to run it.
 // tinyobjloader is compiled here from its header (instrumented), for the <Mesh> path.
 #define TINYOBJLOADER_IMPLEMENTATION
+// tinygltf too (a <Mesh> may name a glTF file), as fuzz_gltf.cpp compiles it.
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
 #include "gpurt/io/scene_file.hpp"
 
 #include <cmath>
@@ -33,7 +37,8 @@ void check(const gpurt::Scene& s) {
     if (s.camera.width < 1 || s.camera.width > k_max_image_side) broken("width");
     if (s.camera.height < 1 || s.camera.height > k_max_image_side) broken("height");
     if (s.settings.depth < 0 || s.settings.depth > k_max_depth) broken("depth");
-    if (s.lights.size() + s.area_lights.size() > k_max_lights) broken("light count");
+    if (s.lights.size() + s.area_lights.size() + s.spot_lights.size() + s.directional_lights.size() > k_max_lights)
+        broken("light count");
     if (sample_grid_side(s.settings.samples) == 0) broken("samples");
     if (!finite3(s.settings.background) || s.settings.background.x < 0.0f || s.settings.background.y < 0.0f ||
         s.settings.background.z < 0.0f)
@@ -41,9 +46,11 @@ void check(const gpurt::Scene& s) {
     for (const AreaLight& a : s.area_lights) {
         if (a.n1 < 1 || a.n1 > k_max_area_light_side || a.n2 < 1 || a.n2 > k_max_area_light_side) broken("area samples");
         if (!finite3(a.corner) || !finite3(a.edge1) || !finite3(a.edge2) || !finite3(a.color)) broken("area light");
+        if (a.shape != k_area_rectangle && a.shape != k_area_triangle) broken("area light shape");
     }
     for (const Material& m : s.materials)
-        if (m.checker_size < 0.0f || !finite3(m.absorption) || !finite3(m.checker)) broken("material");
+        if (m.checker_size < 0.0f || !finite3(m.absorption) || !finite3(m.checker) || !finite3(m.emission))
+            broken("material");
     std::size_t texels = 0;
     for (const Texture& t : s.textures) {
         if (t.width < 1 || t.width > k_max_texture_side || t.height < 1 || t.height > k_max_texture_side)

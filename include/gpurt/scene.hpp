@@ -20,7 +20,7 @@ namespace gpurt {
 /// Limits of the scene file reader and the renderer (docs/scene-format.md).
 constexpr int k_max_image_side = 16384;
 constexpr std::uint32_t k_max_objects = 1u << 24;  ///< spheres + triangles + shapes per file
-constexpr std::uint32_t k_max_lights = 1024;  ///< point and area lights together
+constexpr std::uint32_t k_max_lights = 1024;       ///< point, area, spot and directional lights together
 constexpr std::uint32_t k_max_materials = 1u << 16;
 constexpr std::size_t k_max_scene_file_bytes = std::size_t(1) << 30;  ///< 1 GiB
 
@@ -44,6 +44,8 @@ struct Scene {
     std::vector<std::uint32_t> csg_ops;
     std::vector<std::uint32_t> top_shapes;
     std::uint32_t unbounded_shapes = 0;
+    std::vector<SpotLight> spot_lights;             ///< <SpotLight> blocks, glTF spot lights
+    std::vector<DirectionalLight> directional_lights;  ///< <DirectionalLight>, glTF directional lights
     float epsilon = 0.0f;  ///< 1e-4 × bounding-box diagonal of all primitives (SPEC §2)
     Bvh bvh;               ///< empty unless build_scene_bvh() ran: then traced through it
     /// The files the reader opened besides the scene file itself (meshes, MTL libraries),
@@ -206,6 +208,10 @@ inline SceneView make_view(const Scene& scene) {
     v.top_shape_count = static_cast<std::uint32_t>(scene.top_shapes.size());
     v.unbounded_shape_count = scene.unbounded_shapes;
     v.csg_op_count = static_cast<std::uint32_t>(scene.csg_ops.size());
+    v.spot_lights = scene.spot_lights.data();
+    v.directional_lights = scene.directional_lights.data();
+    v.spot_light_count = static_cast<std::uint32_t>(scene.spot_lights.size());
+    v.directional_light_count = static_cast<std::uint32_t>(scene.directional_lights.size());
     return v;
 }
 

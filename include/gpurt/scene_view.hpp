@@ -10,6 +10,7 @@
 #include "gpurt/material.hpp"
 #include "gpurt/shape.hpp"
 #include "gpurt/sphere.hpp"
+#include "gpurt/spot_light.hpp"
 #include "gpurt/texture.hpp"
 #include "gpurt/triangle.hpp"
 #include "gpurt/triangle_shading.hpp"
@@ -47,7 +48,24 @@ struct SceneView {
     std::uint32_t top_shape_count;
     std::uint32_t unbounded_shape_count;  ///< top_shapes[0 .. this) lie outside the BVH, tested first
     std::uint32_t csg_op_count;
+    // Spot and directional lights (spot_light.hpp; scene format 1.2, glTF); counts 0 without.
+    const SpotLight* spot_lights;
+    const DirectionalLight* directional_lights;
+    std::uint32_t spot_light_count;
+    std::uint32_t directional_light_count;
 };
 static_assert(std::is_trivially_copyable<SceneView>::value, "SceneView is passed by value to kernels");
+
+/// `scene` with its shape counts the constant 0: a kernel for a scene without format 1.3 shapes
+/// traces this view, so that (everything inlined) the shape branches fold away (intersect.hpp,
+/// has_shapes) and take the registers of the shape calls with them.
+GPURT_HD GPURT_INLINE SceneView without_shapes(const SceneView& scene) {
+    SceneView v = scene;
+    v.shape_count = 0;
+    v.top_shape_count = 0;
+    v.unbounded_shape_count = 0;
+    v.csg_op_count = 0;
+    return v;
+}
 
 }  // namespace gpurt

@@ -381,6 +381,7 @@ TEST(ShapeBvh, SameAsBruteForce) {
     build_scene_bvh(s);
     const SceneView bvh = make_view(s);
     ASSERT_GT(bvh.bvh.node_count, 0u);
+    EXPECT_EQ(bvh.bvh.host, nullptr);  // the host's wide tree holds spheres and triangles only
     int hits = 0;
     for (int i = 0; i < 5000; ++i) {
         const Ray r = ray(Vec3(6 * u(rng), 6 * u(rng), 6 * u(rng)), Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-3f));
@@ -394,4 +395,15 @@ TEST(ShapeBvh, SameAsBruteForce) {
         EXPECT_FLOAT_EQ(transmittance(brute, r), transmittance(bvh, r));
     }
     EXPECT_GT(hits, 1000);
+    // A wide tree given to such a scene anyway is passed by (intersect.hpp's has_shapes).
+    attach_wide_bvh(s.bvh);
+    const SceneView forced = make_view(s);
+    ASSERT_NE(forced.bvh.host, nullptr);
+    for (int i = 0; i < 2000; ++i) {
+        const Ray r = ray(Vec3(6 * u(rng), 6 * u(rng), 6 * u(rng)), Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-3f));
+        const Hit a = closest_hit(brute, r), b = closest_hit(forced, r);
+        ASSERT_EQ(a.found(), b.found()) << i;
+        if (a.found()) EXPECT_EQ(a.prim, b.prim) << i;
+        EXPECT_EQ(occluded(brute, r), occluded(forced, r)) << i;
+    }
 }

@@ -31,6 +31,8 @@ public:
         d_shapes_.upload(host.shapes, host.shape_count);  // every kind of shapes/shape_table.hpp in one array
         d_top_shapes_.upload(host.top_shapes, host.top_shape_count);
         d_csg_ops_.upload(host.csg_ops, host.csg_op_count);
+        d_spot_lights_.upload(host.spot_lights, host.spot_light_count);
+        d_directional_lights_.upload(host.directional_lights, host.directional_light_count);
         view_ = host;                       // counts and epsilon from the host view ...
         view_.spheres = d_spheres_.data();  // ... pointers to the device copies
         view_.triangles = d_triangles_.data();
@@ -46,6 +48,8 @@ public:
         view_.shapes = d_shapes_.data();
         view_.top_shapes = d_top_shapes_.data();
         view_.csg_ops = d_csg_ops_.data();
+        view_.spot_lights = d_spot_lights_.data();
+        view_.directional_lights = d_directional_lights_.data();
     }
 
     /// The view kernels trace; its pointers are device pointers, valid while *this lives.
@@ -56,7 +60,7 @@ public:
         return d_spheres_.bytes() + d_triangles_.bytes() + d_materials_.bytes() + d_lights_.bytes() +
                d_bvh_nodes_.bytes() + d_bvh_prims_.bytes() + d_leaf_prims_.bytes() + d_area_lights_.bytes() +
                d_triangle_shading_.bytes() + d_textures_.bytes() + d_texels_.bytes() + d_shapes_.bytes() +
-               d_top_shapes_.bytes() + d_csg_ops_.bytes();
+               d_top_shapes_.bytes() + d_csg_ops_.bytes() + d_spot_lights_.bytes() + d_directional_lights_.bytes();
     }
 
 private:
@@ -74,6 +78,8 @@ private:
     DeviceBuffer<Shape> d_shapes_;
     DeviceBuffer<std::uint32_t> d_top_shapes_;
     DeviceBuffer<std::uint32_t> d_csg_ops_;
+    DeviceBuffer<SpotLight> d_spot_lights_;
+    DeviceBuffer<DirectionalLight> d_directional_lights_;
     SceneView view_{};
 };
 

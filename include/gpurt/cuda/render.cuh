@@ -89,21 +89,21 @@ __device__ __forceinline__ unsigned warp_sum(unsigned v) { return __reduce_add_s
 /// The view a kernel traces: for UseBvh == false a copy whose bvh.node_count is the constant
 /// 0, so that (everything being inlined) the compiler drops the BVH traversal from the
 /// brute-force kernel: fewer registers and no 256-byte traversal stack. Same core code.
-template <bool UseBvh>
+template <bool UseBvh, bool Shapes>
 __device__ __forceinline__ SceneView kernel_view(const SceneView& scene) {
-    SceneView v = scene;
+    SceneView v = Shapes ? scene : without_shapes(scene);
     if (!UseBvh) v.bvh.node_count = 0;
     return v;
 }
 
 /// Renders sample out.sample of pixel (x, y) if it lies in the image (pixel.hpp's
 /// render_sample) and stores it in `out`.
-template <int Capacity, bool UseBvh>
+template <int Capacity, bool UseBvh, bool Shapes>
 __device__ __forceinline__ void shade_pixel(const SceneView& scene_in, const Camera& cam,
                                             const RenderSettings& settings, const FrameOut& out, int x, int y,
                                             RayCounts& counts) {
     if (x >= cam.width || y >= cam.height) return;
-    const SceneView scene = kernel_view<UseBvh>(scene_in);
+    const SceneView scene = kernel_view<UseBvh, Shapes>(scene_in);
     const Vec3 c = render_sample<Capacity>(scene, cam, settings, x, y, out.sample, counts);
     float* p = out.rgbf + (static_cast<std::size_t>(y) * out.pitch + x) * 3;
     p[0] = c.x;
@@ -178,15 +178,16 @@ __device__ __forceinline__ void add_block_counts(const RayCounts& counts, int ti
 /// Launched as 2-D blocks of k_block_x × k_block_y threads over the whole image. Stack
 /// capacity `Capacity` must be ≥ settings.depth + 1 (trace_tree cuts deeper trees, never
 /// overflows). `MinBlocks` > 1 asks ptxas for that many resident blocks per SM. `UseBvh`:
-/// the scene has a BVH (scene.bvh.node_count > 0); false compiles brute force only.
-template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
+/// the scene has a BVH (scene.bvh.node_count > 0); false compiles brute force only. `Shapes`:
+/// the scene has format 1.3 shapes (scene.shape_count > 0); false compiles them out.
+template <int Capacity, int MinBlocks = 1, bool UseBvh = false, bool Shapes = false>
 __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     render_kernel(const SceneView scene, const Camera cam, const RenderSettings settings, const FrameOut out,
                   unsigned long long* __restrict__ d_counts) {
     const int x = static_cast<int>(blockIdx.x) * k_block_x + static_cast<int>(threadIdx.x);
     const int y = static_cast<int>(blockIdx.y) * k_block_y + static_cast<int>(threadIdx.y);
     RayCounts counts{0, 0, 0, 0};
-    shade_pixel<Capacity, UseBvh>(scene, cam, settings, out, x, y, counts);  // no early return: all join the sums
+    shade_pixel<Capacity, UseBvh, Shapes>(scene, cam, settings, out, x, y, counts);  // no early return: all join the sums
     add_block_counts(counts, static_cast<int>(threadIdx.y) * k_block_x + static_cast<int>(threadIdx.x), d_counts);
 }
 
@@ -196,7 +197,7 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
 /// d_counts[k_tile_counter] (0 at launch) until all are taken, lane i shading pixel
 /// (i % 8, i / 8) of it, stored at its own place in the frame-sized `out`. Load balance
 /// at warp granularity.
-template <int Capacity, int MinBlocks = 1, bool UseBvh = false>
+template <int Capacity, int MinBlocks = 1, bool UseBvh = false, bool Shapes = false>
 __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     render_kernel_persistent(const SceneView scene, const Camera cam, const RenderSettings settings, const int x0,
                              const int y0, const int x1, const int y1, const FrameOut out,
@@ -213,7 +214,7 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
         if (tile >= tiles) break;  // the whole warp leaves together
         const int x = x0 + static_cast<int>(tile % tiles_x) * k_tile_x + lane % k_tile_x;
         const int y = y0 + static_cast<int>(tile / tiles_x) * k_tile_y + lane / k_tile_x;
-        if (x < x1 && y < y1) shade_pixel<Capacity, UseBvh>(scene, cam, settings, out, x, y, counts);
+        if (x < x1 && y < y1) shade_pixel<Capacity, UseBvh, Shapes>(scene, cam, settings, out, x, y, counts);
         __syncwarp();
     }
     add_block_counts(counts, tid, d_counts);
@@ -221,35 +222,35 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
 
 /// Launches render_kernel_persistent over [x0, x1) × [y0, y1): as many blocks as fit on the
 /// device at once (occupancy query), never more than the rectangle has sub-tiles for.
-template <int Capacity, int MinBlocks, bool UseBvh>
+template <int Capacity, int MinBlocks, bool UseBvh, bool Shapes = false>
 inline void launch_persistent(const SceneView& scene, const Camera& cam, const RenderSettings& settings, int x0, int y0,
                               int x1, int y1, const FrameOut& out, unsigned long long* d_counts, cudaStream_t stream) {
     int device = 0, sms = 0, per_sm = 0;
     GPURT_CUDA_CHECK(cudaGetDevice(&device));
     GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
     GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
-        &per_sm, render_kernel_persistent<Capacity, MinBlocks, UseBvh>, k_block_threads, 0));
+        &per_sm, render_kernel_persistent<Capacity, MinBlocks, UseBvh, Shapes>, k_block_threads, 0));
     const long long tiles =
         static_cast<long long>((x1 - x0 + k_tile_x - 1) / k_tile_x) * ((y1 - y0 + k_tile_y - 1) / k_tile_y);
     const long long needed = (tiles + k_block_threads / 32 - 1) / (k_block_threads / 32);
     const long long full = static_cast<long long>(sms) * (per_sm > 0 ? per_sm : 1);
     const int grid = static_cast<int>(full < needed ? full : needed);
-    render_kernel_persistent<Capacity, MinBlocks, UseBvh>
+    render_kernel_persistent<Capacity, MinBlocks, UseBvh, Shapes>
         <<<grid, k_block_threads, 0, stream>>>(scene, cam, settings, x0, y0, x1, y1, out, d_counts);
     GPURT_CUDA_CHECK_LAUNCH("render_kernel_persistent<<<...>>>");
 }
 
-template <int Capacity, int MinBlocks, bool UseBvh>
+template <int Capacity, int MinBlocks, bool UseBvh, bool Shapes = false>
 inline void launch_capacity(const SceneView& scene, const Camera& cam, const RenderSettings& settings,
                             const FrameOut& out, unsigned long long* d_counts, cudaStream_t stream, bool persistent) {
     if (persistent) {
-        launch_persistent<Capacity, MinBlocks, UseBvh>(scene, cam, settings, 0, 0, cam.width, cam.height, out, d_counts,
-                                                       stream);
+        launch_persistent<Capacity, MinBlocks, UseBvh, Shapes>(scene, cam, settings, 0, 0, cam.width, cam.height, out,
+                                                               d_counts, stream);
         return;
     }
     const dim3 block(k_block_x, k_block_y);
     const dim3 grid((cam.width + k_block_x - 1) / k_block_x, (cam.height + k_block_y - 1) / k_block_y);
-    render_kernel<Capacity, MinBlocks, UseBvh><<<grid, block, 0, stream>>>(scene, cam, settings, out, d_counts);
+    render_kernel<Capacity, MinBlocks, UseBvh, Shapes><<<grid, block, 0, stream>>>(scene, cam, settings, out, d_counts);
     GPURT_CUDA_CHECK_LAUNCH("render_kernel<<<...>>>");
 }
 
@@ -316,11 +317,19 @@ inline void with_capacity(int depth, const KernelOptions& opt, F&& f) {
     }
 }
 
-/// Calls f.template operator()<Capacity, MinBlocks, UseBvh>() for the kernel that `depth`,
-/// `bvh` (the scene has one), `large_bvh` (bvh_wants_occupancy) and `opt` select; the one
-/// switch over the instantiated kernels.
+/// Calls f.template operator()<Capacity, MinBlocks, UseBvh, Shapes>() for the kernel that
+/// `depth`, `bvh` (the scene has one), `large_bvh` (bvh_wants_occupancy), `shapes` (the scene
+/// has format 1.3 shapes) and `opt` select; the one switch over the instantiated kernels. A
+/// scene with shapes takes one of two kernels of the full stack capacity (with or without
+/// its BVH, MinBlocks 1, opt's kernel choices aside): the shape calls need their registers
+/// anyway, and every other kernel is instantiated once, without them.
 template <class F>
-inline void with_kernel(int depth, bool bvh, bool large_bvh, const KernelOptions& opt, F&& f) {
+inline void with_kernel(int depth, bool bvh, bool large_bvh, const KernelOptions& opt, F&& f, bool shapes = false) {
+    if (shapes) {
+        if (bvh) f.template operator()<k_max_depth + 1, 1, true, true>();
+        else f.template operator()<k_max_depth + 1, 1, false, true>();
+        return;
+    }
     if (bvh && (large_bvh || opt.large_bvh_kernel)) with_capacity<true, k_large_bvh_min_blocks>(depth, opt, f);
     else if (bvh) with_capacity<true, 1>(depth, opt, f);
     else with_capacity<false, 1>(depth, opt, f);
@@ -334,19 +343,19 @@ struct Launcher {
     unsigned long long* d_counts;
     cudaStream_t stream;
     bool persistent;
-    template <int C, int M, bool B>
+    template <int C, int M, bool B, bool S = false>
     void operator()() const {
-        launch_capacity<C, M, B>(scene, cam, settings, out, d_counts, stream, persistent);
+        launch_capacity<C, M, B, S>(scene, cam, settings, out, d_counts, stream, persistent);
     }
 };
 
 struct AttributeReader {
     cudaFuncAttributes* attr;
     bool persistent;
-    template <int C, int M, bool B>
+    template <int C, int M, bool B, bool S = false>
     void operator()() const {
-        if (persistent) GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel_persistent<C, M, B>));
-        else GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel<C, M, B>));
+        if (persistent) GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel_persistent<C, M, B, S>));
+        else GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel<C, M, B, S>));
     }
 };
 
@@ -392,7 +401,8 @@ inline void launch_render(const SceneView& scene, const Camera& cam, const Rende
     check_launch(settings, out);
     if (cam.width <= 0 || cam.height <= 0) GPURT_THROW(UsageError, "image size must be positive");
     detail::with_kernel(settings.depth, scene.bvh.node_count > 0, bvh_wants_occupancy(bvh_bytes(scene.bvh)), opt,
-                        detail::Launcher{scene, cam, settings, out, d_counts, stream, opt.persistent});
+                        detail::Launcher{scene, cam, settings, out, d_counts, stream, opt.persistent},
+                        has_shapes(scene));
 }
 
 /// Returns cudaSuccess when the render kernel has an image this device can run (false on a
@@ -403,13 +413,13 @@ inline cudaError_t probe_render_kernel() {
 }
 
 /// Resource use (registers, local bytes per thread) of the kernel that `depth`, the scene's
-/// BVH (only its counts are read: a host view will do; node_count 0: none) and `opt` select,
-/// as the driver reports it.
+/// BVH (only its counts are read: a host view will do; node_count 0: none), `opt` and
+/// `shapes` (the scene has format 1.3 shapes) select, as the driver reports it.
 inline cudaFuncAttributes render_kernel_attributes(int depth, const BvhView& bvh = BvhView{},
-                                                   const KernelOptions& opt = {}) {
+                                                   const KernelOptions& opt = {}, bool shapes = false) {
     cudaFuncAttributes attr{};
     detail::with_kernel(depth, bvh.node_count > 0, bvh_wants_occupancy(bvh_bytes(bvh)), opt,
-                        detail::AttributeReader{&attr, opt.persistent});
+                        detail::AttributeReader{&attr, opt.persistent}, shapes);
     return attr;
 }
 

@@ -31,9 +31,9 @@ struct RectLauncher {
     const FrameOut& out;
     unsigned long long* d_counts;
     cudaStream_t stream;
-    template <int C, int M, bool B>
+    template <int C, int M, bool B, bool S = false>
     void operator()() const {
-        launch_persistent<C, M, B>(scene, cam, settings, rect.x0, rect.y0, rect.x1, rect.y1, out, d_counts, stream);
+        launch_persistent<C, M, B, S>(scene, cam, settings, rect.x0, rect.y0, rect.x1, rect.y1, out, d_counts, stream);
     }
 };
 
@@ -53,7 +53,7 @@ inline void launch_render_rect(const SceneView& scene, const Camera& cam, const 
         GPURT_THROW(UsageError, "tile rectangle outside the frame");
     }
     detail::with_kernel(settings.depth, scene.bvh.node_count > 0, bvh_wants_occupancy(bvh_bytes(scene.bvh)), opt,
-                        detail::RectLauncher{scene, cam, settings, rect, out, d_counts, stream});
+                        detail::RectLauncher{scene, cam, settings, rect, out, d_counts, stream}, has_shapes(scene));
 }
 
 /// One worker of a device: its own stream, counters and pinned staging of one tile, so that

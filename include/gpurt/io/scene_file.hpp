@@ -12,6 +12,7 @@
 /// from the table of io/scene_keys.hpp, the file from io/read_file.hpp, meshes from io/obj.hpp.
 /// Host-only: it uses std containers and exceptions and never prints.
 #include "gpurt/error.hpp"
+#include "gpurt/io/gltf.hpp"
 #include "gpurt/io/obj.hpp"
 #include "gpurt/io/read_file.hpp"
 #include "gpurt/scene.hpp"
@@ -208,6 +209,15 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
     std::map<FileId, std::shared_ptr<const ObjMesh>> meshes;  // each OBJ file parsed once
     MtlCache mtl_cache;                                       // and each MTL file
     std::map<FileId, std::uint32_t> texture_ids;              // and each texture (its index)
+    std::map<FileId, std::shared_ptr<const GltfAsset>> gltf_assets;  // each glTF file read once
+    // The materials of `mtl: on` OBJ meshes (docs/scene-format.md, "OBJ/MTL materials") and of
+    // glTF meshes, in the order the meshes come: kept apart and appended after the file's own
+    // materials at the end (a <Material> block after a <Mesh> keeps its number); until then a
+    // triangle's material is k_mtl_pending | its index in mtl_materials. Each OBJ file's MTL
+    // materials are made once.
+    constexpr std::uint32_t k_mtl_pending = 0x80000000u;
+    std::vector<Material> mtl_materials;
+    std::map<FileId, ObjSceneMaterials> mtl_made;
     // The look-at camera (SPEC §8.0) is made at the end, when <Screen> has given the height.
     struct LookAt {
         bool set = false;
@@ -223,7 +233,7 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             GPURT_THROW(InputError, name, line,
                         std::string("the file defines more ") + header_nouns[h] + " than the limit of " +
                             std::to_string(header_limits[h]) +
-                            (h == 0 ? " (point and area lights together)" : ""));
+                            (h == 0 ? " (point, area, spot and directional lights together)" : ""));
         return defined <= header[h];
     };
 
@@ -249,6 +259,25 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         return static_cast<std::uint32_t>(f.integer - 1);
     };
 
+    // Reads the image file `path` once per file (by identity) into the scene's textures;
+    // returns its index. Throws the reader's and decoder's InputError / IoError as they come.
+    auto add_texture = [&](const std::string& path) -> std::uint32_t {
+        InputFile img(path, texture_spec());
+        scene.input_files.push_back(path);
+        const auto found = texture_ids.find(img.id());
+        if (found != texture_ids.end()) return found->second;
+        const TextureImage t = decode_texture(img.read_all(options.control), path);
+        if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, path, 0,
+                    "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
+                        " texels together (the limit)");
+        const auto index = static_cast<std::uint32_t>(scene.textures.size());
+        scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
+        scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
+        texture_ids.emplace(img.id(), index);
+        return index;
+    };
+
     // A <Mesh>'s texture (SPEC §8.5): read once per file (by identity), however it is spelled;
     // returns its index in scene.textures.
     auto load_texture = [&](const SceneField& tf) -> std::uint32_t {
@@ -257,24 +286,76 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
         const std::string where = "cannot load texture " + scene_quote(file) + ": ";
         try {
-            InputFile img(path, texture_spec());
-            scene.input_files.push_back(path);
-            const auto found = texture_ids.find(img.id());
-            if (found != texture_ids.end()) return found->second;
-            const TextureImage t = decode_texture(img.read_all(options.control), path);
-            if (scene.texels.size() + t.texels.size() > k_max_scene_texels)
-                GPURT_THROW(InputError, path, 0,
-                            "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
-                                " texels together (the limit)");
-            const auto index = static_cast<std::uint32_t>(scene.textures.size());
-            scene.textures.push_back(Texture{t.width, t.height, static_cast<std::uint32_t>(scene.texels.size()), 0});
-            scene.texels.insert(scene.texels.end(), t.texels.begin(), t.texels.end());
-            texture_ids.emplace(img.id(), index);
-            return index;
+            return add_texture(path);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, tf.line, where + e.what());
         } catch (const IoError& e) {
             GPURT_THROW(IoError, name + ":" + std::to_string(tf.line) + ": " + where + e.what());
+        }
+    };
+
+    // A <Mesh> of a glTF file (io/gltf.hpp; version 1.2): read once per file, placed by the
+    // mesh transform on top of its nodes' transforms, with its own materials, textures and lights.
+    auto place_gltf_mesh = [&](std::uint32_t material, const ObjLoadOptions& obj_opt, const std::string& path,
+                               const std::string& file) {
+        const SceneField& file_field = fields["file"];
+        if (version < k_scene_v12)
+            GPURT_THROW(InputError, name, file_field.line, "a glTF mesh needs 'scene file version 1.2'");
+        if (fields["texture"].set)
+            GPURT_THROW(InputError, name, fields["texture"].line,
+                        "mesh texture is for OBJ meshes: a glTF model brings its own textures");
+        if (fields["mtl"].set)
+            GPURT_THROW(InputError, name, fields["mtl"].line,
+                        "mesh mtl is for OBJ meshes: a glTF model brings its own materials");
+        GltfLoadOptions opt;
+        opt.transform = obj_opt.transform;
+        opt.smooth = !fields["smooth"].set || fields["smooth"].integer != 0;
+        opt.control = options.control;
+        opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.object_count());
+        opt.opened_files = &scene.input_files;
+        const std::string where = "cannot load mesh " + scene_quote(file) + ": ";
+        GltfModel model;
+        try {
+            InputFile gltf(path, detail::gltf_spec());
+            std::shared_ptr<const GltfAsset>& asset = gltf_assets[gltf.id()];
+            if (!asset)
+                asset =
+                    std::make_shared<const GltfAsset>(parse_gltf_file(gltf, path, options.control, opt.opened_files));
+            model = place_gltf(*asset, opt);
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, name, file_field.line, where + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, name + ":" + std::to_string(file_field.line) + ": " + where + e.what());
+        }
+        if (scene.texels.size() + model.texels.size() > k_max_scene_texels)
+            GPURT_THROW(InputError, name, file_field.line,
+                        where + "the textures of the scene have more than " + std::to_string(k_max_scene_texels) +
+                            " texels together (the limit)");
+        if (mtl_materials.size() + model.materials.size() > k_max_materials)
+            GPURT_THROW(InputError, name, file_field.line,
+                        where + "the glTF and MTL meshes have more materials than the limit of " +
+                            std::to_string(k_max_materials));
+        const auto pending_base = static_cast<std::uint32_t>(mtl_materials.size());
+        mtl_materials.insert(mtl_materials.end(), model.materials.begin(), model.materials.end());
+        append_gltf_to_scene(scene, model, k_mtl_pending | pending_base, material, obj_opt.color,
+                             obj_opt.override_color);
+        if (warnings)
+            for (const std::string& w : model.warnings)
+                warnings->push_back(name + ":" + std::to_string(file_field.line) + ": " + w);
+    };
+
+    // The map_Kd texture of an MTL material (`mtl: on`): read once per file like a <Mesh>'s
+    // texture; errors name the MTL file and the line of its map_Kd.
+    auto load_mtl_texture = [&](const ObjMesh::Material& o) -> std::uint32_t {
+        options.control.check();
+        const int line = static_cast<int>(std::min<unsigned long long>(o.texture_line, 1u << 30));
+        const std::string where = "cannot load texture of material '" + show_text(o.name) + "': ";
+        try {
+            return add_texture(o.texture);
+        } catch (const InputError& e) {
+            GPURT_THROW(InputError, o.library, line, where + e.what());
+        } catch (const IoError& e) {
+            GPURT_THROW(IoError, o.library + ":" + std::to_string(line) + ": " + where + e.what());
         }
     };
 
@@ -294,9 +375,13 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         if (fields["scale"].set) opt.transform.scale = fields["scale"].v[0];
         if (fields["rotation"].set) opt.transform.rotation_deg = fields["rotation"].v[0];
         opt.smooth = fields["smooth"].set && fields["smooth"].integer != 0;
-        if (fields["texture"].set) opt.texture = load_texture(fields["texture"]);
         const std::string file(file_field.text);
         const std::string path = !file.empty() && file[0] == '/' ? file : scene_folder(name) + file;
+        if (is_gltf_path(file)) {
+            place_gltf_mesh(material, opt, path, file);
+            return;
+        }
+        if (fields["texture"].set) opt.texture = load_texture(fields["texture"]);
         opt.max_triangles = k_max_objects - std::min<std::size_t>(k_max_objects, scene.object_count());
         const std::string where = "cannot load mesh " + scene_quote(file) + ": ";
         std::vector<Triangle> tris;
@@ -306,6 +391,17 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
             if (!mesh)
                 mesh = std::make_shared<const ObjMesh>(
                     parse_obj_file(obj, path, opt.max_triangles, options.control, mtl_cache, &scene.input_files));
+            if (fields["mtl"].set && fields["mtl"].integer != 0) {
+                auto made = mtl_made.find(obj.id());
+                if (made == mtl_made.end()) {
+                    ObjSceneMaterials m = add_mtl_materials(
+                        *mesh, mtl_materials, k_mtl_pending | static_cast<std::uint32_t>(mtl_materials.size()),
+                        [&](const ObjMesh::Material& o) { return load_mtl_texture(o); });
+                    made = mtl_made.emplace(obj.id(), std::move(m)).first;
+                }
+                opt.mtl = &made->second;
+                opt.emitters = &scene.area_lights;
+            }
             tris = place_obj_mesh(*mesh, opt, path, &scene.triangle_shading, 0);
         } catch (const InputError& e) {
             GPURT_THROW(InputError, name, file_field.line, where + e.what());
@@ -555,6 +651,31 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                 if (count_defined(defined_lights, 0, object_line)) scene.area_lights.push_back(a);
                 break;
             }
+            case tag_spot_light: {  // spot_light.hpp
+                SpotLight spot{};
+                spot.position = fields["position"].v[0];
+                spot.direction = scene_normalize(fields["direction"].v[0]);
+                spot.color = fields["color"].v[0];
+                const float outer = fields["angle"].number;
+                const float inner = fields["inner angle"].set ? fields["inner angle"].number : outer;
+                if (inner > outer)
+                    GPURT_THROW(InputError, name, fields["inner angle"].line,
+                                "spot light inner angle must be <= angle (the outer cone), got " +
+                                    scene_quote(fields["inner angle"].text) + " > " +
+                                    scene_quote(fields["angle"].text));
+                const double k = 3.14159265358979323846 / 180.0;
+                spot.cos_outer = static_cast<float>(std::cos(outer * k));
+                spot.cos_inner = static_cast<float>(std::cos(inner * k));
+                if (count_defined(defined_lights, 0, object_line)) scene.spot_lights.push_back(spot);
+                break;
+            }
+            case tag_directional_light: {
+                DirectionalLight sun{};
+                sun.direction = scene_normalize(fields["direction"].v[0]);
+                sun.color = fields["color"].v[0];
+                if (count_defined(defined_lights, 0, object_line)) scene.directional_lights.push_back(sun);
+                break;
+            }
             case tag_material: {
                 Material m{};
                 m.shininess = fields["shininess"].number;
@@ -668,8 +789,9 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                     InputError, name, line_no,
                     "unknown tag " + scene_quote(t) + " (expected one of: " + scene_tag_list(version) + ")" +
                         (t == "<Mesh>" && version < k_scene_v11 ? std::string("; <Mesh> needs 'scene file version 1.1'")
-                         : t == "<AreaLight>" && version < k_scene_v12
-                             ? std::string("; <AreaLight> needs 'scene file version 1.2'")
+                         : (t == "<AreaLight>" || t == "<SpotLight>" || t == "<DirectionalLight>") &&
+                                 version < k_scene_v12
+                             ? "; " + std::string(t) + " needs 'scene file version 1.2'"
                          : scene_tag_v13(t) && version < k_scene_v13
                              ? "; " + std::string(t) + " needs 'scene file version 1.3'"
                              : scene_suggestion(t, tags)));
@@ -814,6 +936,30 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
                     "the scene has " + std::to_string(scene.object_count()) +
                         " primitives (spheres + triangles, mesh triangles included), more than the limit of " +
                         std::to_string(k_max_objects));
+    {
+        // Every light counts against the limit: point, area, spot and directional lights, the
+        // triangle lights of emissive `mtl: on` faces and a glTF mesh's lights.
+        const std::size_t lights =
+            scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() + scene.directional_lights.size();
+        if (lights > k_max_lights)
+            GPURT_THROW(InputError, name, 0,
+                        "the scene has " + std::to_string(lights) +
+                            " lights (point, area, spot and directional, the triangle lights of emissive mesh faces "
+                            "and the lights of its glTF meshes together), more than the limit of " +
+                            std::to_string(k_max_lights));
+    }
+    if (!mtl_materials.empty()) {  // `mtl: on` meshes: their materials after the file's own
+        if (scene.materials.size() + mtl_materials.size() > k_max_materials)
+            GPURT_THROW(InputError, name, 0,
+                        "the scene has " + std::to_string(scene.materials.size() + mtl_materials.size()) +
+                            " materials (its own and those of its `mtl: on` and glTF meshes), more than the limit "
+                            "of " +
+                            std::to_string(k_max_materials));
+        const auto base = static_cast<std::uint32_t>(scene.materials.size());
+        scene.materials.insert(scene.materials.end(), mtl_materials.begin(), mtl_materials.end());
+        for (Triangle& t : scene.triangles)
+            if (t.material & k_mtl_pending) t.material = base + (t.material & ~k_mtl_pending);
+    }
     if (look_at.set) {  // SPEC §8.0
         const Vec3 to = look_at.look_at - look_at.position;
         const float dist = glm::length(to);

@@ -48,8 +48,8 @@ struct SceneKey {
 };
 
 /// The block types of SPEC §1 and their keys, in the order the docs list them; <Mesh> from
-/// version 1.1, <AreaLight> from 1.2; from 1.3 one block per kind of shapes/shape_table.hpp
-/// that has a tag (tag_shape_first + kind), and <CSG>.
+/// version 1.1, <AreaLight>, <SpotLight> and <DirectionalLight> from 1.2; from 1.3 one block
+/// per kind of shapes/shape_table.hpp that has a tag (tag_shape_first + kind), and <CSG>.
 enum SceneTag {
     tag_camera,
     tag_screen,
@@ -59,6 +59,8 @@ enum SceneTag {
     tag_triangle,
     tag_mesh,
     tag_area_light,
+    tag_spot_light,
+    tag_directional_light,
     tag_shape_first,
     tag_csg = tag_shape_first + k_shape_block_count,
     tag_count
@@ -176,7 +178,7 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"normals", SceneKind::vertices, true, true}}},
         {"<Mesh>",
          "mesh",
-         8,
+         9,
          {{"file", SceneKind::text},
           {"material", SceneKind::integer},
           {"color", SceneKind::vec3, true},
@@ -184,7 +186,8 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"scale", SceneKind::vec3_or_number, true},
           {"rotation", SceneKind::vec3, true},
           {"smooth", SceneKind::on_off, true, true},
-          {"texture", SceneKind::text, true, true}}},
+          {"texture", SceneKind::text, true, true},
+          {"mtl", SceneKind::on_off, true, true}}},
         {"<AreaLight>",
          "area light",
          6,
@@ -194,6 +197,15 @@ inline const SceneTagSpec& scene_tag_spec(int tag) {
           {"color", SceneKind::vec3},
           {"samples", SceneKind::integer_pair},
           {"jitter", SceneKind::on_off, true}}},
+        {"<SpotLight>",
+         "spot light",
+         5,
+         {{"position", SceneKind::vec3},
+          {"direction", SceneKind::vec3},
+          {"color", SceneKind::vec3},
+          {"angle", SceneKind::number},
+          {"inner angle", SceneKind::number, true}}},
+        {"<DirectionalLight>", "directional light", 2, {{"direction", SceneKind::vec3}, {"color", SceneKind::vec3}}},
     };
     static const auto more = [] {
         struct More {
@@ -374,6 +386,19 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
         case tag_light:
             if (key == "color") nonneg3("light color");
             break;
+        case tag_spot_light:
+        case tag_directional_light: {
+            const char* noun = tag == tag_spot_light ? "spot light" : "directional light";
+            if (key == "color") nonneg3(tag == tag_spot_light ? "spot light color" : "directional light color");
+            if (key == "direction") {
+                const Vec3& v = f.v[0];
+                if (v.x == 0.0f && v.y == 0.0f && v.z == 0.0f)
+                    ctx.fail(std::string(noun) + " direction must be a non-zero vector, got " + got);
+            }
+            if ((key == "angle" || key == "inner angle") && !(f.number >= 0.0f && f.number <= 90.0f))
+                ctx.fail("spot light " + key + " (degrees from the axis) must be in 0..90, got " + got);
+            break;
+        }
         case tag_material:
             if (key == "shininess" || key == "specular") {
                 if (f.number < 0.0f) ctx.fail("material " + key + " must be >= 0, got " + got);
@@ -398,7 +423,7 @@ inline void scene_check_field(int tag, const std::string& key, const SceneField&
                 const Vec3& v = f.v[0];
                 if (!(v.x > 0.0f && v.y > 0.0f && v.z > 0.0f)) ctx.fail("mesh scale must be > 0, got " + got);
             }
-            if (key == "file" && f.text.empty()) ctx.fail("mesh file must name an OBJ file");
+            if (key == "file" && f.text.empty()) ctx.fail("mesh file must name an OBJ or glTF file");
             if (key == "texture" && f.text.empty()) ctx.fail("mesh texture must name a PNG or JPEG file");
             break;
         case tag_csg:

@@ -8,7 +8,9 @@
 #include "gpurt/error.hpp"
 #include "gpurt/scene.hpp"
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -34,7 +36,7 @@ inline bool scene_nonzero(const Vec3& v) { return v.x != 0.0f || v.y != 0.0f || 
 inline bool scene_needs_v12(const Scene& scene) {
     const RenderSettings& r = scene.settings;
     if (r.samples != 1 || r.jitter || r.seed != 0 || scene_nonzero(r.background) || r.filtered_shadows) return true;
-    if (!scene.area_lights.empty()) return true;
+    if (!scene.area_lights.empty() || !scene.spot_lights.empty() || !scene.directional_lights.empty()) return true;
     for (const Material& m : scene.materials)
         if (m.checker_size > 0.0f || m.flags != 0 || scene_nonzero(m.absorption)) return true;
     for (const Triangle& t : scene.triangles)
@@ -121,8 +123,9 @@ inline std::string scene_shapes_text(const Scene& scene, std::size_t& objects) {
 /// uses a 1.2 feature: then version 1.2, with the <Screen> keys that differ from their
 /// defaults, <AreaLight> blocks, the material keys that are on, and `normals` of triangles
 /// with vertex normals. A triangle with texture coordinates cannot be written (a texture
-/// is a <Mesh> key, with the OBJ file's vt): UsageError. With format 1.3 primitives, version
-/// 1.3: each primitive its own block, each CSG object its operands (named) and operations.
+/// is a <Mesh> key, with the OBJ file's vt): UsageError. Nor can emission or triangle lights
+/// (they come from an OBJ's MTL materials, `mtl: on`): UsageError. With format 1.3 primitives,
+/// version 1.3: each primitive its own block, each CSG object its operands (named) and operations.
 inline std::string scene_to_text(const Scene& scene) {
     using detail::scene_float;
     using detail::scene_vec;
@@ -138,9 +141,22 @@ inline std::string scene_to_text(const Scene& scene) {
                 GPURT_THROW(UsageError, "scene_to_text: textured triangles cannot be written as a scene file (a "
                                         "texture needs its <Mesh> and OBJ file)");
         }
+    for (const AreaLight& a : scene.area_lights)
+        if (a.shape != k_area_rectangle)
+            GPURT_THROW(UsageError,
+                        "scene_to_text: triangle lights cannot be written as a scene file (they are the "
+                        "emissive faces of a <Mesh> with mtl: on)");
+    for (const Material& m : scene.materials)
+        if (emits(m))
+            GPURT_THROW(UsageError,
+                        "scene_to_text: emitting materials cannot be written as a scene file (emission "
+                        "comes from an MTL material's Ke, <Mesh> with mtl: on)");
     std::string s;
     s += v13 ? "scene file version 1.3\n" : v12 ? "scene file version 1.2\n" : "scene file version 1.0\n";
-    s += "Number of lights: " + std::to_string(scene.lights.size() + scene.area_lights.size()) + "\n";
+    s += "Number of lights: " +
+         std::to_string(scene.lights.size() + scene.area_lights.size() + scene.spot_lights.size() +
+                        scene.directional_lights.size()) +
+         "\n";
     s += "Number of objects: " + std::to_string(scene.spheres.size() + scene.triangles.size() + shape_objects) + "\n";
     s += "Number of materials: " + std::to_string(scene.materials.size()) + "\n\n";
 
@@ -170,6 +186,23 @@ inline std::string scene_to_text(const Scene& scene) {
         s += "samples: " + std::to_string(a.n1) + ", " + std::to_string(a.n2) + "\n";
         if (a.jitter) s += "jitter: on\n";
         s += "<end>\n\n";
+    }
+    for (const SpotLight& l : scene.spot_lights) {
+        const double k = 180.0 / 3.14159265358979323846;
+        s += "<SpotLight>\n";
+        s += "position: " + scene_vec(l.position) + "\n";
+        s += "direction: " + scene_vec(l.direction) + "\n";
+        s += "color: " + scene_vec(l.color) + "\n";
+        s += "angle: " + scene_float(static_cast<float>(std::acos(std::clamp(l.cos_outer, -1.0f, 1.0f)) * k)) + "\n";
+        if (l.cos_inner != l.cos_outer)
+            s +=
+                "inner angle: " + scene_float(static_cast<float>(std::acos(std::clamp(l.cos_inner, -1.0f, 1.0f)) * k)) +
+                "\n";
+        s += "<end>\n\n";
+    }
+    for (const DirectionalLight& l : scene.directional_lights) {
+        s += "<DirectionalLight>\n";
+        s += "direction: " + scene_vec(l.direction) + "\ncolor: " + scene_vec(l.color) + "\n<end>\n\n";
     }
 
     if (!scene.lights.empty()) {
