@@ -137,6 +137,8 @@ int main(int argc, char** argv) try {
     double t0 = now_ms();
     Scene scene = read_scene_file(path);
     const double read_ms = now_ms() - t0;
+    if (!scene.shapes.empty())  // its kernels are the shape-free ones (cuda/render.cuh, kernel_view)
+        GPURT_THROW(UsageError, "render_scene times scenes without format 1.3 shapes; render this one with gpurt");
     if (width > 0) {
         scene.camera.zoom *= static_cast<float>(width) / static_cast<float>(scene.camera.width);
         scene.camera.width = width;

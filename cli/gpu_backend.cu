@@ -100,10 +100,12 @@ GpuBenchResult bench_gpu(const Scene& scene, const Camera& camera, int warmup, i
     // What the render took: scene arrays, frame buffer, counters and the local memory the
     // driver reserves for the kernel's stack frames (it keeps that after the first launch).
     result.device_bytes = free_before > free_after ? free_before - free_after : 0;
-    const cudaFuncAttributes attr = gpurt::cuda::render_kernel_attributes(scene.settings.depth, scene.bvh.view(), opt);
+    const bool shapes = !scene.shapes.empty();  // the shape kernels: full stack capacity (cuda/render.cuh)
+    const cudaFuncAttributes attr =
+        gpurt::cuda::render_kernel_attributes(scene.settings.depth, scene.bvh.view(), opt, shapes);
     result.registers = attr.numRegs;
     result.local_bytes = attr.localSizeBytes;
-    result.stack_capacity = gpurt::cuda::stack_capacity_for(scene.settings.depth, opt.stack);
+    result.stack_capacity = shapes ? gpurt::k_max_depth + 1 : gpurt::cuda::stack_capacity_for(scene.settings.depth, opt.stack);
     return result;
 }
 

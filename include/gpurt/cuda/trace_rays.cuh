@@ -16,21 +16,25 @@ constexpr int k_trace_block = 128;
 
 namespace detail {
 
-template <int Unused = 0>
+/// `Shapes`: the scene has format 1.3 shapes; false traces without_shapes(scene), which
+/// compiles the shape calls (and their registers) out.
+template <bool Shapes>
 __global__ void __launch_bounds__(k_trace_block)
-    closest_hit_kernel(const SceneView scene, const Ray* __restrict__ d_rays, Hit* __restrict__ d_hits,
+    closest_hit_kernel(const SceneView scene_in, const Ray* __restrict__ d_rays, Hit* __restrict__ d_hits,
                        std::uint32_t count) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i >= count) return;
+    const SceneView scene = Shapes ? scene_in : without_shapes(scene_in);
     d_hits[i] = closest_hit(scene, load_readonly(d_rays + i));
 }
 
-template <int Unused = 0>
+template <bool Shapes>
 __global__ void __launch_bounds__(k_trace_block)
-    occluded_kernel(const SceneView scene, const Ray* __restrict__ d_rays, std::uint8_t* __restrict__ d_occluded,
+    occluded_kernel(const SceneView scene_in, const Ray* __restrict__ d_rays, std::uint8_t* __restrict__ d_occluded,
                     std::uint32_t count) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i >= count) return;
+    const SceneView scene = Shapes ? scene_in : without_shapes(scene_in);
     d_occluded[i] = occluded(scene, load_readonly(d_rays + i)) ? 1 : 0;
 }
 
@@ -40,8 +44,9 @@ __global__ void __launch_bounds__(k_trace_block)
 inline void launch_closest_hit(const SceneView& scene, const Ray* d_rays, Hit* d_hits, std::uint32_t count,
                                cudaStream_t stream = nullptr) {
     if (count == 0) return;
-    detail::closest_hit_kernel<<<(count + k_trace_block - 1) / k_trace_block, k_trace_block, 0, stream>>>(
-        scene, d_rays, d_hits, count);
+    const unsigned grid = (count + k_trace_block - 1) / k_trace_block;
+    if (has_shapes(scene)) detail::closest_hit_kernel<true><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_hits, count);
+    else detail::closest_hit_kernel<false><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_hits, count);
     GPURT_CUDA_CHECK_LAUNCH("closest_hit_kernel<<<...>>>");
 }
 
@@ -49,8 +54,10 @@ inline void launch_closest_hit(const SceneView& scene, const Ray* d_rays, Hit* d
 inline void launch_occluded(const SceneView& scene, const Ray* d_rays, std::uint8_t* d_occluded, std::uint32_t count,
                             cudaStream_t stream = nullptr) {
     if (count == 0) return;
-    detail::occluded_kernel<<<(count + k_trace_block - 1) / k_trace_block, k_trace_block, 0, stream>>>(
-        scene, d_rays, d_occluded, count);
+    const unsigned grid = (count + k_trace_block - 1) / k_trace_block;
+    if (has_shapes(scene))
+        detail::occluded_kernel<true><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_occluded, count);
+    else detail::occluded_kernel<false><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_occluded, count);
     GPURT_CUDA_CHECK_LAUNCH("occluded_kernel<<<...>>>");
 }
 
