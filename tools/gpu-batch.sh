@@ -9,8 +9,9 @@
 # bench/load_gltf (the dragon as OBJ and as glb; issue 14).
 #   here:   tools/gpu-batch.sh pack CPU_BUILD_DIR   (after gpu-suite.sh build and gpu-compare.sh pack:
 #           stages .carry/cpu and gzips the big binaries so that all fits the 64 MiB carry)
-#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S]
-#           (COMPARE_S or CPU_S 0 or absent: that part left out)
+#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S]
+#           (COMPARE_S, CPU_S or PRIMS_S 0 or absent: that part left out; PRIMS_S runs
+#           .carry/gpu/bin/gpurt_primitive_rays where it is staged)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ "${1:-}" = pack ]; then
@@ -85,9 +86,14 @@ cpu() {  # the CPU paths on this machine's cores (issue 16's SIMD target, issue 
     ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 3 --copies 2
 }
 [ "${5:-0}" -gt 0 ] && part cpu "$5" cpu
+prims() {  # issue 15: 10^5 mixed primitives against the same scene tessellated (bench/primitive_rays.cu)
+    "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" --count 100000 --segments 16 --rays 4000000 --runs 15
+}
+[ "${6:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" ] && part prims "$6" prims
 echo "==== suite summary"; cat "$OUT/suite-summary.txt"
 echo "==== features"; tail -12 "$OUT/features.log"
 echo "==== e2e"; cat "$OUT/e2e.log"
-echo "==== compare"; tail -6 "$OUT/compare.log"
+echo "==== compare"; tail -12 "$OUT/compare.log"
 echo "==== cpu"; grep -v "^\s*$" "$OUT/cpu.log" 2>/dev/null | tail -40
+echo "==== prims"; tail -12 "$OUT/prims.log" 2>/dev/null
 echo "==== parts"; cat "$OUT/parts.txt"
