@@ -11,7 +11,7 @@
 
 // Loops kept as loops on the GPU: unrolled, the solver's state would sit in registers that every
 // kernel reaching a shape test then reserves.
-#if defined(__CUDACC__)
+#if defined(__CUDA_ARCH__)  // the device pass only: the host compiler knows no such pragma
 #define GPURT_NO_UNROLL _Pragma("unroll 1")
 #else
 #define GPURT_NO_UNROLL
