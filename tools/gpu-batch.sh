@@ -24,10 +24,11 @@ if [ "${1:-}" = pack ]; then
     for lib in $(ldd "$ROOT/.carry/cpu/"gpurt_* | awk '/=>/ {print $3}' | sort -u); do
         case "$(basename "$lib")" in
             libc.so*|libm.so*|libstdc++.so*|libgcc_s.so*|libpthread.so*|libdl.so*|librt.so*|ld-linux*) ;;
-            *) echo "staging $lib"; gzip -6 -c "$lib" >"$ROOT/.carry/cpu/$(basename "$lib").gz" ;;
+            *)  # those .carry/gpu/lib has already stay there
+                [ -f "$ROOT/.carry/gpu/lib/$(basename "$lib")" ] && continue
+                echo "staging $lib"; gzip -6 -c "$lib" >"$ROOT/.carry/cpu/$(basename "$lib").gz" ;;
         esac
     done
-    gzip -6 -c "$ROOT/../shared/meshes/stanford-bunny.obj" >"$ROOT/.carry/cpu/stanford-bunny.obj.gz"
     # The big binaries travel gzipped (unpacked there, below).
     for g in "$ROOT"/.carry/gpu/bin/gpurt_gpu_tests "$ROOT"/.carry/gpu/bin/gpurt "$ROOT"/.carry/cmp/render_scene_*; do
         case "$g" in *.gz) continue ;; esac
@@ -78,9 +79,9 @@ cpu() {  # the CPU paths on this machine's cores (issue 16's SIMD target, issue 
     cd "$c" || return 1
     for f in *.gz; do [ -f "${f%.gz}" ] || gunzip -k "$f"; done
     [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
-    export LD_LIBRARY_PATH="$c"
+    export LD_LIBRARY_PATH="$c:$ROOT/.carry/gpu/lib"
     nproc
-    ./gpurt_cpu_rays stanford-bunny.obj --threads 16 --frames 5
+    ./gpurt_cpu_rays "$ROOT/scenes/meshes/stanford-bunny.obj" --threads 16 --frames 5
     ./gpurt_cpu_rays "$ROOT/.carry/cmp/dragon_vrip.obj" --threads 16 --frames 5
     ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 5
     ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 3 --copies 2
