@@ -30,7 +30,7 @@ if [ "${1:-}" = pack ]; then
         esac
     done
     # The big binaries travel gzipped (unpacked there, below).
-    for g in "$ROOT"/.carry/gpu/bin/gpurt_gpu_tests "$ROOT"/.carry/gpu/bin/gpurt "$ROOT"/.carry/cmp/render_scene_*; do
+    for g in "$ROOT"/.carry/gpu/bin/* "$ROOT"/.carry/gpu/lib/libOpenEXR* "$ROOT"/.carry/cmp/render_scene_*; do
         case "$g" in *.gz) continue ;; esac
         if [ -f "$g" ]; then gzip -6 -f "$g"; fi
     done
@@ -38,7 +38,7 @@ if [ "${1:-}" = pack ]; then
     du -sch "$ROOT"/.carry/cpu "$ROOT"/.carry/gpu "$ROOT"/.carry/cmp | tail -1
     exit 0
 fi
-for g in "$ROOT"/.carry/gpu/bin/*.gz "$ROOT"/.carry/cmp/render_scene_*.gz; do
+for g in "$ROOT"/.carry/gpu/bin/*.gz "$ROOT"/.carry/gpu/lib/*.gz "$ROOT"/.carry/cmp/render_scene_*.gz; do
     [ -f "$g" ] || continue
     [ -f "${g%.gz}" ] || { gunzip -k "$g" && chmod +x "${g%.gz}"; }
 done
