@@ -16,7 +16,7 @@ namespace gpurt {
 // On the GPU the shape tests are real calls (__noinline__): their code is there once, however
 // many places test a shape, and the sphere/triangle leaf loop does not inline it.
 #if defined(__CUDACC__)
-#define GPURT_SHAPE_CALL __noinline__
+#define GPURT_SHAPE_CALL inline __noinline__  // inline: one definition across translation units
 #else
 #define GPURT_SHAPE_CALL inline
 #endif
