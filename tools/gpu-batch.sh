@@ -9,9 +9,9 @@
 # bench/load_gltf (the dragon as OBJ and as glb; issue 14).
 #   here:   tools/gpu-batch.sh pack CPU_BUILD_DIR   (after gpu-suite.sh build and gpu-compare.sh pack:
 #           stages .carry/cpu and gzips the big binaries so that all fits the 64 MiB carry)
-#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S]
-#           (COMPARE_S, CPU_S or PRIMS_S 0 or absent: that part left out; PRIMS_S runs
-#           .carry/gpu/bin/gpurt_primitive_rays where it is staged)
+#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S GBUILD_S]
+#           (COMPARE_S, CPU_S, PRIMS_S or GBUILD_S 0 or absent: that part left out; PRIMS_S runs
+#           .carry/gpu/bin/gpurt_primitive_rays, GBUILD_S .carry/gpu/bin/gpurt_gpu_build where staged)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ "${1:-}" = pack ]; then
@@ -91,10 +91,19 @@ prims() {  # issue 15: 10^5 mixed primitives against the same scene tessellated 
     "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" --count 100000 --segments 16 --rays 4000000 --runs 15
 }
 [ "${6:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" ] && part prims "$6" prims
+gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bunny and the dragon
+    [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
+    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/scenes/meshes/stanford-bunny.obj" --runs 20
+    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
+    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --radius 8
+    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --max-leaf 1
+}
+[ "${7:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_gpu_build" ] && part gbuild "$7" gbuild
 echo "==== suite summary"; cat "$OUT/suite-summary.txt"
 echo "==== features"; tail -12 "$OUT/features.log"
 echo "==== e2e"; cat "$OUT/e2e.log"
 echo "==== compare"; tail -12 "$OUT/compare.log"
 echo "==== cpu"; grep -v "^\s*$" "$OUT/cpu.log" 2>/dev/null | tail -40
 echo "==== prims"; tail -12 "$OUT/prims.log" 2>/dev/null
+echo "==== gpu build"; cat "$OUT/gbuild.log" 2>/dev/null
 echo "==== parts"; cat "$OUT/parts.txt"

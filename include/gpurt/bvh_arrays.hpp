@@ -58,4 +58,26 @@ struct Bvh {
     }
 };
 
+/// The SAH cost of a built tree (MacDonald and Booth): the expected work of one ray through
+/// it, the area of every inner node times `traversal_cost` plus the area of every leaf times
+/// its primitives, relative to the root's area. Lower is better; comparable between builders
+/// (bench/gpu_build.cu writes it beside the build times).
+inline double bvh_sah_cost(const BvhView& bvh, double traversal_cost = 1.0) {
+    if (bvh.node_count == 0) return 0.0;
+    auto area = [](const Vec3& lo, const Vec3& hi) {
+        const Vec3 e = hi - lo;
+        return static_cast<double>(e.x) * e.y + static_cast<double>(e.y) * e.z + static_cast<double>(e.z) * e.x;
+    };
+    const BvhNode& r = bvh.nodes[0];
+    const double root = area(min_v(r.lo0, r.lo1), max_v(r.hi0, r.hi1));
+    if (!(root > 0.0)) return 0.0;
+    double sum = traversal_cost * root;
+    for (std::uint32_t k = 0; k < bvh.node_count; ++k) {
+        const BvhNode& n = bvh.nodes[k];
+        sum += n.count0 > 0 ? area(n.lo0, n.hi0) * n.count0 : traversal_cost * area(n.lo0, n.hi0);
+        sum += n.count1 > 0 ? area(n.lo1, n.hi1) * n.count1 : traversal_cost * area(n.lo1, n.hi1);
+    }
+    return sum / root;
+}
+
 }  // namespace gpurt

@@ -5,6 +5,7 @@
 /// DeviceBuffers, and the SceneView over them that kernels take by value. Needs no reader
 /// and no Scene. Host-only.
 #include "gpurt/cuda/device_buffer.hpp"
+#include "gpurt/cuda/device_bvh.hpp"
 #include "gpurt/scene_view.hpp"
 
 namespace gpurt::cuda {
@@ -50,6 +51,15 @@ public:
         view_.csg_ops = d_csg_ops_.data();
         view_.spot_lights = d_spot_lights_.data();
         view_.directional_lights = d_directional_lights_.data();
+    }
+
+    /// Traces `bvh` (made on the device, cuda/bvh_build.cuh, over this scene's spheres and
+    /// triangles) in place of the uploaded one; the scene keeps it.
+    void adopt_bvh(DeviceBvh&& bvh) {
+        view_.bvh = bvh.view();
+        d_bvh_nodes_ = std::move(bvh.nodes);
+        d_bvh_prims_ = std::move(bvh.prim_order);
+        d_leaf_prims_ = std::move(bvh.leaf_prims);
     }
 
     /// The view kernels trace; its pointers are device pointers, valid while *this lives.

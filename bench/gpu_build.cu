@@ -1,0 +1,190 @@
+// gpu_build: the BVH built on the GPU (cuda/bvh_build.cuh, PLOC) against the host's binned-SAH
+// build (cpu/bvh_builder.hpp) on one mesh (issue 16, part 1): build times (the GPU's by CUDA
+// events, per stage, the median of --runs builds after 2 warm-ups; the host's the median of 5
+// on all cores), SAH cost and node memory of both trees, and the mesh-rays workload of
+// shared/bench/PEERS.md (primary, shadow, reflection rays) traced on the GPU through each tree.
+//
+//   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--threads N]
+#include "gpurt/cpu/bvh_builder.hpp"
+#include "gpurt/cuda/bvh_build.cuh"
+#include "gpurt/cuda/device_scene.hpp"
+#include "gpurt/cuda/trace_rays.cuh"
+#include "gpurt/io/obj.hpp"
+#include "gpurt/scene.hpp"
+
+#include "bench_util.hpp"
+#include "mesh_rays_workload.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+
+// No `using namespace gpurt`: its `cuda` would make CUB's `cuda::std` in nvcc's generated stubs ambiguous.
+using gpurt::build_scene_bvh;
+using gpurt::Bvh;
+using gpurt::bvh_sah_cost;
+using gpurt::BvhBuildOptions;
+using gpurt::BvhNode;
+using gpurt::closest_hit;
+using gpurt::Hit;
+using gpurt::load_obj;
+using gpurt::make_view;
+using gpurt::Material;
+using gpurt::PlocOptions;
+using gpurt::Ray;
+using gpurt::Scene;
+using gpurt::SceneView;
+using namespace gpurt::bench;
+
+namespace {
+
+double gpu_median_ms(int runs, const std::function<void()>& launch) {
+    for (int i = 0; i < 3; ++i) launch();
+    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
+    cudaEvent_t a, b;
+    GPURT_CUDA_CHECK(cudaEventCreate(&a));
+    GPURT_CUDA_CHECK(cudaEventCreate(&b));
+    std::vector<double> times;
+    for (int i = 0; i < runs; ++i) {
+        GPURT_CUDA_CHECK(cudaEventRecord(a));
+        launch();
+        GPURT_CUDA_CHECK(cudaEventRecord(b));
+        GPURT_CUDA_CHECK(cudaEventSynchronize(b));
+        float ms = 0.0f;
+        GPURT_CUDA_CHECK(cudaEventElapsedTime(&ms, a, b));
+        times.push_back(ms);
+    }
+    cudaEventDestroy(a);
+    cudaEventDestroy(b);
+    return median(times);
+}
+
+/// Median ms of closest-hit (or occluded) launches over `rays` through `scene`'s tree.
+double trace_ms(const SceneView& scene, const std::vector<Ray>& rays, bool shadow, int runs) {
+    gpurt::cuda::DeviceBuffer<Ray> d_rays;
+    d_rays.upload(rays.data(), rays.size());
+    const auto n = static_cast<std::uint32_t>(rays.size());
+    if (shadow) {
+        gpurt::cuda::DeviceBuffer<std::uint8_t> d_occ(rays.size());
+        return gpu_median_ms(runs, [&] { gpurt::cuda::launch_occluded(scene, d_rays.data(), d_occ.data(), n); });
+    }
+    gpurt::cuda::DeviceBuffer<Hit> d_hits(rays.size());
+    return gpu_median_ms(runs, [&] { gpurt::cuda::launch_closest_hit(scene, d_rays.data(), d_hits.data(), n); });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: gpu_build MESH.obj [--runs N] [--radius R] [--max-leaf N] [--threads N]\n");
+        return 2;
+    }
+    const std::string mesh_path = argv[1];
+    int runs = 20, threads = hardware_threads();
+    PlocOptions popt;
+    for (int i = 2; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
+        if (a == "--runs") runs = std::atoi(next().c_str());
+        else if (a == "--radius") popt.radius = std::atoi(next().c_str());
+        else if (a == "--max-leaf") popt.max_leaf_size = std::atoi(next().c_str());
+        else if (a == "--threads") threads = std::atoi(next().c_str());
+        else {
+            std::fprintf(stderr, "gpu_build: unknown option %s\n", a.c_str());
+            return 2;
+        }
+    }
+
+    Scene scene;
+    scene.triangles = load_obj(mesh_path);
+    scene.materials.push_back(Material{1.0f, 0.0f, 0.0f, 1.0f, 0.0f});
+
+    // The host's binned-SAH build on all cores, median of 5 (its tree is the one traced today).
+    std::vector<double> host_builds;
+    BvhBuildOptions bopt;
+    bopt.threads = threads;
+    bopt.host_wide = false;
+    for (int i = 0; i < 5; ++i) {
+        const double t0 = now_ms();
+        build_scene_bvh(scene, bopt);
+        host_builds.push_back(now_ms() - t0);
+    }
+    const double host_build_ms = median(host_builds);
+
+    cudaDeviceProp prop{};
+    GPURT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
+    gpurt::cuda::DeviceScene host_tree(make_view(scene));  // the host tree uploaded
+    Scene bare = scene;
+    bare.bvh = Bvh{};
+    gpurt::cuda::DeviceScene gpu_tree(make_view(bare));  // the same arrays, no tree: the GPU builds it
+
+    // GPU builds: the first (scratch allocated), then warm ones.
+    gpurt::cuda::DeviceBvhBuilder builder(popt);
+    double t0 = now_ms();
+    gpurt::cuda::DeviceBvh first = builder.build(gpu_tree.view());
+    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
+    const double first_ms = now_ms() - t0;
+    first = gpurt::cuda::DeviceBvh{};
+    for (int i = 0; i < 2; ++i) builder.build(gpu_tree.view());
+    std::vector<double> total, codes, sort, cluster, layout, wall;
+    gpurt::cuda::GpuBvhBuildTimes tm;
+    for (int i = 0; i < runs; ++i) {
+        t0 = now_ms();
+        gpurt::cuda::DeviceBvh b = builder.build(gpu_tree.view(), &tm);
+        wall.push_back(now_ms() - t0);
+        total.push_back(tm.total_ms);
+        codes.push_back(tm.codes_ms);
+        sort.push_back(tm.sort_ms);
+        cluster.push_back(tm.cluster_ms);
+        layout.push_back(tm.layout_ms);
+    }
+    gpu_tree.adopt_bvh(builder.build(gpu_tree.view()));
+    const Bvh gpu_host_copy = [&] {
+        gpurt::cuda::DeviceBvhBuilder again(popt);
+        return again.build(gpu_tree.view()).download();
+    }();
+    const double sah_host = bvh_sah_cost(scene.bvh.view()), sah_gpu = bvh_sah_cost(gpu_host_copy.view());
+    const double node_mb_host = (scene.bvh.nodes.size() * sizeof(BvhNode)) / 1e6;
+    const double node_mb_gpu = (gpu_host_copy.nodes.size() * sizeof(BvhNode)) / 1e6;
+
+    // Mesh-rays through both trees.
+    const SceneView host_view = make_view(scene);
+    const MeshRaysSetup setup = mesh_rays_setup(scene.triangles);
+    const std::vector<Ray> primary = primary_rays(setup);
+    std::vector<Hit> hits(primary.size());
+    parallel_chunks(primary.size(), threads, 1024, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) hits[i] = closest_hit(host_view, primary[i]);
+    });
+    std::vector<Ray> shadow, reflection;
+    secondary_rays(setup, scene.triangles, primary, hits, shadow, reflection);
+    const std::vector<Ray>* sets[3] = {&primary, &shadow, &reflection};
+    const char* kinds[3] = {"primary", "shadow", "reflection"};
+
+    std::printf("gpu_build on %s: %zu triangles; GPU %s (%d SMs); host %d threads\n", mesh_path.c_str(),
+                scene.triangles.size(), prop.name, prop.multiProcessorCount, threads);
+    std::printf("host binned SAH: build %.1f ms (median of 5), SAH cost %.2f, %zu nodes (%.1f MB), depth %d\n",
+                host_build_ms, sah_host, scene.bvh.nodes.size(), node_mb_host, scene.bvh.depth);
+    std::printf(
+        "GPU PLOC r=%d, leaves <= %d: build %.3f ms (events, median of %d; wall %.3f ms; first build with scratch %.1f "
+        "ms), %d rounds\n",
+        popt.radius, popt.max_leaf_size, median(total), runs, median(wall), first_ms, tm.rounds);
+    std::printf("  stages: codes %.3f, sort %.3f, clustering %.3f, layout %.3f ms\n", median(codes), median(sort),
+                median(cluster), median(layout));
+    std::printf("  SAH cost %.2f (%.3f x host), %zu nodes (%.1f MB, %.2f x host), depth %d\n", sah_gpu,
+                sah_gpu / sah_host, gpu_host_copy.nodes.size(), node_mb_gpu, node_mb_gpu / node_mb_host,
+                gpu_host_copy.depth);
+    std::printf("%-11s %10s %12s %12s %12s %12s %8s\n", "kind", "rays", "host_ms", "gpu_tree_ms", "host_Mray/s",
+                "gpu_Mray/s", "ratio");
+    for (int k = 0; k < 3; ++k) {
+        const double h = trace_ms(host_tree.view(), *sets[k], k == 1, runs);
+        const double g = trace_ms(gpu_tree.view(), *sets[k], k == 1, runs);
+        const double n = static_cast<double>(sets[k]->size());
+        std::printf("%-11s %10zu %12.3f %12.3f %12.1f %12.1f %8.3f\n", kinds[k], sets[k]->size(), h, g, n / (h * 1e3),
+                    n / (g * 1e3), h / g);
+    }
+    return 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "gpu_build: %s\n", e.what());
+    return 1;
+}

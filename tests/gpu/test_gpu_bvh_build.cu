@@ -1,0 +1,189 @@
+// The GPU BVH builder (cuda/bvh_build.cuh, issue 16): the tree it makes on the device is the
+// host reference's (cpu/ploc_builder.hpp) node for node, and traced on the device it finds
+// the hits of the host's binned-SAH tree.
+#include "gpu_harness.cuh"
+
+#include "gpurt/cpu/bvh_builder.hpp"
+#include "gpurt/cpu/ploc_builder.hpp"
+#include "gpurt/cuda/bvh_build.cuh"
+#include "gpurt/cuda/device_scene.hpp"
+#include "gpurt/cuda/trace_rays.cuh"
+#include "gpurt/io/obj.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+namespace {
+
+using gpurt::Sphere;
+using gpurt::Triangle;
+using gpurt::Vec3;
+
+struct Prims {
+    std::vector<Sphere> spheres;
+    std::vector<Triangle> triangles;
+    std::vector<gpurt::Material> materials{gpurt::Material{}};
+    gpurt::SceneView view() const {
+        gpurt::SceneView v{};
+        v.spheres = spheres.data();
+        v.sphere_count = static_cast<std::uint32_t>(spheres.size());
+        v.triangles = triangles.data();
+        v.triangle_count = static_cast<std::uint32_t>(triangles.size());
+        v.materials = materials.data();
+        v.material_count = 1;
+        v.epsilon = 1e-4f;
+        return v;
+    }
+};
+
+Prims random_prims(std::size_t spheres, std::size_t triangles, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f), d(-0.02f, 0.02f), r(0.002f, 0.02f);
+    Prims p;
+    for (std::size_t i = 0; i < spheres; ++i)
+        p.spheres.push_back(Sphere{Vec3(u(rng), u(rng), u(rng)), r(rng), Vec3(1), 0});
+    for (std::size_t i = 0; i < triangles; ++i) {
+        Triangle t{};
+        if (i % 53 == 7) {
+            t = p.triangles.back();
+        } else {
+            const Vec3 c(u(rng), u(rng), u(rng));
+            t.a = c + Vec3(d(rng), d(rng), d(rng));
+            t.b = c + Vec3(d(rng), d(rng), d(rng));
+            t.c = c + Vec3(d(rng), d(rng), d(rng));
+        }
+        p.triangles.push_back(t);
+    }
+    return p;
+}
+
+/// The device tree against the host reference, array for array and byte for byte.
+void expect_same_tree(const Prims& p, int radius, int max_leaf = 8) {
+    gpurt::PlocOptions opt;
+    opt.radius = radius;
+    opt.max_leaf_size = max_leaf;
+    const gpurt::Bvh want = gpurt::build_bvh_ploc(p.view(), opt);
+    gpurt::cuda::DeviceScene ds(p.view());
+    gpurt::cuda::DeviceBvhBuilder builder(opt);
+    const gpurt::Bvh got = builder.build(ds.view()).download();
+    ASSERT_EQ(got.nodes.size(), want.nodes.size());
+    ASSERT_EQ(got.prim_order.size(), want.prim_order.size());
+    EXPECT_EQ(got.depth, want.depth);
+    for (std::size_t k = 0; k < want.nodes.size(); ++k)
+        ASSERT_EQ(std::memcmp(&got.nodes[k], &want.nodes[k], sizeof(gpurt::BvhNode)), 0) << "node " << k;
+    for (std::size_t s = 0; s < want.prim_order.size(); ++s) {
+        ASSERT_EQ(got.prim_order[s], want.prim_order[s]) << "leaf slot " << s;
+        ASSERT_EQ(std::memcmp(&got.leaf_prims[s], &want.leaf_prims[s], sizeof(gpurt::LeafPrim)), 0) << "slot " << s;
+    }
+}
+
+}  // namespace
+
+TEST(GpuBvhBuild, SameTreeAsTheHostReference) {
+    GPURT_REQUIRE_GPU();
+    expect_same_tree(random_prims(400, 3600, 21), gpurt::k_ploc_radius);
+    expect_same_tree(random_prims(0, 20000, 22), 4, 1);
+    expect_same_tree(random_prims(3000, 0, 23), 32, 4);
+    expect_same_tree(random_prims(100, 900, 24), 16, 64);
+}
+
+TEST(GpuBvhBuild, SameTreeOfTheBunny) {
+    GPURT_REQUIRE_GPU();
+    Prims p;
+    p.triangles = gpurt::load_obj(gpurt::gputest::source_dir() + "/scenes/meshes/stanford-bunny.obj");
+    ASSERT_GT(p.triangles.size(), 60000u);
+    expect_same_tree(p, gpurt::k_ploc_radius);
+    expect_same_tree(p, gpurt::k_ploc_radius, 1);
+}
+
+TEST(GpuBvhBuild, OneTwoIdenticalAndNoPrimitives) {
+    GPURT_REQUIRE_GPU();
+    expect_same_tree(random_prims(1, 0, 1), 16);
+    expect_same_tree(random_prims(0, 2, 2), 16);
+    Prims same = random_prims(0, 1, 3);
+    same.triangles.resize(5000, same.triangles[0]);
+    expect_same_tree(same, 16);
+    expect_same_tree(same, 16, 1);
+    Prims none;
+    gpurt::cuda::DeviceScene ds(none.view());
+    EXPECT_EQ(gpurt::cuda::DeviceBvhBuilder().build(ds.view()).view().node_count, 0u);
+}
+
+TEST(GpuBvhBuild, RefusesShapes) {
+    GPURT_REQUIRE_GPU();
+    const Prims p = random_prims(0, 10, 4);
+    gpurt::cuda::DeviceScene ds(p.view());
+    gpurt::SceneView v = ds.view();
+    v.top_shape_count = 1;
+    EXPECT_THROW(gpurt::cuda::DeviceBvhBuilder().build(v), gpurt::UsageError);
+}
+
+TEST(GpuBvhBuild, TracedOnTheDeviceItFindsTheHitsOfTheHostTree) {
+    GPURT_REQUIRE_GPU();
+    Prims p = random_prims(500, 30000, 31);
+    gpurt::Scene host;  // the host's binned-SAH tree over the same primitives
+    host.spheres = p.spheres;
+    host.triangles = p.triangles;
+    host.materials = p.materials;
+    gpurt::build_scene_bvh(host);
+    const gpurt::SceneView hv = gpurt::make_view(host);
+    gpurt::cuda::DeviceScene ds(p.view());  // no BVH uploaded: the device builds it
+    ds.adopt_bvh(gpurt::cuda::DeviceBvhBuilder().build(ds.view()));
+    ASSERT_GT(ds.view().bvh.node_count, 1000u);  // collapsed: fewer nodes than primitives - 1
+    ASSERT_LT(ds.view().bvh.node_count, p.spheres.size() + p.triangles.size() - 1);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
+    std::vector<gpurt::Ray> rays;
+    while (rays.size() < 50000) {
+        const Vec3 o(u(rng), u(rng), u(rng)), to(u(rng), u(rng), u(rng));
+        if (glm::length(to - o) < 1e-3f) continue;
+        rays.push_back(gpurt::Ray{o, 0.0f, glm::normalize(to - o), 10.0f});
+    }
+    gpurt::cuda::DeviceBuffer<gpurt::Ray> d_rays;
+    d_rays.upload(rays.data(), rays.size());
+    gpurt::cuda::DeviceBuffer<gpurt::Hit> d_hits(rays.size());
+    gpurt::cuda::DeviceBuffer<std::uint8_t> d_occ(rays.size());
+    const auto n = static_cast<std::uint32_t>(rays.size());
+    gpurt::cuda::launch_closest_hit(ds.view(), d_rays.data(), d_hits.data(), n);
+    gpurt::cuda::launch_occluded(ds.view(), d_rays.data(), d_occ.data(), n);
+    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
+    std::vector<gpurt::Hit> hits(rays.size());
+    std::vector<std::uint8_t> occ(rays.size());
+    d_hits.download(hits.data(), hits.size());
+    d_occ.download(occ.data(), occ.size());
+    // Copies of a triangle tie in distance, and which copy wins depends on the visiting order
+    // of each tree: hits are compared by whether and where (t), not by primitive.
+    std::size_t found = 0, hit_diff = 0, t_diff = 0, occ_diff = 0;
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const gpurt::Hit h = gpurt::closest_hit(hv, rays[i]);
+        found += h.found();
+        hit_diff += h.found() != hits[i].found();
+        t_diff += h.found() && hits[i].found() && std::fabs(h.t - hits[i].t) > 1e-5f * h.t;
+        occ_diff += gpurt::occluded(hv, rays[i]) != (occ[i] != 0);
+    }
+    std::printf(
+        "TRIANGLE gpu-built tree: %zu rays, %zu hits; against the host tree %zu differ in hit, %zu in t, %zu in "
+        "occlusion\n",
+        rays.size(), found, hit_diff, t_diff, occ_diff);
+    EXPECT_GT(found, 10000u);
+    EXPECT_EQ(hit_diff, 0u);
+    EXPECT_EQ(t_diff, 0u);
+    EXPECT_EQ(occ_diff, 0u);
+}
+
+TEST(GpuBvhBuild, OneBuilderKeepsItsScratchAcrossScenes) {
+    GPURT_REQUIRE_GPU();
+    gpurt::cuda::DeviceBvhBuilder builder;  // scratch sized by the first, larger scene, then reused
+    for (std::size_t tris : {9000u, 700u, 12000u, 3u}) {
+        const Prims p = random_prims(tris / 10, tris, static_cast<unsigned>(tris));
+        gpurt::cuda::DeviceScene ds(p.view());
+        const gpurt::Bvh got = builder.build(ds.view()).download();
+        const gpurt::Bvh want = gpurt::build_bvh_ploc(p.view());
+        SCOPED_TRACE(tris);
+        ASSERT_EQ(got.nodes.size(), want.nodes.size());
+        EXPECT_EQ(std::memcmp(got.nodes.data(), want.nodes.data(), want.nodes.size() * sizeof(gpurt::BvhNode)), 0);
+        EXPECT_EQ(got.prim_order, want.prim_order);
+    }
+}

@@ -1,0 +1,279 @@
+// The PLOC builder's host reference (cpu/ploc_builder.hpp, the steps of ploc.hpp): the tree
+// structure the traversal relies on, the same hits as brute force, an SAH cost near the
+// binned-SAH builder's, and the edge cases. tests/gpu/test_gpu_bvh_build.cu checks that the
+// GPU builder makes this very tree.
+#include "gpurt/cpu/bvh_builder.hpp"
+#include "gpurt/cpu/ploc_builder.hpp"
+#include "gpurt/intersect.hpp"
+#include "gpurt/io/obj.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace {
+
+using gpurt::Sphere;
+using gpurt::Triangle;
+using gpurt::Vec3;
+
+struct Prims {
+    std::vector<Sphere> spheres;
+    std::vector<Triangle> triangles;
+    gpurt::SceneView view() const {
+        gpurt::SceneView v{};
+        v.spheres = spheres.data();
+        v.sphere_count = static_cast<std::uint32_t>(spheres.size());
+        v.triangles = triangles.data();
+        v.triangle_count = static_cast<std::uint32_t>(triangles.size());
+        v.epsilon = 1e-4f;
+        return v;
+    }
+};
+
+/// Small random spheres and triangles in the unit cube; every 53rd triangle a copy of the
+/// one before (equal Morton codes and boxes: the ties of the sort and of the search).
+Prims random_prims(std::size_t spheres, std::size_t triangles, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f), d(-0.02f, 0.02f), r(0.002f, 0.02f);
+    Prims p;
+    for (std::size_t i = 0; i < spheres; ++i)
+        p.spheres.push_back(Sphere{Vec3(u(rng), u(rng), u(rng)), r(rng), Vec3(1), 0});
+    for (std::size_t i = 0; i < triangles; ++i) {
+        Triangle t{};
+        if (i % 53 == 7) {
+            t = p.triangles.back();
+        } else {
+            const Vec3 c(u(rng), u(rng), u(rng));
+            t.a = c + Vec3(d(rng), d(rng), d(rng));
+            t.b = c + Vec3(d(rng), d(rng), d(rng));
+            t.c = c + Vec3(d(rng), d(rng), d(rng));
+        }
+        p.triangles.push_back(t);
+    }
+    return p;
+}
+
+bool inside(const gpurt::Aabb& outer, const gpurt::Aabb& b) {
+    return b.lo.x >= outer.lo.x && b.lo.y >= outer.lo.y && b.lo.z >= outer.lo.z && b.hi.x <= outer.hi.x &&
+           b.hi.y <= outer.hi.y && b.hi.z <= outer.hi.z;
+}
+
+/// Every node reached once from the root, every primitive in exactly one leaf, leaf boxes
+/// holding their primitive, inner boxes holding their children's, leaf records matching the
+/// scene, and the depth the tree reports.
+void check_tree(const gpurt::Bvh& bvh, const gpurt::SceneView& scene, std::uint32_t max_leaf = 8) {
+    const std::uint32_t n = gpurt::ploc_prim_count(scene);
+    ASSERT_EQ(bvh.prim_order.size(), n);
+    ASSERT_EQ(bvh.leaf_prims.size(), n);
+    std::size_t leaves = 0;
+    if (n == 0) return;
+    std::vector<int> node_seen(bvh.nodes.size(), 0), slot_seen(n, 0), prim_seen(n, 0);
+    struct Entry {
+        std::int32_t node;
+        int depth;
+    };
+    std::vector<Entry> stack{{0, 1}};
+    int depth = 0;
+    while (!stack.empty()) {
+        const Entry e = stack.back();
+        stack.pop_back();
+        ASSERT_GE(e.node, 0);
+        ASSERT_LT(static_cast<std::size_t>(e.node), bvh.nodes.size());
+        ++node_seen[static_cast<std::size_t>(e.node)];
+        depth = std::max(depth, e.depth);
+        const gpurt::BvhNode& nd = bvh.nodes[static_cast<std::size_t>(e.node)];
+        const gpurt::Aabb box[2] = {{nd.lo0, nd.hi0}, {nd.lo1, nd.hi1}};
+        const std::int32_t index[2] = {nd.index0, nd.index1};
+        const std::uint32_t count[2] = {nd.count0, nd.count1};
+        for (int c = 0; c < 2; ++c) {
+            if (count[c] == 0) {
+                const gpurt::BvhNode& ch = bvh.nodes[static_cast<std::size_t>(index[c])];
+                EXPECT_TRUE(inside(box[c], {ch.lo0, ch.hi0}) && inside(box[c], {ch.lo1, ch.hi1}))
+                    << "node " << index[c] << " sticks out of its parent's box";
+                stack.push_back(Entry{index[c], e.depth + 1});
+                continue;
+            }
+            ASSERT_LE(count[c], max_leaf);
+            const auto first = static_cast<std::uint32_t>(index[c]);
+            ASSERT_LE(first + count[c], n);
+            leaves += 1;
+            for (std::uint32_t slot = first; slot < first + count[c]; ++slot) {
+                if (n > 1) ++slot_seen[slot];
+                const std::uint32_t p = bvh.prim_order[slot];
+                ASSERT_LT(p, n);
+                EXPECT_TRUE(inside(box[c], gpurt::ploc_prim_box(scene, p))) << "leaf box misses primitive " << p;
+                const gpurt::LeafPrim want = gpurt::ploc_leaf_prim(scene, p);
+                EXPECT_EQ(std::memcmp(&want, &bvh.leaf_prims[slot], sizeof want), 0) << "leaf record of slot " << slot;
+            }
+        }
+    }
+    for (std::size_t k = 0; k < node_seen.size(); ++k) EXPECT_EQ(node_seen[k], 1) << "node " << k;
+    if (n > 1) {
+        for (std::uint32_t s = 0; s < n; ++s) EXPECT_EQ(slot_seen[s], 1) << "leaf slot " << s;
+    }
+    for (std::uint32_t s = 0; s < n; ++s) ++prim_seen[bvh.prim_order[s]];
+    for (std::uint32_t p = 0; p < n; ++p) EXPECT_EQ(prim_seen[p], 1) << "primitive " << p;
+    EXPECT_EQ(bvh.depth, depth);
+    if (n > 1) {
+        EXPECT_EQ(leaves, bvh.nodes.size() + 1);  // a binary tree: one leaf more than nodes
+    }
+}
+
+/// Random rays through the cube: closest hit and occlusion through `bvh` against brute force.
+void expect_brute_force_hits(const gpurt::Bvh& bvh, const gpurt::SceneView& scene, unsigned seed, int min_hits) {
+    gpurt::SceneView with = scene, without = scene;
+    with.bvh = bvh.view();
+    with.bvh.host = nullptr;  // the binary traversal, as the GPU runs it
+    without.bvh = gpurt::BvhView{};
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
+    int hits = 0;
+    for (int i = 0; i < 3000; ++i) {
+        const Vec3 o(u(rng), u(rng), u(rng)), to(u(rng), u(rng), u(rng));
+        if (glm::length(to - o) < 1e-3f) continue;
+        const gpurt::Ray ray{o, 0.0f, glm::normalize(to - o), 10.0f};
+        const gpurt::Hit a = gpurt::closest_hit(with, ray), b = gpurt::closest_hit(without, ray);
+        ASSERT_EQ(a.prim, b.prim) << "ray " << i;
+        if (a.found()) {
+            EXPECT_EQ(a.t, b.t) << "ray " << i;
+            ++hits;
+        }
+        ASSERT_EQ(gpurt::occluded(with, ray), gpurt::occluded(without, ray)) << "ray " << i;
+    }
+    EXPECT_GT(hits, min_hits);  // the rays do meet the primitives
+}
+
+}  // namespace
+
+TEST(Ploc, TreeOfSpheresAndTrianglesIsCompleteAndHitsAsBruteForce) {
+    const Prims p = random_prims(300, 2700, 5);
+    const gpurt::Bvh bvh = gpurt::build_bvh_ploc(p.view());
+    check_tree(bvh, p.view());
+    expect_brute_force_hits(bvh, p.view(), 9, 300);
+}
+
+TEST(Ploc, EveryRadiusMakesAValidTree) {
+    const Prims p = random_prims(50, 950, 11);
+    for (int radius : {1, 2, 7, 64}) {
+        gpurt::PlocOptions opt;
+        opt.radius = radius;
+        const gpurt::Bvh bvh = gpurt::build_bvh_ploc(p.view(), opt);
+        SCOPED_TRACE(radius);
+        check_tree(bvh, p.view());
+        expect_brute_force_hits(bvh, p.view(), 3, 150);
+    }
+}
+
+TEST(Ploc, OneTwoAndIdenticalPrimitives) {
+    Prims one = random_prims(1, 0, 1);
+    gpurt::Bvh b1 = gpurt::build_bvh_ploc(one.view());
+    check_tree(b1, one.view());
+    EXPECT_EQ(b1.nodes[0].count0, 1u);
+    EXPECT_EQ(b1.nodes[0].count1, 1u);  // the same leaf twice, as cpu/bvh_builder.hpp makes it
+    Prims two = random_prims(0, 2, 2);
+    check_tree(gpurt::build_bvh_ploc(two.view()), two.view());
+    // 500 copies of one triangle: one Morton code, one box, every distance equal.
+    Prims same = random_prims(0, 1, 3);
+    same.triangles.resize(500, same.triangles[0]);
+    gpurt::PlocOptions single;
+    single.max_leaf_size = 1;
+    const gpurt::Bvh bs = gpurt::build_bvh_ploc(same.view(), single);
+    check_tree(bs, same.view(), 1);
+    EXPECT_EQ(bs.depth, 9);  // ties pair up neighbours: a balanced tree (2^9 >= 500), not a list
+    // Collapsed into leaves of 8 (a leaf of equal boxes always costs less than its node):
+    // 63 leaves under a balanced tree of depth 6.
+    const gpurt::Bvh b8 = gpurt::build_bvh_ploc(same.view());
+    check_tree(b8, same.view(), 8);
+    EXPECT_EQ(b8.depth, 6);
+    EXPECT_EQ(b8.nodes.size(), 62u);
+    Prims none;
+    EXPECT_TRUE(gpurt::build_bvh_ploc(none.view()).nodes.empty());
+}
+
+TEST(Ploc, RefusesShapesAndOptionsOutOfRange) {
+    Prims p = random_prims(0, 10, 4);
+    gpurt::PlocOptions opt;
+    opt.radius = 0;
+    EXPECT_THROW(gpurt::build_bvh_ploc(p.view(), opt), gpurt::UsageError);
+    opt.radius = 257;
+    EXPECT_THROW(gpurt::build_bvh_ploc(p.view(), opt), gpurt::UsageError);
+    opt = gpurt::PlocOptions{};
+    for (int leaf : {0, 65}) {
+        opt.max_leaf_size = leaf;
+        EXPECT_THROW(gpurt::build_bvh_ploc(p.view(), opt), gpurt::UsageError);
+    }
+    opt = gpurt::PlocOptions{};
+    for (float c : {0.0f, -1.0f, std::nanf(""), gpurt::infinity_f()}) {
+        opt.traversal_cost = c;
+        EXPECT_THROW(gpurt::build_bvh_ploc(p.view(), opt), gpurt::UsageError);
+    }
+    gpurt::SceneView v = p.view();
+    v.top_shape_count = 1;
+    EXPECT_THROW(gpurt::build_bvh_ploc(v), gpurt::UsageError);
+}
+
+TEST(Ploc, SahCostOfTheBunnyNearTheBinnedSahTree) {
+    Prims p;
+    p.triangles = gpurt::load_obj(std::string(GPURT_SOURCE_DIR) + "/scenes/meshes/stanford-bunny.obj");
+    ASSERT_GT(p.triangles.size(), 60000u);
+    // One primitive a leaf on both sides: the trees' own quality, like for like.
+    gpurt::PlocOptions single;
+    single.max_leaf_size = 1;
+    const gpurt::Bvh ploc1 = gpurt::build_bvh_ploc(p.view(), single);
+    check_tree(ploc1, p.view(), 1);
+    EXPECT_EQ(ploc1.nodes.size(), p.triangles.size() - 1);
+    gpurt::BvhBuildOptions bopt;
+    bopt.max_leaf_size = 1;
+    bopt.host_wide = false;
+    const gpurt::Bvh sah1 = gpurt::build_bvh(p.view(), bopt);
+    // As each builder makes it by default (leaves of up to 8).
+    const gpurt::Bvh ploc8 = gpurt::build_bvh_ploc(p.view());
+    check_tree(ploc8, p.view(), 8);
+    bopt.max_leaf_size = 8;
+    const gpurt::Bvh sah8 = gpurt::build_bvh(p.view(), bopt);
+    const double c1 = gpurt::bvh_sah_cost(ploc1.view()), s1 = gpurt::bvh_sah_cost(sah1.view());
+    const double c8 = gpurt::bvh_sah_cost(ploc8.view()), s8 = gpurt::bvh_sah_cost(sah8.view());
+    std::printf(
+        "SAH cost, one primitive a leaf: PLOC %.2f, binned SAH %.2f (ratio %.3f); leaves of up to 8: PLOC %.2f "
+        "(%zu nodes, depth %d), binned SAH %.2f (%zu nodes, depth %d), ratio %.3f\n",
+        c1, s1, c1 / s1, c8, ploc8.nodes.size(), ploc8.depth, s8, sah8.nodes.size(), sah8.depth, c8 / s8);
+    EXPECT_GT(s1, 1.0);
+    EXPECT_LT(c1 / s1, 1.15);  // PLOC's trees near those of a top-down SAH build (the paper: a few %)
+    EXPECT_LT(c8 / s8, 1.15);
+    EXPECT_LT(c8, c1);                                           // the collapse lowers the cost it decides by
+    EXPECT_LT(ploc8.nodes.size(), ploc1.nodes.size() * 6 / 10);  // the binned SAH tree's cost model keeps about as many
+    EXPECT_LE(ploc8.depth, 48);
+}
+
+TEST(Ploc, CollapsedTreesOfEveryLeafSizeHitAsBruteForce) {
+    const Prims p = random_prims(200, 1800, 13);
+    std::size_t last_nodes = 0;
+    for (int leaf : {1, 2, 4, 8, 64}) {
+        gpurt::PlocOptions opt;
+        opt.max_leaf_size = leaf;
+        const gpurt::Bvh bvh = gpurt::build_bvh_ploc(p.view(), opt);
+        SCOPED_TRACE(leaf);
+        check_tree(bvh, p.view(), static_cast<std::uint32_t>(leaf));
+        expect_brute_force_hits(bvh, p.view(), 17, 200);
+        if (leaf == 1) { EXPECT_EQ(bvh.nodes.size(), 1999u); }
+        if (last_nodes > 0) {
+            EXPECT_LE(bvh.nodes.size(), last_nodes);  // larger leaves, fewer nodes
+        }
+        last_nodes = bvh.nodes.size();
+    }
+}
+
+TEST(Ploc, SahCostCountsNodesAndLeavesByArea) {
+    // Two unit cubes side by side: root box 2x1x1 (half area 5), leaves half area 3 each.
+    Prims p;
+    Triangle a{}, b{};
+    a.a = Vec3(0, 0, 0), a.b = Vec3(1, 1, 0), a.c = Vec3(1, 0, 1);
+    b.a = Vec3(1, 0, 0), b.b = Vec3(2, 1, 0), b.c = Vec3(2, 0, 1);
+    p.triangles = {a, b};
+    const gpurt::Bvh bvh = gpurt::build_bvh_ploc(p.view());
+    EXPECT_DOUBLE_EQ(gpurt::bvh_sah_cost(bvh.view()), (5.0 + 3.0 + 3.0) / 5.0);
+    EXPECT_DOUBLE_EQ(gpurt::bvh_sah_cost(bvh.view(), 2.0), (10.0 + 3.0 + 3.0) / 5.0);
+}
