@@ -6,6 +6,7 @@
 //
 //   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--threads N]
 #include "gpurt/cpu/bvh_builder.hpp"
+#include "gpurt/cpu/cwbvh_builder.hpp"
 #include "gpurt/cuda/bvh_build.cuh"
 #include "gpurt/cuda/device_scene.hpp"
 #include "gpurt/cuda/trace_rays.cuh"
@@ -15,6 +16,7 @@
 #include "bench_util.hpp"
 #include "mesh_rays_workload.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -27,6 +29,9 @@ using gpurt::bvh_sah_cost;
 using gpurt::BvhBuildOptions;
 using gpurt::BvhNode;
 using gpurt::closest_hit;
+using gpurt::Cwbvh;
+using gpurt::CwbvhNode;
+using gpurt::CwbvhView;
 using gpurt::Hit;
 using gpurt::load_obj;
 using gpurt::make_view;
@@ -71,6 +76,35 @@ double trace_ms(const SceneView& scene, const std::vector<Ray>& rays, bool shado
     }
     gpurt::cuda::DeviceBuffer<Hit> d_hits(rays.size());
     return gpu_median_ms(runs, [&] { gpurt::cuda::launch_closest_hit(scene, d_rays.data(), d_hits.data(), n); });
+}
+
+/// The same through a compressed wide BVH; `mismatch` counts rays whose answer differs from
+/// `ref` (hit or not, and t beyond 1e-5 relative; occlusion for shadow rays).
+double trace_wide_ms(const CwbvhView& bvh, const std::vector<Ray>& rays, bool shadow, int runs,
+                     const std::vector<Hit>& ref_hits, const std::vector<std::uint8_t>& ref_occ,
+                     std::size_t& mismatch) {
+    gpurt::cuda::DeviceBuffer<Ray> d_rays;
+    d_rays.upload(rays.data(), rays.size());
+    const auto n = static_cast<std::uint32_t>(rays.size());
+    mismatch = 0;
+    if (shadow) {
+        gpurt::cuda::DeviceBuffer<std::uint8_t> d_occ(rays.size());
+        const double ms =
+            gpu_median_ms(runs, [&] { gpurt::cuda::launch_occluded_cwbvh(bvh, d_rays.data(), d_occ.data(), n); });
+        std::vector<std::uint8_t> occ(rays.size());
+        d_occ.download(occ.data(), occ.size());
+        for (std::size_t i = 0; i < occ.size(); ++i) mismatch += occ[i] != ref_occ[i];
+        return ms;
+    }
+    gpurt::cuda::DeviceBuffer<Hit> d_hits(rays.size());
+    const double ms =
+        gpu_median_ms(runs, [&] { gpurt::cuda::launch_closest_hit_cwbvh(bvh, d_rays.data(), d_hits.data(), n); });
+    std::vector<Hit> hits(rays.size());
+    d_hits.download(hits.data(), hits.size());
+    for (std::size_t i = 0; i < hits.size(); ++i)
+        mismatch += hits[i].found() != ref_hits[i].found() ||
+                    (hits[i].found() && std::fabs(hits[i].t - ref_hits[i].t) > 1e-5f * ref_hits[i].t);
+    return ms;
 }
 
 }  // namespace
@@ -148,7 +182,15 @@ int main(int argc, char** argv) try {
     const double node_mb_host = (scene.bvh.nodes.size() * sizeof(BvhNode)) / 1e6;
     const double node_mb_gpu = (gpu_host_copy.nodes.size() * sizeof(BvhNode)) / 1e6;
 
-    // Mesh-rays through both trees.
+    // The compressed wide trees (cwbvh.hpp), made on the host from each binary tree.
+    t0 = now_ms();
+    const Cwbvh wide_host = gpurt::build_cwbvh(scene.bvh);
+    const double wide_build_ms = now_ms() - t0;
+    const Cwbvh wide_ploc = gpurt::build_cwbvh(gpu_host_copy);
+    const gpurt::cuda::DeviceCwbvh d_wide_host(wide_host), d_wide_ploc(wide_ploc);
+    const double wide_mb = wide_host.nodes.size() * sizeof(CwbvhNode) / 1e6;
+
+    // Mesh-rays through every tree.
     const SceneView host_view = make_view(scene);
     const MeshRaysSetup setup = mesh_rays_setup(scene.triangles);
     const std::vector<Ray> primary = primary_rays(setup);
@@ -174,14 +216,32 @@ int main(int argc, char** argv) try {
     std::printf("  SAH cost %.2f (%.3f x host), %zu nodes (%.1f MB, %.2f x host), depth %d\n", sah_gpu,
                 sah_gpu / sah_host, gpu_host_copy.nodes.size(), node_mb_gpu, node_mb_gpu / node_mb_host,
                 gpu_host_copy.depth);
-    std::printf("%-11s %10s %12s %12s %12s %12s %8s\n", "kind", "rays", "host_ms", "gpu_tree_ms", "host_Mray/s",
-                "gpu_Mray/s", "ratio");
+    std::printf(
+        "compressed wide BVH from the host tree: built in %.1f ms on the host (one thread), %zu nodes (%.1f MB, "
+        "%.2f x the binary nodes' bytes), depth %d; from the PLOC tree: %zu nodes, depth %d\n",
+        wide_build_ms, wide_host.nodes.size(), wide_mb, wide_mb / node_mb_host, wide_host.depth, wide_ploc.nodes.size(),
+        wide_ploc.depth);
+    std::printf("Mrays/s on the GPU; x: against the host's binary tree; mismatch: rays whose answer differs from it\n");
+    std::printf("%-11s %9s %10s %10s %7s %10s %7s %10s %7s %9s\n", "kind", "rays", "binary", "ploc", "x", "wide", "x",
+                "wide_ploc", "x", "mismatch");
     for (int k = 0; k < 3; ++k) {
-        const double h = trace_ms(host_tree.view(), *sets[k], k == 1, runs);
-        const double g = trace_ms(gpu_tree.view(), *sets[k], k == 1, runs);
-        const double n = static_cast<double>(sets[k]->size());
-        std::printf("%-11s %10zu %12.3f %12.3f %12.1f %12.1f %8.3f\n", kinds[k], sets[k]->size(), h, g, n / (h * 1e3),
-                    n / (g * 1e3), h / g);
+        const std::vector<Ray>& rays = *sets[k];
+        std::vector<Hit> ref_hits(k == 1 ? 0 : rays.size());
+        std::vector<std::uint8_t> ref_occ(k == 1 ? rays.size() : 0);
+        parallel_chunks(rays.size(), threads, 1024, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                if (k == 1) ref_occ[i] = gpurt::occluded(host_view, rays[i]) ? 1 : 0;
+                else ref_hits[i] = closest_hit(host_view, rays[i]);
+            }
+        });
+        const double h = trace_ms(host_tree.view(), rays, k == 1, runs);
+        const double g = trace_ms(gpu_tree.view(), rays, k == 1, runs);
+        std::size_t mis_w = 0, mis_wp = 0;
+        const double w = trace_wide_ms(d_wide_host.view(), rays, k == 1, runs, ref_hits, ref_occ, mis_w);
+        const double wp = trace_wide_ms(d_wide_ploc.view(), rays, k == 1, runs, ref_hits, ref_occ, mis_wp);
+        const double n = static_cast<double>(rays.size());
+        std::printf("%-11s %9zu %10.1f %10.1f %7.3f %10.1f %7.3f %10.1f %7.3f %4zu/%-4zu\n", kinds[k], rays.size(),
+                    n / (h * 1e3), n / (g * 1e3), h / g, n / (w * 1e3), h / w, n / (wp * 1e3), h / wp, mis_w, mis_wp);
     }
     return 0;
 } catch (const std::exception& e) {

@@ -1,9 +1,11 @@
 // The GPU BVH builder (cuda/bvh_build.cuh, issue 16): the tree it makes on the device is the
 // host reference's (cpu/ploc_builder.hpp) node for node, and traced on the device it finds
-// the hits of the host's binned-SAH tree.
+// the hits of the host's binned-SAH tree. The compressed wide BVH (cwbvh.hpp) traced on the
+// device finds the hits of its host traversal.
 #include "gpu_harness.cuh"
 
 #include "gpurt/cpu/bvh_builder.hpp"
+#include "gpurt/cpu/cwbvh_builder.hpp"
 #include "gpurt/cpu/ploc_builder.hpp"
 #include "gpurt/cuda/bvh_build.cuh"
 #include "gpurt/cuda/device_scene.hpp"
@@ -185,5 +187,54 @@ TEST(GpuBvhBuild, OneBuilderKeepsItsScratchAcrossScenes) {
         ASSERT_EQ(got.nodes.size(), want.nodes.size());
         EXPECT_EQ(std::memcmp(got.nodes.data(), want.nodes.data(), want.nodes.size() * sizeof(gpurt::BvhNode)), 0);
         EXPECT_EQ(got.prim_order, want.prim_order);
+    }
+}
+
+TEST(GpuCwbvh, TracedOnTheDeviceItFindsTheHitsOfTheHostTraversal) {
+    GPURT_REQUIRE_GPU();
+    const Prims p = random_prims(500, 30000, 51);
+    gpurt::BvhBuildOptions opt;
+    opt.host_wide = false;
+    const gpurt::Bvh binary = gpurt::build_bvh(p.view(), opt);
+    {
+        const gpurt::Bvh* tree = &binary;
+        const gpurt::Cwbvh wide = gpurt::build_cwbvh(*tree);
+        const gpurt::cuda::DeviceCwbvh d_wide(wide);
+        std::mt19937 rng(8);
+        std::uniform_real_distribution<float> u(-0.2f, 1.2f);
+        std::vector<gpurt::Ray> rays;
+        while (rays.size() < 50000) {
+            const Vec3 o(u(rng), u(rng), u(rng)), to(u(rng), u(rng), u(rng));
+            if (glm::length(to - o) < 1e-3f) continue;
+            rays.push_back(gpurt::Ray{o, 0.0f, glm::normalize(to - o), 10.0f});
+        }
+        gpurt::cuda::DeviceBuffer<gpurt::Ray> d_rays;
+        d_rays.upload(rays.data(), rays.size());
+        gpurt::cuda::DeviceBuffer<gpurt::Hit> d_hits(rays.size());
+        gpurt::cuda::DeviceBuffer<std::uint8_t> d_occ(rays.size());
+        const auto n = static_cast<std::uint32_t>(rays.size());
+        gpurt::cuda::launch_closest_hit_cwbvh(d_wide.view(), d_rays.data(), d_hits.data(), n);
+        gpurt::cuda::launch_occluded_cwbvh(d_wide.view(), d_rays.data(), d_occ.data(), n);
+        GPURT_CUDA_CHECK(cudaDeviceSynchronize());
+        std::vector<gpurt::Hit> hits(rays.size());
+        std::vector<std::uint8_t> occ(rays.size());
+        d_hits.download(hits.data(), hits.size());
+        d_occ.download(occ.data(), occ.size());
+        std::size_t found = 0, hit_diff = 0, t_diff = 0, occ_diff = 0;
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            const gpurt::Hit h = gpurt::closest_hit_cwbvh(wide.view(), rays[i]);
+            found += h.found();
+            hit_diff += h.found() != hits[i].found();
+            t_diff += h.found() && hits[i].found() && std::fabs(h.t - hits[i].t) > 1e-5f * h.t;
+            occ_diff += gpurt::occluded_cwbvh(wide.view(), rays[i]) != (occ[i] != 0);
+        }
+        std::printf(
+            "TRIANGLE wide tree on the GPU: %zu rays, %zu hits; against the host traversal %zu differ in hit, %zu "
+            "in t, %zu in occlusion\n",
+            rays.size(), found, hit_diff, t_diff, occ_diff);
+        EXPECT_GT(found, 10000u);
+        EXPECT_EQ(hit_diff, 0u);
+        EXPECT_EQ(t_diff, 0u);
+        EXPECT_EQ(occ_diff, 0u);
     }
 }

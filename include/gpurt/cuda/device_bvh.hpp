@@ -2,8 +2,10 @@
 /// \file cuda/device_bvh.hpp
 /// A BVH that lives on the device only (made there by cuda/bvh_build.cuh): the arrays of
 /// bvh_arrays.hpp's Bvh in DeviceBuffers, its device view, and a host copy for tests and
-/// for a CPU that wants the same tree. Host-only; DeviceScene::adopt_bvh traces it.
+/// for a CPU that wants the same tree (DeviceScene::adopt_bvh traces it); and a compressed
+/// wide BVH uploaded (DeviceCwbvh). Host-only.
 #include "gpurt/bvh_arrays.hpp"
+#include "gpurt/cpu/cwbvh_builder.hpp"
 #include "gpurt/cuda/device_buffer.hpp"
 
 namespace gpurt::cuda {
@@ -40,6 +42,23 @@ struct DeviceBvh {
 
     /// Device bytes the tree uses (the kept nodes, the leaf order and records).
     std::size_t bytes() const { return node_count * sizeof(BvhNode) + prim_order.bytes() + leaf_prims.bytes(); }
+};
+
+/// A compressed wide BVH (cpu/cwbvh_builder.hpp) uploaded; cuda/trace_rays.cuh traces it.
+struct DeviceCwbvh {
+    DeviceBuffer<CwbvhNode> nodes;
+    DeviceBuffer<LeafPrim> prims;
+
+    DeviceCwbvh() = default;
+    explicit DeviceCwbvh(const Cwbvh& host) {
+        nodes.upload(host.nodes.data(), host.nodes.size());
+        prims.upload(host.prims.data(), host.prims.size());
+    }
+    CwbvhView view() const {
+        return CwbvhView{nodes.data(), prims.data(), static_cast<std::uint32_t>(nodes.size()),
+                         static_cast<std::uint32_t>(prims.size())};
+    }
+    std::size_t bytes() const { return nodes.bytes() + prims.bytes(); }
 };
 
 }  // namespace gpurt::cuda

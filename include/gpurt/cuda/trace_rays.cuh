@@ -5,6 +5,7 @@
 /// occluded as the renderer. This is the "mesh-rays" workload of shared/bench/PEERS.md and
 /// the API for programs that make their own rays. Needs nvcc; include from a .cu file.
 #include "gpurt/cuda/check.hpp"
+#include "gpurt/cwbvh.hpp"
 #include "gpurt/intersect.hpp"
 #include "gpurt/load.hpp"
 
@@ -38,6 +39,22 @@ __global__ void __launch_bounds__(k_trace_block)
     d_occluded[i] = occluded(scene, load_readonly(d_rays + i)) ? 1 : 0;
 }
 
+__global__ void __launch_bounds__(k_trace_block)
+    closest_hit_cwbvh_kernel(const CwbvhView bvh, const Ray* __restrict__ d_rays, Hit* __restrict__ d_hits,
+                             std::uint32_t count) {
+    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= count) return;
+    d_hits[i] = closest_hit_cwbvh(bvh, load_readonly(d_rays + i));
+}
+
+__global__ void __launch_bounds__(k_trace_block)
+    occluded_cwbvh_kernel(const CwbvhView bvh, const Ray* __restrict__ d_rays, std::uint8_t* __restrict__ d_occluded,
+                          std::uint32_t count) {
+    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= count) return;
+    d_occluded[i] = occluded_cwbvh(bvh, load_readonly(d_rays + i)) ? 1 : 0;
+}
+
 }  // namespace detail
 
 /// Nearest hit of each of `count` device rays into `d_hits` (asynchronous on `stream`).
@@ -45,7 +62,8 @@ inline void launch_closest_hit(const SceneView& scene, const Ray* d_rays, Hit* d
                                cudaStream_t stream = nullptr) {
     if (count == 0) return;
     const unsigned grid = (count + k_trace_block - 1) / k_trace_block;
-    if (has_shapes(scene)) detail::closest_hit_kernel<true><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_hits, count);
+    if (has_shapes(scene))
+        detail::closest_hit_kernel<true><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_hits, count);
     else detail::closest_hit_kernel<false><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_hits, count);
     GPURT_CUDA_CHECK_LAUNCH("closest_hit_kernel<<<...>>>");
 }
@@ -59,6 +77,25 @@ inline void launch_occluded(const SceneView& scene, const Ray* d_rays, std::uint
         detail::occluded_kernel<true><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_occluded, count);
     else detail::occluded_kernel<false><<<grid, k_trace_block, 0, stream>>>(scene, d_rays, d_occluded, count);
     GPURT_CUDA_CHECK_LAUNCH("occluded_kernel<<<...>>>");
+}
+
+/// launch_closest_hit through a compressed wide BVH (cwbvh.hpp; spheres and triangles only),
+/// `bvh` a view of device arrays (DeviceCwbvh::view()).
+inline void launch_closest_hit_cwbvh(const CwbvhView& bvh, const Ray* d_rays, Hit* d_hits, std::uint32_t count,
+                                     cudaStream_t stream = nullptr) {
+    if (count == 0 || bvh.node_count == 0) return;
+    const unsigned grid = (count + k_trace_block - 1) / k_trace_block;
+    detail::closest_hit_cwbvh_kernel<<<grid, k_trace_block, 0, stream>>>(bvh, d_rays, d_hits, count);
+    GPURT_CUDA_CHECK_LAUNCH("closest_hit_cwbvh_kernel<<<...>>>");
+}
+
+/// launch_occluded through a compressed wide BVH.
+inline void launch_occluded_cwbvh(const CwbvhView& bvh, const Ray* d_rays, std::uint8_t* d_occluded,
+                                  std::uint32_t count, cudaStream_t stream = nullptr) {
+    if (count == 0 || bvh.node_count == 0) return;
+    const unsigned grid = (count + k_trace_block - 1) / k_trace_block;
+    detail::occluded_cwbvh_kernel<<<grid, k_trace_block, 0, stream>>>(bvh, d_rays, d_occluded, count);
+    GPURT_CUDA_CHECK_LAUNCH("occluded_cwbvh_kernel<<<...>>>");
 }
 
 }  // namespace gpurt::cuda
