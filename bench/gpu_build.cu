@@ -4,7 +4,7 @@
 // on all cores), SAH cost and node memory of both trees, and the mesh-rays workload of
 // shared/bench/PEERS.md (primary, shadow, reflection rays) traced on the GPU through each tree.
 //
-//   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--threads N]
+//   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--wide-leaf 3] [--threads N]
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/cpu/cwbvh_builder.hpp"
 #include "gpurt/cuda/bvh_build.cuh"
@@ -111,11 +111,12 @@ double trace_wide_ms(const CwbvhView& bvh, const std::vector<Ray>& rays, bool sh
 
 int main(int argc, char** argv) try {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: gpu_build MESH.obj [--runs N] [--radius R] [--max-leaf N] [--threads N]\n");
+        std::fprintf(
+            stderr, "usage: gpu_build MESH.obj [--runs N] [--radius R] [--max-leaf N] [--wide-leaf N] [--threads N]\n");
         return 2;
     }
     const std::string mesh_path = argv[1];
-    int runs = 20, threads = hardware_threads();
+    int runs = 20, threads = hardware_threads(), wide_leaf = 3;
     PlocOptions popt;
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
@@ -123,6 +124,7 @@ int main(int argc, char** argv) try {
         if (a == "--runs") runs = std::atoi(next().c_str());
         else if (a == "--radius") popt.radius = std::atoi(next().c_str());
         else if (a == "--max-leaf") popt.max_leaf_size = std::atoi(next().c_str());
+        else if (a == "--wide-leaf") wide_leaf = std::atoi(next().c_str());
         else if (a == "--threads") threads = std::atoi(next().c_str());
         else {
             std::fprintf(stderr, "gpu_build: unknown option %s\n", a.c_str());
@@ -182,11 +184,18 @@ int main(int argc, char** argv) try {
     const double node_mb_host = (scene.bvh.nodes.size() * sizeof(BvhNode)) / 1e6;
     const double node_mb_gpu = (gpu_host_copy.nodes.size() * sizeof(BvhNode)) / 1e6;
 
-    // The compressed wide trees (cwbvh.hpp), made on the host from each binary tree.
+    // The compressed wide trees (cwbvh.hpp), made on the host from binary trees with leaves of
+    // up to --wide-leaf (3: what one wide slot holds): the host's SAH tree and the GPU's PLOC tree.
     t0 = now_ms();
-    const Cwbvh wide_host = gpurt::build_cwbvh(scene.bvh);
+    Scene wide_src = bare;
+    BvhBuildOptions wopt = bopt;
+    wopt.max_leaf_size = wide_leaf;
+    build_scene_bvh(wide_src, wopt);
+    const Cwbvh wide_host = gpurt::build_cwbvh(wide_src.bvh);
     const double wide_build_ms = now_ms() - t0;
-    const Cwbvh wide_ploc = gpurt::build_cwbvh(gpu_host_copy);
+    PlocOptions wpopt = popt;
+    wpopt.max_leaf_size = wide_leaf;
+    const Cwbvh wide_ploc = gpurt::build_cwbvh(gpurt::cuda::DeviceBvhBuilder(wpopt).build(gpu_tree.view()).download());
     const gpurt::cuda::DeviceCwbvh d_wide_host(wide_host), d_wide_ploc(wide_ploc);
     const double wide_mb = wide_host.nodes.size() * sizeof(CwbvhNode) / 1e6;
 
@@ -217,10 +226,11 @@ int main(int argc, char** argv) try {
                 sah_gpu / sah_host, gpu_host_copy.nodes.size(), node_mb_gpu, node_mb_gpu / node_mb_host,
                 gpu_host_copy.depth);
     std::printf(
-        "compressed wide BVH from the host tree: built in %.1f ms on the host (one thread), %zu nodes (%.1f MB, "
-        "%.2f x the binary nodes' bytes), depth %d; from the PLOC tree: %zu nodes, depth %d\n",
-        wide_build_ms, wide_host.nodes.size(), wide_mb, wide_mb / node_mb_host, wide_host.depth, wide_ploc.nodes.size(),
-        wide_ploc.depth);
+        "compressed wide BVH from the host tree of leaves <= %d: built in %.1f ms on the host (binary build on all "
+        "cores, collapse on one), %zu nodes (%.1f MB, %.2f x the binary nodes' bytes), depth %d; from the PLOC tree: "
+        "%zu nodes, depth %d\n",
+        wide_leaf, wide_build_ms, wide_host.nodes.size(), wide_mb, wide_mb / node_mb_host, wide_host.depth,
+        wide_ploc.nodes.size(), wide_ploc.depth);
     std::printf("Mrays/s on the GPU; x: against the host's binary tree; mismatch: rays whose answer differs from it\n");
     std::printf("%-11s %9s %10s %10s %7s %10s %7s %10s %7s %9s\n", "kind", "rays", "binary", "ploc", "x", "wide", "x",
                 "wide_ploc", "x", "mismatch");
