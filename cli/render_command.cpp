@@ -165,8 +165,10 @@ bool is_obj_path(const std::string& path) {
 }
 
 void print_stats(const RenderOptions& opt, const Scene& scene, const Camera& cam, const RenderSettings& settings,
-                 const std::string& device_text, double read_ms, double accel_ms, double render_ms, double write_ms,
-                 const RayCounts& counts) {
+                 const RenderOutput& r, bool device_bvh, double read_ms, double accel_ms, double render_ms,
+                 double write_ms) {
+    const std::string& device_text = r.description;
+    const RayCounts& counts = r.counts;
     // With -o - the image is on stdout: the statistics go to stderr.
     std::FILE* out = opt.output_path == "-" ? stderr : stdout;
     const auto print = [out](const char* format, auto... args) { std::fprintf(out, format, args...); };
@@ -184,8 +186,13 @@ void print_stats(const RenderOptions& opt, const Scene& scene, const Camera& cam
     print("device      %s\n", device_text.c_str());
     print("output      %s: %s\n", opt.output_path.c_str(), describe_output(output_flags(opt), opt.output_path).c_str());
     print("read        %10.3f ms\n", read_ms);
-    print("accel       %10.3f ms (%s%s)\n", accel_ms, opt.accel.c_str(),
-          scene.bvh.nodes.empty() ? "" : (", " + std::to_string(scene.bvh.nodes.size()) + " nodes").c_str());
+    if (device_bvh) {  // built on the GPU inside the render: its time is part of render's too
+        print("accel       %10.3f ms (bvh built on the gpu%s)\n", r.device_bvh_ms,
+              r.device_bvh_nodes == 0 ? "" : (", " + std::to_string(r.device_bvh_nodes) + " nodes").c_str());
+    } else {
+        print("accel       %10.3f ms (%s%s)\n", accel_ms, opt.accel.c_str(),
+              scene.bvh.nodes.empty() ? "" : (", " + std::to_string(scene.bvh.nodes.size()) + " nodes").c_str());
+    }
     print("render      %10.3f ms\n", render_ms);
     print("write       %10.3f ms\n", write_ms);
     print("rays        primary     %14llu\n", static_cast<unsigned long long>(counts.primary));
@@ -212,6 +219,7 @@ struct Prepared {
     Camera camera;            ///< the scene's, --size applied
     RenderSettings settings;  ///< the scene's, --depth applied
     Device device = Device::cpu;
+    bool device_bvh = false;  ///< the GPU builds the BVH (--build); the scene then has none
     std::string note;          ///< choose_device's note, for print_note
     std::vector<int> devices;  ///< --devices resolved; empty: the default device (0)
     double read_ms = 0.0;
@@ -232,9 +240,10 @@ std::vector<int> resolve_devices(const RenderOptions& opt) {
 
 /// Everything before rendering: the fail-fast checks (the output path only where `speaks`:
 /// MPI ranks other than 0 write nothing), the device, the scene and its overrides, the BVH.
-/// Warnings and the fall-back note are printed only where `speaks`. Returns the signal that
+/// Warnings and the fall-back note are printed only where `speaks`; `alone`: not one of
+/// several MPI ranks (only then may the GPU build the BVH, --build). Returns the signal that
 /// interrupted the read (0: none).
-int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
+int prepare(const RenderOptions& opt, bool speaks, bool alone, Prepared& p) {
     ImageSize size{0, 0};
     if (!opt.size.empty()) size = parse_size(opt.size);
     if (speaks) check_output_path(opt);
@@ -242,6 +251,11 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     p.devices = resolve_devices(opt);
     const DeviceChoice choice = p.devices.empty() ? choose_device(opt.device) : DeviceChoice{Device::gpu, {}};
     p.device = choice.device;
+    // --build gpu asks for what only the GPU path, rendering alone, does (checked before the read).
+    if (opt.build == "gpu" && p.device != Device::gpu)
+        GPURT_THROW(UsageError, "--build gpu: the BVH is built on the GPU only when the GPU renders (--device gpu)");
+    if (opt.build == "gpu" && !alone)
+        GPURT_THROW(UsageError, "--build gpu: under mpirun every rank builds its BVH on the CPU (--build cpu)");
 
     const Clock::time_point t_read = Clock::now();
     std::vector<std::string> warnings;
@@ -287,7 +301,13 @@ int prepare(const RenderOptions& opt, bool speaks, Prepared& p) {
     if (opt.spp > 0) p.settings.samples = opt.spp;
 
     const Clock::time_point t_accel = Clock::now();
-    if (opt.accel == "bvh") {
+    // --build: the GPU builds its own tree after the upload (cuda/bvh_build.cuh), where it
+    // renders alone (not under mpirun) and the scene has no format 1.3 shapes.
+    if (opt.build == "gpu" && !scene.shapes.empty())
+        GPURT_THROW(UsageError, "--build gpu: the GPU builder takes spheres and triangles only; this scene has "
+                                "format 1.3 shapes (--build cpu)");
+    p.device_bvh = opt.accel == "bvh" && opt.build != "cpu" && p.device == Device::gpu && alone && scene.shapes.empty();
+    if (opt.accel == "bvh" && !p.device_bvh) {
         BvhBuildOptions bvh_opt;
         bvh_opt.threads = opt.threads;  // the CPU threads also build; 0 = all cores
         // The GPU traces the binary nodes only: collapse to the wide tree for the CPU alone.
@@ -324,7 +344,7 @@ int run_render_ranks(const RenderOptions& opt, Ranks& ranks) {
         int sig = 0;
         std::exception_ptr error;
         try {
-            sig = prepare(opt, root, p);
+            sig = prepare(opt, root, false, p);
         } catch (...) { error = std::current_exception(); }
         if (const int any = ranks.agree(error, sig))
             return root ? report_interrupt(any, "no image written") : exit_for_signal(any);
@@ -353,8 +373,8 @@ int run_render_ranks(const RenderOptions& opt, Ranks& ranks) {
         if (const int s = write_image(r, opt)) return report_interrupt(s, "no image written");
         const double write_ms = ms_since(t_write);
         if (opt.stats)
-            print_stats(opt, p.scene, p.camera, p.settings, r.description, p.read_ms, p.accel_ms, render_ms,
-                        write_ms, r.counts);
+            print_stats(opt, p.scene, p.camera, p.settings, r, p.device_bvh, p.read_ms, p.accel_ms, render_ms,
+                        write_ms);
         if (const int s = interrupt_signal())
             return report_interrupt(s, ("the image was written to " + opt.output_path).c_str());
         print_note(opt, p.note);
@@ -373,10 +393,11 @@ int run_render(const RenderOptions& opt) {
     if (const std::unique_ptr<Ranks> ranks = join_ranks()) return run_render_ranks(opt, *ranks);
 
     Prepared p;
-    if (const int sig = prepare(opt, true, p)) return report_interrupt(sig, "no image written");
+    if (const int sig = prepare(opt, true, true, p)) return report_interrupt(sig, "no image written");
 
     RenderRequest request;
     request.backend = p.device == Device::gpu ? "gpu" : "cpu";
+    request.device_bvh = p.device_bvh;
     request.devices = p.devices;
     request.threads = opt.threads;
     {
@@ -401,8 +422,7 @@ int run_render(const RenderOptions& opt) {
     const double write_ms = ms_since(t_write);
 
     if (opt.stats)
-        print_stats(opt, p.scene, p.camera, p.settings, r.description, p.read_ms, p.accel_ms, render_ms, write_ms,
-                    r.counts);
+        print_stats(opt, p.scene, p.camera, p.settings, r, p.device_bvh, p.read_ms, p.accel_ms, render_ms, write_ms);
     // A signal after the final rename: the image is complete and in place.
     if (const int sig = interrupt_signal()) {
         return report_interrupt(sig, ("the image was written to " + opt.output_path).c_str());

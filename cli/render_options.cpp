@@ -246,6 +246,12 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& opt) {
                     "image is the same")
         ->check(one_of({"bvh", "none"}))
         ->type_name("ACCEL");
+    cmd->add_option("--build", opt.build,
+                    "Where the BVH is built: gpu = on each GPU after the upload (PLOC, a few ms), cpu = on all "
+                    "cores (binned SAH), auto = gpu when the GPU renders, except for scenes with format 1.3 "
+                    "shapes and under mpirun, which build on the CPU (default: auto)")
+        ->check(one_of({"gpu", "cpu", "auto"}))
+        ->type_name("WHERE");
     add_output_options(cmd, opt.output);
     add_switch(*cmd, "--stats", opt.stats,
                "Print to stdout (stderr with -o -) the time of each stage (read, render, write), the "

@@ -26,6 +26,7 @@ struct RenderOptions {
     std::string look_at;          ///< --look-at X,Y,Z; empty: the scene camera's view direction
     std::string fov;              ///< --fov DEG (vertical); empty: the scene camera's
     std::string accel = "bvh";    ///< "bvh" or "none" (brute force, the thesis's way)
+    std::string build = "auto";   ///< where the BVH is built: "gpu", "cpu", or "auto" (gpu when the GPU renders)
     bool stats = false;
     bool quiet = false;
     bool progress = false;  ///< --progress: report progress even where stderr is not a terminal

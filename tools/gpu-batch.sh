@@ -58,18 +58,30 @@ part suite "${1:-300}" env OUT="$OUT/suite" "$ROOT/tools/gpu-suite.sh" run --no-
 cp /tmp/gpu-suite/summary.txt "$OUT/suite-summary.txt" 2>/dev/null
 (cd /tmp/gpu-suite 2>/dev/null && tar czf "$OUT/suite-logs.tar.gz" --exclude='*.o' --exclude='*.png' . 2>/dev/null)
 part features "${2:-120}" "$ROOT/tools/gpu-features-bench.sh" 3
-e2e() {  # the dragon from the command to the closed PNG, three times (the first reads a cold file)
+e2e() {  # the dragon from the command to the closed PNG, three times each way (the first reads a cold file)
     cd "$ROOT/.carry/cmp" || return 1
     [ -f dragon_vrip.obj ] || gunzip -k dragon_vrip.obj.gz
-    local i s e rc
-    for i in 1 2 3; do
+    local i s e rc build
+    for build in gpu cpu; do
+        for i in 1 2 3; do
+            s=$(date +%s%N)
+            LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib" "$ROOT/.carry/gpu/bin/gpurt" render dragon.txt -o /tmp/e2e.png --stats \
+                --build $build >/tmp/e2e-stats-$build.txt 2>&1
+            rc=$?
+            e=$(date +%s%N)
+            echo "e2e --build $build run $i: $(((e - s) / 1000000)) ms wall, rc $rc"
+        done
+        cat /tmp/e2e-stats-$build.txt
+    done
+    # The bare model (quick look): the command a user types first.
+    for i in 1 2; do
         s=$(date +%s%N)
-        LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib" "$ROOT/.carry/gpu/bin/gpurt" render dragon.txt -o /tmp/e2e.png --stats >/tmp/e2e-stats.txt 2>&1
+        LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib" "$ROOT/.carry/gpu/bin/gpurt" render dragon_vrip.obj -o /tmp/e2e-q.png --stats >/tmp/e2e-q.txt 2>&1
         rc=$?
         e=$(date +%s%N)
-        echo "e2e run $i: $(((e - s) / 1000000)) ms wall, rc $rc"
+        echo "e2e quick look run $i: $(((e - s) / 1000000)) ms wall, rc $rc"
     done
-    cat /tmp/e2e-stats.txt
+    cat /tmp/e2e-q.txt
     nproc
 }
 part e2e "${3:-60}" e2e

@@ -32,7 +32,7 @@ set(gpurt_cli_cases
   write_interrupted_sigint write_interrupted_sigterm
   bench_runs bad_values suggestions help_texts fallback_note error_after_read_one_line
   devices_command progress_plain bench_quick bench_files spp camera_options quick_look
-  gltf_quick_look gltf_errors gltf_scene quick_look_cornell)
+  gltf_quick_look gltf_errors gltf_scene quick_look_cornell build_option)
 foreach(case IN LISTS gpurt_cli_cases)
   add_test(NAME cli.${case}
     COMMAND ${GPURT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh ${case})

@@ -905,6 +905,28 @@ test_device_gpu_without_gpu() {
     expect_no_file gpu.png
 }
 
+# --build (issue 16): where the BVH is built. Here the CPU renders, so every choice but gpu
+# builds on the CPU and says so in --stats; --build gpu without the GPU rendering is a usage
+# error before anything is read.
+test_build_option() {
+    expect_bad_value --build render "$DATA/small.txt" -o out.png --build tpu
+    run render "$DATA/small.txt" -o gpu.png --device cpu --build gpu
+    expect_rc 2
+    expect_one_error_line
+    expect_stderr_matches "--build gpu"
+    expect_no_file gpu.png
+    local b
+    for b in cpu auto; do
+        run render "$DATA/small.txt" -o "$b.png" --device cpu --build $b --stats
+        expect_rc 0
+        grep -Eq '^accel +[0-9.]+ ms \(bvh, [0-9]+ nodes\)' stdout.txt || fail "--build $b: no host BVH in --stats: $(grep accel stdout.txt)"
+    done
+    cmp -s cpu.png auto.png || fail "--build cpu and auto made different images on the CPU"
+    run render "$DATA/small.txt" -o none.png --device cpu --accel none --build cpu --stats
+    expect_rc 0
+    grep -Eq '^accel +[0-9.]+ ms \(none\)' stdout.txt || fail "--accel none: $(grep accel stdout.txt)"
+}
+
 test_device_auto_fallback() {
     CUDA_VISIBLE_DEVICES="" run render "$DATA/small.txt" -o auto.png
     expect_rc 0

@@ -25,6 +25,9 @@
 #include <string>
 #include <vector>
 
+// In a namespace of its own: `using namespace gpurt` at global scope would make CUB's
+// `cuda::std` (cuda/bvh_build.cuh) ambiguous in nvcc's generated stubs.
+namespace gpurt_test {
 using namespace gpurt;
 
 namespace {
@@ -136,3 +139,5 @@ TEST(GpuFeatures12, RandomEmitterScenesMatchTheCpu) {
     GPURT_REQUIRE_GPU();
     for (std::uint64_t seed = 2000; seed < 2008; ++seed) check_seed(seed, true, true);
 }
+
+}  // namespace gpurt_test

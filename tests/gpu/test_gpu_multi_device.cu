@@ -17,6 +17,9 @@
 
 namespace {
 
+// In a namespace of its own: `using namespace gpurt` at global scope would make CUB's
+// `cuda::std` (cuda/bvh_build.cuh) ambiguous in nvcc's generated stubs.
+namespace gpurt_test {
 using namespace gpurt;
 
 Scene small_scene(const std::string& name, int w, int h, bool bvh) {
@@ -165,3 +168,5 @@ TEST(GpuMultiDevice, RectOutsideTheFrameIsRefused) {
         cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{5, 5, 5, 9}, out, counts.data()),
         UsageError);
 }
+
+}  // namespace gpurt_test

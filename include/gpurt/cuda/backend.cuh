@@ -3,6 +3,7 @@
 /// The "gpu" backend of render/renderer.hpp: include this from one .cu file of a program
 /// and render(..., request with backend "gpu") runs there. It registers itself when the
 /// program starts (an inline variable), so the renderer header itself needs no CUDA.
+#include "gpurt/cuda/bvh_build.cuh"
 #include "gpurt/cuda/check.hpp"
 #include "gpurt/cuda/device_scene.hpp"
 #include "gpurt/cuda/render.cuh"
@@ -71,6 +72,12 @@ inline RenderOutput backend_render_frame(const SceneView& scene, const Camera& c
     RenderOutput out;
     const std::string name = device_name_of(0);
     DeviceScene d_scene(scene);
+    if (request.device_bvh && scene.bvh.node_count == 0 && !has_shapes(scene)) {
+        GpuBvhBuildTimes bt;
+        d_scene.adopt_bvh(DeviceBvhBuilder().build(d_scene.view(), &bt));
+        out.device_bvh_ms = bt.total_ms;
+        out.device_bvh_nodes = d_scene.view().bvh.node_count;
+    }
     FrameRenderer renderer;
     FrameTiming t;
     if (request.bytes) {
@@ -91,8 +98,9 @@ inline RenderOutput backend_render_frame(const SceneView& scene, const Camera& c
 
 inline std::unique_ptr<TileWorkers> backend_tile_workers(const SceneView& scene, const Camera& cam,
                                                          const RenderSettings& settings,
-                                                         const std::vector<int>& devices, std::size_t max_tile_values) {
-    return std::make_unique<GpuTileWorkers>(scene, cam, settings, devices, max_tile_values);
+                                                         const std::vector<int>& devices, std::size_t max_tile_values,
+                                                         bool device_bvh) {
+    return std::make_unique<GpuTileWorkers>(scene, cam, settings, devices, max_tile_values, device_bvh);
 }
 
 inline const GpuBackend k_backend{&gpu_available, &device_count, &backend_render_frame, &backend_tile_workers};

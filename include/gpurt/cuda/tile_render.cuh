@@ -9,11 +9,13 @@
 /// frame-sized device buffer — so a frame assembled from tiles on any number of devices
 /// equals the single-GPU film exactly.
 /// Header-only; include from a .cu file.
+#include "gpurt/cuda/bvh_build.cuh"
 #include "gpurt/cuda/render.cuh"
 #include "gpurt/render/tile_workers.hpp"
 
 #include <cuda_runtime.h>
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -133,8 +135,10 @@ class DeviceTilePool {
 public:
     /// Uploads `scene` (a host view) to each distinct device of `devices` and allocates a
     /// float frame buffer of `cam`'s size there. Throws CudaError (no such device, out of memory).
+    /// With `device_bvh`, a scene view without BVH and shapes gets one built on each device.
     DeviceTilePool(const SceneView& scene, const Camera& cam, const RenderSettings& settings,
-                   const std::vector<int>& devices, std::size_t max_tile_values, int workers_per_entry = 2)
+                   const std::vector<int>& devices, std::size_t max_tile_values, int workers_per_entry = 2,
+                   bool device_bvh = false)
         : cam_(cam), settings_(settings) {
         if (devices.empty()) GPURT_THROW(UsageError, "DeviceTilePool: no device listed");
         const std::size_t frame_values = static_cast<std::size_t>(cam.width) * cam.height * 3;
@@ -147,6 +151,11 @@ public:
                 auto dev = std::make_unique<PerDevice>();
                 dev->device = d;
                 dev->scene.upload(scene);
+                if (device_bvh && scene.bvh.node_count == 0 && !has_shapes(scene)) {
+                    GpuBvhBuildTimes bt;
+                    dev->scene.adopt_bvh(DeviceBvhBuilder().build(dev->scene.view(), &bt));
+                    bvh_build_ms_ = std::max(bvh_build_ms_, static_cast<double>(bt.total_ms));
+                }
                 dev->frame.allocate(frame_values);
                 if (sample_count(settings) > 1) dev->scratch.allocate(frame_values);
                 distinct_.push_back(std::move(dev));
@@ -167,6 +176,8 @@ public:
     }
 
     int workers() const { return static_cast<int>(workers_.size()); }
+    /// The slowest device's BVH build (0 when none was built here).
+    double bvh_build_ms() const { return bvh_build_ms_; }
     /// The device worker `w` renders on.
     int device_of(int w) const { return workers_[static_cast<std::size_t>(w)].renderer->device(); }
     /// Renders tile `rect` on worker `w`'s device into `rgb` (compact); thread-safe across
@@ -198,6 +209,7 @@ private:
     RenderSettings settings_;
     std::vector<std::unique_ptr<PerDevice>> distinct_;
     std::vector<Worker> workers_;
+    double bvh_build_ms_ = 0.0;
 };
 
 /// Tiles of a multi-device frame: 512 × 256 pixels (4096 warps, about one wave of an H100
@@ -240,11 +252,12 @@ inline MultiDeviceResult render_frame_devices(const SceneView& scene, const Came
 class GpuTileWorkers final : public TileWorkers {
 public:
     GpuTileWorkers(const SceneView& scene, const Camera& camera, const RenderSettings& settings,
-                   const std::vector<int>& devices, std::size_t max_tile_values)
-        : pool_(scene, camera, settings, devices, max_tile_values), devices_(devices) {}
+                   const std::vector<int>& devices, std::size_t max_tile_values, bool device_bvh = false)
+        : pool_(scene, camera, settings, devices, max_tile_values, 2, device_bvh), devices_(devices) {}
     int count() const override { return pool_.workers(); }
     void render(int worker, const TileRect& rect, float* rgb) override { pool_.render(worker, rect, rgb); }
     RayCounts counts() const override { return pool_.counts(); }
+    double bvh_build_ms() const override { return pool_.bvh_build_ms(); }
     std::string describe() const override {
         std::string list;
         for (int d : devices_) list += (list.empty() ? "" : ",") + std::to_string(d);

@@ -49,6 +49,9 @@ struct RenderRequest {
     std::function<bool(int, int)> progress;
     /// mpi: polled by every rank between tiles; returning true cancels the frame on all ranks.
     std::function<bool()> cancel;
+    /// gpu: where the scene view has no BVH and no format 1.3 shapes, build one on each device
+    /// after the upload (cuda/bvh_build.cuh, PLOC) instead of tracing brute force.
+    bool device_bvh = false;
 };
 
 /// What a render delivers.
@@ -59,6 +62,8 @@ struct RenderOutput {
     RayCounts counts{};
     bool cancelled = false;
     double kernel_ms = 0.0;             ///< GPU: CUDA-event time of the kernels (0 on the CPU)
+    double device_bvh_ms = 0.0;         ///< GPU with RenderRequest::device_bvh: the device build (slowest device)
+    std::uint32_t device_bvh_nodes = 0; ///< its nodes (single-GPU path; 0 on the tiled path)
     std::string description;            ///< e.g. "cpu, 16 threads", "gpu NVIDIA H100 ...", "mpi, 2 ranks, ..."
     std::vector<int> tiles_per_worker;  ///< tiled renders (mpi: tiles per rank, on rank 0)
 };
@@ -76,10 +81,11 @@ struct GpuBackend {
     /// Uploads `scene` to device 0 and renders one frame (whole-frame kernel).
     RenderOutput (*render_frame)(const SceneView& scene, const Camera& cam, const RenderSettings& settings,
                                  const RenderRequest& request) = nullptr;
-    /// Workers on `devices`, tiles of at most `max_tile_values` floats.
+    /// Workers on `devices`, tiles of at most `max_tile_values` floats; `device_bvh` as
+    /// RenderRequest::device_bvh.
     std::unique_ptr<TileWorkers> (*tile_workers)(const SceneView& scene, const Camera& cam,
                                                  const RenderSettings& settings, const std::vector<int>& devices,
-                                                 std::size_t max_tile_values) = nullptr;
+                                                 std::size_t max_tile_values, bool device_bvh) = nullptr;
 };
 
 /// The registered GPU backend, or null in a program without gpurt's CUDA code.
@@ -103,13 +109,13 @@ inline bool gpu_usable(std::string& why) {
 inline std::unique_ptr<TileWorkers> make_tile_workers(const std::string& backend, const SceneView& scene,
                                                       const Camera& cam, const RenderSettings& settings,
                                                       const std::vector<int>& devices, int threads,
-                                                      std::size_t max_tile_values) {
+                                                      std::size_t max_tile_values, bool device_bvh = false) {
     if (backend == "cpu") return std::make_unique<CpuTileWorkers>(scene, cam, settings, threads);
     if (backend != "gpu") GPURT_THROW(UsageError, "unknown backend '" + backend + "' (expected cpu or gpu)");
     std::string why;
     if (!gpu_usable(why)) GPURT_THROW(CudaError, "no usable GPU: " + why);
     return gpu_backend()->tile_workers(scene, cam, settings, devices.empty() ? std::vector<int>{0} : devices,
-                                       max_tile_values);
+                                       max_tile_values, device_bvh);
 }
 
 /// Throws UsageError for settings or a camera no backend can render.
@@ -207,10 +213,12 @@ inline RenderOutput render(const Scene& scene, const Camera& cam, const RenderSe
     if (request.devices.empty()) return gpu_backend()->render_frame(view, cam, settings, request);
     std::unique_ptr<TileWorkers> workers =
         make_tile_workers("gpu", view, cam, settings, request.devices, 0,
-                          TileGrid(cam.width, cam.height, k_gpu_tile_w, k_gpu_tile_h).max_tile_values());
+                          TileGrid(cam.width, cam.height, k_gpu_tile_w, k_gpu_tile_h).max_tile_values(),
+                          request.device_bvh);
     out.cancelled = !render_frame_tiles(*workers, cam, k_gpu_tile_w, k_gpu_tile_h, out.film, request.progress,
                                         &out.tiles_per_worker);
     out.counts = workers->counts();
+    out.device_bvh_ms = workers->bvh_build_ms();
     std::string per;
     for (int t : out.tiles_per_worker) per += (per.empty() ? "" : " ") + std::to_string(t);
     out.description = workers->describe() + ", tiles " + std::to_string(k_gpu_tile_w) + "x" +

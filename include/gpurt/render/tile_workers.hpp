@@ -31,6 +31,9 @@ public:
     virtual RayCounts counts() const = 0;
     /// e.g. "gpu, devices 0,1 (NVIDIA H100 ...), 4 workers" or "cpu, 16 threads".
     virtual std::string describe() const = 0;
+    /// Milliseconds the workers spent building a BVH of their own (the GPU builder, the
+    /// slowest device), 0 where they trace the scene's.
+    virtual double bvh_build_ms() const { return 0.0; }
 };
 
 /// Tiles of a frame shared by MPI ranks that render on their CPU cores.
