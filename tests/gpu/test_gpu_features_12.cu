@@ -25,9 +25,11 @@
 #include <string>
 #include <vector>
 
-// In a namespace of its own: `using namespace gpurt` at global scope would make CUB's
-// `cuda::std` (cuda/bvh_build.cuh) ambiguous in nvcc's generated stubs.
+// In a namespace of its own, its CUDA names spelled gpurt::cuda: with `using namespace gpurt`
+// visible at global scope, CUB's `cuda::std` (cuda/bvh_build.cuh, through tile_render.cuh)
+// would be ambiguous in nvcc's generated stubs.
 namespace gpurt_test {
+
 using namespace gpurt;
 
 namespace {
@@ -90,8 +92,8 @@ void check_seed(std::uint64_t seed, bool mesh, bool emitters = false) {
     const CpuRenderResult rc = render_cpu(make_view(s), s.camera, s.settings, cpu);
 
     // One frame on device 0.
-    cuda::DeviceScene d(make_view(s));
-    cuda::FrameRenderer renderer;
+    gpurt::cuda::DeviceScene d(make_view(s));
+    gpurt::cuda::FrameRenderer renderer;
     Film frame;
     RayCounts gc{};
     renderer.render(d.view(), s.camera, s.settings, frame, gc);
@@ -114,7 +116,7 @@ void check_seed(std::uint64_t seed, bool mesh, bool emitters = false) {
     EXPECT_EQ(tiles.counts.primary, rc.counts.primary);
 
     // Brute force on the GPU against the CPU's BVH.
-    cuda::DeviceScene db(make_view(brute));
+    gpurt::cuda::DeviceScene db(make_view(brute));
     Film bf;
     RayCounts bc{};
     renderer.render(db.view(), brute.camera, brute.settings, bf, bc);

@@ -15,11 +15,13 @@
 #include <string>
 #include <vector>
 
+// In a namespace of its own, its CUDA names spelled gpurt::cuda: with `using namespace gpurt`
+// visible at global scope, CUB's `cuda::std` (cuda/bvh_build.cuh, through tile_render.cuh)
+// would be ambiguous in nvcc's generated stubs.
+namespace gpurt_test {
+
 namespace {
 
-// In a namespace of its own: `using namespace gpurt` at global scope would make CUB's
-// `cuda::std` (cuda/bvh_build.cuh) ambiguous in nvcc's generated stubs.
-namespace gpurt_test {
 using namespace gpurt;
 
 Scene small_scene(const std::string& name, int w, int h, bool bvh) {
@@ -57,7 +59,7 @@ TEST(GpuMultiDevice, TiledFrameOnListedDevicesEqualsTheWholeFrame) {
         int tile_w, tile_h;
     };
     const Case cases[] = {
-        {"whitted.txt", false, {0}, cuda::k_device_tile_w, cuda::k_device_tile_h},
+        {"whitted.txt", false, {0}, gpurt::cuda::k_device_tile_w, gpurt::cuda::k_device_tile_h},
         {"whitted.txt", false, {0, 0}, 37, 23},  // tiles not a multiple of the 8 x 4 warp tile
         {"whitted.txt", true, {0, 0, 0}, 64, 64},
         {"many.txt", true, {0, 0}, 100, 30},
@@ -68,16 +70,16 @@ TEST(GpuMultiDevice, TiledFrameOnListedDevicesEqualsTheWholeFrame) {
         Film whole;
         RayCounts whole_counts{};
         {
-            cuda::DeviceScene d_scene(make_view(s));
-            cuda::FrameRenderer renderer;
+            gpurt::cuda::DeviceScene d_scene(make_view(s));
+            gpurt::cuda::FrameRenderer renderer;
             renderer.render(d_scene.view(), s.camera, s.settings, whole, whole_counts);
         }
         std::string what = std::string(c.scene) + (c.bvh ? " bvh" : " brute force") + ", devices";
         for (int d : c.devices) what += " " + std::to_string(d);
         what += ", tile " + std::to_string(c.tile_w) + "x" + std::to_string(c.tile_h);
         Film tiled;
-        const cuda::MultiDeviceResult r =
-            cuda::render_frame_devices(make_view(s), s.camera, s.settings, c.devices, tiled, c.tile_w, c.tile_h);
+        const gpurt::cuda::MultiDeviceResult r =
+            gpurt::cuda::render_frame_devices(make_view(s), s.camera, s.settings, c.devices, tiled, c.tile_w, c.tile_h);
         ASSERT_EQ(tiled.width, 403) << what;
         ASSERT_EQ(tiled.height, 219) << what;
         EXPECT_EQ(differing_values(tiled, whole), 0) << what;
@@ -106,12 +108,12 @@ TEST(GpuMultiDevice, SeveralSamplesOnTilesEqualTheWholeFrame) {
         Film whole, tiled;
         RayCounts whole_counts{};
         {
-            cuda::DeviceScene d_scene(make_view(s));
-            cuda::FrameRenderer renderer;
+            gpurt::cuda::DeviceScene d_scene(make_view(s));
+            gpurt::cuda::FrameRenderer renderer;
             renderer.render(d_scene.view(), s.camera, s.settings, whole, whole_counts);
         }
-        const cuda::MultiDeviceResult r =
-            cuda::render_frame_devices(make_view(s), s.camera, s.settings, {0, 0}, tiled, 64, 48);
+        const gpurt::cuda::MultiDeviceResult r =
+            gpurt::cuda::render_frame_devices(make_view(s), s.camera, s.settings, {0, 0}, tiled, 64, 48);
         EXPECT_EQ(differing_values(tiled, whole), 0) << samples << " samples";
         expect_same_counts(r.counts, whole_counts, std::to_string(samples) + " samples");
         EXPECT_EQ(whole_counts.primary, 301u * 173u * static_cast<unsigned>(samples));
@@ -128,12 +130,12 @@ TEST(GpuMultiDevice, EveryVisibleDeviceAtOnce) {
     Film whole, tiled;
     RayCounts whole_counts{};
     {
-        cuda::DeviceScene d_scene(make_view(s));
-        cuda::FrameRenderer renderer;
+        gpurt::cuda::DeviceScene d_scene(make_view(s));
+        gpurt::cuda::FrameRenderer renderer;
         renderer.render(d_scene.view(), s.camera, s.settings, whole, whole_counts);
     }
-    const cuda::MultiDeviceResult r =
-        cuda::render_frame_devices(make_view(s), s.camera, s.settings, all, tiled, 128, 64);
+    const gpurt::cuda::MultiDeviceResult r =
+        gpurt::cuda::render_frame_devices(make_view(s), s.camera, s.settings, all, tiled, 128, 64);
     EXPECT_EQ(differing_values(tiled, whole), 0) << n << " devices";
     expect_same_counts(r.counts, whole_counts, "all devices");
     std::printf("MULTI all %d visible device(s): tiles per worker", n);
@@ -147,7 +149,7 @@ TEST(GpuMultiDevice, NoSuchDeviceIsACudaError) {
     ASSERT_EQ(cudaGetDeviceCount(&n), cudaSuccess);
     const Scene s = small_scene("whitted.txt", 64, 48, false);
     Film out;
-    EXPECT_THROW(cuda::render_frame_devices(make_view(s), s.camera, s.settings, {0, n}, out), CudaError);
+    EXPECT_THROW(gpurt::cuda::render_frame_devices(make_view(s), s.camera, s.settings, {0, n}, out), CudaError);
     cudaSetDevice(0);
     cudaGetLastError();
 }
@@ -155,17 +157,17 @@ TEST(GpuMultiDevice, NoSuchDeviceIsACudaError) {
 TEST(GpuMultiDevice, RectOutsideTheFrameIsRefused) {
     GPURT_REQUIRE_GPU();
     const Scene s = small_scene("whitted.txt", 64, 48, false);
-    cuda::DeviceScene d_scene(make_view(s));
-    cuda::DeviceBuffer<float> frame(64 * 48 * 3);
-    cuda::DeviceBuffer<unsigned long long> counts(cuda::k_device_counter_count);
-    cuda::FrameOut out;
+    gpurt::cuda::DeviceScene d_scene(make_view(s));
+    gpurt::cuda::DeviceBuffer<float> frame(64 * 48 * 3);
+    gpurt::cuda::DeviceBuffer<unsigned long long> counts(gpurt::cuda::k_device_counter_count);
+    gpurt::cuda::FrameOut out;
     out.rgbf = frame.data();
     out.pitch = 64;
     EXPECT_THROW(
-        cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{0, 0, 65, 48}, out, counts.data()),
+        gpurt::cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{0, 0, 65, 48}, out, counts.data()),
         UsageError);
     EXPECT_THROW(
-        cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{5, 5, 5, 9}, out, counts.data()),
+        gpurt::cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{5, 5, 5, 9}, out, counts.data()),
         UsageError);
 }
 

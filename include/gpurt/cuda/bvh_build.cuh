@@ -43,6 +43,7 @@ struct AabbUnionOp {
     __device__ Aabb operator()(const Aabb& a, const Aabb& b) const { return ploc_union(a, b); }
 };
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_boxes_kernel(const SceneView scene, std::uint32_t n, Aabb* prim_box, Aabb* centre) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i >= n) return;
@@ -52,6 +53,7 @@ __global__ void ploc_boxes_kernel(const SceneView scene, std::uint32_t n, Aabb* 
     centre[i] = Aabb{c, c};
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_codes_kernel(std::uint32_t n, const Aabb* prim_box, const Aabb* centres, std::uint32_t* code,
                                   std::uint32_t* index) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
@@ -60,6 +62,7 @@ __global__ void ploc_codes_kernel(std::uint32_t n, const Aabb* prim_box, const A
     index[i] = i;
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_leaves_kernel(std::uint32_t n, const std::uint32_t* sorted, const Aabb* prim_box, Aabb* leaf_box,
                                    Aabb* boxes, std::uint32_t* ids) {
     const std::uint32_t s = blockIdx.x * blockDim.x + threadIdx.x;
@@ -70,18 +73,21 @@ __global__ void ploc_leaves_kernel(std::uint32_t n, const std::uint32_t* sorted,
     ids[s] = s;
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_nearest_kernel(std::uint32_t count, const Aabb* boxes, int radius, std::uint32_t* nearest) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i >= count) return;
     nearest[i] = ploc_nearest(i, count, boxes, radius);
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_flags_kernel(std::uint32_t count, const std::uint32_t* nearest, std::uint64_t* flags) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i > count) return;
     flags[i] = i < count ? ploc_flags(i, nearest) : 0u;  // flags[count] = 0: the scan's last entry is the total
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_merge_kernel(std::uint32_t count, const std::uint32_t* nearest, const std::uint64_t* scan,
                                   const std::uint32_t* ids, const Aabb* boxes, std::uint32_t* next_ids,
                                   Aabb* next_boxes, const PlocNodes nodes, std::uint32_t leaf_count,
@@ -92,6 +98,7 @@ __global__ void ploc_merge_kernel(std::uint32_t count, const std::uint32_t* near
 }
 
 /// The collapse of the inner nodes one round made, [begin, end): their children are older.
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_collapse_kernel(std::uint32_t begin, std::uint32_t end, std::uint32_t leaf_count,
                                      const PlocNodes nodes, const Aabb* leaf_box, PlocSubtree* sub,
                                      const PlocOptions opt) {
@@ -103,6 +110,7 @@ __global__ void ploc_collapse_kernel(std::uint32_t begin, std::uint32_t end, std
     sub[q] = ploc_collapse(nodes.box[q], subtree(nodes.left[q]), subtree(nodes.right[q]), opt, q == leaf_count - 2);
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_place_kernel(std::uint32_t leaf_count, const PlocNodes nodes, const PlocSubtree* sub,
                                   PlocPlace* place) {
     const std::uint32_t x = blockIdx.x * blockDim.x + threadIdx.x;
@@ -110,6 +118,7 @@ __global__ void ploc_place_kernel(std::uint32_t leaf_count, const PlocNodes node
     place[x] = ploc_place(x, leaf_count, nodes, sub);
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_layout_kernel(std::uint32_t leaf_count, const PlocNodes nodes, const PlocSubtree* sub,
                                    const PlocPlace* place, const Aabb* leaf_box, BvhNode* out) {
     const std::uint32_t q = blockIdx.x * blockDim.x + threadIdx.x;
@@ -117,6 +126,7 @@ __global__ void ploc_layout_kernel(std::uint32_t leaf_count, const PlocNodes nod
     out[place[leaf_count + q].index] = ploc_layout_node(q, leaf_count, nodes, sub, place, leaf_box);
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_slots_kernel(const SceneView scene, std::uint32_t leaf_count, const std::uint32_t* sorted,
                                   const PlocPlace* place, std::uint32_t* prim_order, LeafPrim* leaf_prims, int* depth) {
     const std::uint32_t s = blockIdx.x * blockDim.x + threadIdx.x;
@@ -127,6 +137,7 @@ __global__ void ploc_slots_kernel(const SceneView scene, std::uint32_t leaf_coun
     atomicMax(depth, p.depth);
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_single_leaf_kernel(const SceneView scene, BvhNode* out, std::uint32_t* order, LeafPrim* leaf) {
     const Aabb b = ploc_prim_box(scene, 0);
     BvhNode n{};
@@ -158,8 +169,8 @@ public:
         out.prim_order.allocate(n);
         out.leaf_prims.allocate(n);
         if (n == 1) {
-            detail::ploc_single_leaf_kernel<<<1, 1>>>(scene, out.nodes.data(), out.prim_order.data(),
-                                                      out.leaf_prims.data());
+            detail::ploc_single_leaf_kernel<>
+                <<<1, 1>>>(scene, out.nodes.data(), out.prim_order.data(), out.leaf_prims.data());
             GPURT_CUDA_CHECK_LAUNCH("ploc_single_leaf_kernel");
             GPURT_CUDA_CHECK(cudaDeviceSynchronize());
             out.depth = 1;
@@ -172,13 +183,13 @@ public:
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[0]));
 
         // Boxes, bounds of the centres, codes.
-        detail::ploc_boxes_kernel<<<g, detail::k_build_block>>>(scene, n, prim_box_.data(), boxes_b_.data());
+        detail::ploc_boxes_kernel<><<<g, detail::k_build_block>>>(scene, n, prim_box_.data(), boxes_b_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_boxes_kernel");
         std::size_t tb = temp_.size();
         GPURT_CUDA_CHECK(cub::DeviceReduce::Reduce(temp_.data(), tb, boxes_b_.data(), centres_.data(),
                                                    static_cast<int>(n), detail::AabbUnionOp{}, Aabb::empty()));
-        detail::ploc_codes_kernel<<<g, detail::k_build_block>>>(n, prim_box_.data(), centres_.data(), code_.data(),
-                                                                index_.data());
+        detail::ploc_codes_kernel<>
+            <<<g, detail::k_build_block>>>(n, prim_box_.data(), centres_.data(), code_.data(), index_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_codes_kernel");
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[1]));
 
@@ -189,8 +200,8 @@ public:
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[2]));
 
         // Leaves, then the rounds.
-        detail::ploc_leaves_kernel<<<g, detail::k_build_block>>>(n, sorted_.data(), prim_box_.data(), leaf_box_.data(),
-                                                                 boxes_a_.data(), ids_a_.data());
+        detail::ploc_leaves_kernel<><<<g, detail::k_build_block>>>(n, sorted_.data(), prim_box_.data(),
+                                                                   leaf_box_.data(), boxes_a_.data(), ids_a_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_leaves_kernel");
         const PlocNodes nodes{left_.data(), right_.data(), node_box_.data(), parent_.data()};
         Aabb* boxes = boxes_a_.data();
@@ -202,13 +213,13 @@ public:
         round_start_.assign(1, 0u);  // the inner nodes of round r: [round_start_[r], round_start_[r + 1])
         while (count > 1) {
             const unsigned gc = detail::build_grid(count), gf = detail::build_grid(count + 1);
-            detail::ploc_nearest_kernel<<<gc, detail::k_build_block>>>(count, boxes, opt_.radius, nearest_.data());
-            detail::ploc_flags_kernel<<<gf, detail::k_build_block>>>(count, nearest_.data(), flags_.data());
+            detail::ploc_nearest_kernel<><<<gc, detail::k_build_block>>>(count, boxes, opt_.radius, nearest_.data());
+            detail::ploc_flags_kernel<><<<gf, detail::k_build_block>>>(count, nearest_.data(), flags_.data());
             tb = temp_.size();
             GPURT_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp_.data(), tb, flags_.data(), scan_.data(),
                                                            static_cast<int>(count + 1)));
-            detail::ploc_merge_kernel<<<gc, detail::k_build_block>>>(count, nearest_.data(), scan_.data(), ids, boxes,
-                                                                     next_ids, next_boxes, nodes, n, made);
+            detail::ploc_merge_kernel<><<<gc, detail::k_build_block>>>(count, nearest_.data(), scan_.data(), ids, boxes,
+                                                                       next_ids, next_boxes, nodes, n, made);
             GPURT_CUDA_CHECK_LAUNCH("PLOC round");
             std::uint64_t total = 0;
             GPURT_CUDA_CHECK(cudaMemcpy(&total, scan_.data() + count, sizeof total, cudaMemcpyDeviceToHost));
@@ -227,18 +238,18 @@ public:
         // traversal reads; the leaves at their slots, and the depth.
         for (std::size_t r = 0; r + 1 < round_start_.size(); ++r) {
             const std::uint32_t b = round_start_[r], e = round_start_[r + 1];
-            detail::ploc_collapse_kernel<<<detail::build_grid(e - b), detail::k_build_block>>>(
+            detail::ploc_collapse_kernel<><<<detail::build_grid(e - b), detail::k_build_block>>>(
                 b, e, n, nodes, leaf_box_.data(), sub_.data(), opt_);
         }
         GPURT_CUDA_CHECK_LAUNCH("ploc_collapse_kernel");
-        detail::ploc_place_kernel<<<detail::build_grid(2 * n - 1), detail::k_build_block>>>(n, nodes, sub_.data(),
-                                                                                            place_.data());
+        detail::ploc_place_kernel<>
+            <<<detail::build_grid(2 * n - 1), detail::k_build_block>>>(n, nodes, sub_.data(), place_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_place_kernel");
-        detail::ploc_layout_kernel<<<detail::build_grid(n - 1), detail::k_build_block>>>(
+        detail::ploc_layout_kernel<><<<detail::build_grid(n - 1), detail::k_build_block>>>(
             n, nodes, sub_.data(), place_.data(), leaf_box_.data(), out.nodes.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_layout_kernel");
         GPURT_CUDA_CHECK(cudaMemsetAsync(depth_.data(), 0, sizeof(int)));
-        detail::ploc_slots_kernel<<<g, detail::k_build_block>>>(
+        detail::ploc_slots_kernel<><<<g, detail::k_build_block>>>(
             scene, n, sorted_.data(), place_.data(), out.prim_order.data(), out.leaf_prims.data(), depth_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_slots_kernel");
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));

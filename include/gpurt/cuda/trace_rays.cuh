@@ -39,6 +39,7 @@ __global__ void __launch_bounds__(k_trace_block)
     d_occluded[i] = occluded(scene, load_readonly(d_rays + i)) ? 1 : 0;
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_trace_block)
     closest_hit_cwbvh_kernel(const CwbvhView bvh, const Ray* __restrict__ d_rays, Hit* __restrict__ d_hits,
                              std::uint32_t count) {
@@ -47,6 +48,7 @@ __global__ void __launch_bounds__(k_trace_block)
     d_hits[i] = closest_hit_cwbvh(bvh, load_readonly(d_rays + i));
 }
 
+template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_trace_block)
     occluded_cwbvh_kernel(const CwbvhView bvh, const Ray* __restrict__ d_rays, std::uint8_t* __restrict__ d_occluded,
                           std::uint32_t count) {
@@ -85,8 +87,8 @@ inline void launch_closest_hit_cwbvh(const CwbvhView& bvh, const Ray* d_rays, Hi
                                      cudaStream_t stream = nullptr) {
     if (count == 0 || bvh.node_count == 0) return;
     const unsigned grid = (count + k_trace_block - 1) / k_trace_block;
-    detail::closest_hit_cwbvh_kernel<<<grid, k_trace_block, 0, stream>>>(bvh, d_rays, d_hits, count);
-    GPURT_CUDA_CHECK_LAUNCH("closest_hit_cwbvh_kernel<<<...>>>");
+    detail::closest_hit_cwbvh_kernel<><<<grid, k_trace_block, 0, stream>>>(bvh, d_rays, d_hits, count);
+    GPURT_CUDA_CHECK_LAUNCH("closest_hit_cwbvh_kernel<><<<...>>>");
 }
 
 /// launch_occluded through a compressed wide BVH.
@@ -94,8 +96,8 @@ inline void launch_occluded_cwbvh(const CwbvhView& bvh, const Ray* d_rays, std::
                                   std::uint32_t count, cudaStream_t stream = nullptr) {
     if (count == 0 || bvh.node_count == 0) return;
     const unsigned grid = (count + k_trace_block - 1) / k_trace_block;
-    detail::occluded_cwbvh_kernel<<<grid, k_trace_block, 0, stream>>>(bvh, d_rays, d_occluded, count);
-    GPURT_CUDA_CHECK_LAUNCH("occluded_cwbvh_kernel<<<...>>>");
+    detail::occluded_cwbvh_kernel<><<<grid, k_trace_block, 0, stream>>>(bvh, d_rays, d_occluded, count);
+    GPURT_CUDA_CHECK_LAUNCH("occluded_cwbvh_kernel<><<<...>>>");
 }
 
 }  // namespace gpurt::cuda
