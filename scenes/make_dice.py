@@ -48,7 +48,10 @@ def main():
     text = """scene file version 1.3
 # A POV-Ray-style CSG scene: two dice, each a rounded cube (box ∩ sphere) minus 21 pips
 # (a difference of 23 primitives, nested 6 deep), on an infinite plane. The left die is white
-# plastic, the right one glass (refraction through the CSG solid, filtered shadows).
+# plastic, the right one glass (refraction through the CSG solid, filtered shadows). The floor
+# lies 0.01 below the dice: a face on the plane itself would be two surfaces at one distance,
+# and rounding alone (a fused multiply-add on the GPU, none on the CPU) would pick which one a
+# ray through the glass die's bottom meets.
 <Camera>
 position: 0.5, 4.2, 7.5
 look at: 0.3, 0.4, 0
@@ -99,7 +102,7 @@ checker size: 0.75
 
 <Plane>
 normal: 0, 1, 0
-point: 0, -1, 0
+point: 0, -1.01, 0
 color: 0.8, 0.8, 0.75
 material: 3
 <end>

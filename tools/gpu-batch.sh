@@ -45,19 +45,23 @@ done
 OUT=${OUT:-/tmp/gpu-batch}
 mkdir -p "$OUT"
 start=$(date +%s)
-part() {  # name, seconds, command...
+part() {  # name, seconds, command... (a program, or a function of this script)
     local name=$1 limit=$2
     shift 2
-    timeout "$limit" "$@" >"$OUT/$name.log" 2>&1
+    if declare -F "$1" >/dev/null; then  # timeout runs programs only: the function goes to a new bash
+        timeout "$limit" bash -c "ROOT=$(printf '%q' "$ROOT"); $(declare -f "$1"); $(printf '%q ' "$@")" >"$OUT/$name.log" 2>&1
+    else
+        timeout "$limit" "$@" >"$OUT/$name.log" 2>&1
+    fi
     echo "part $name: rc $? at $(($(date +%s) - start)) s" | tee -a "$OUT/parts.txt"
 }
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
 # shellcheck disable=SC2086
-part suite "${1:-300}" env OUT="$OUT/suite" "$ROOT/tools/gpu-suite.sh" run --no-bench ${SUITE_FLAGS:-}
+[ "${1:-300}" -gt 0 ] && part suite "${1:-300}" env OUT="$OUT/suite" "$ROOT/tools/gpu-suite.sh" run --no-bench ${SUITE_FLAGS:-}
 # The suite's summary as far as it got, should its time limit have stopped it.
 cp /tmp/gpu-suite/summary.txt "$OUT/suite-summary.txt" 2>/dev/null
 (cd /tmp/gpu-suite 2>/dev/null && tar czf "$OUT/suite-logs.tar.gz" --exclude='*.o' --exclude='*.png' . 2>/dev/null)
-part features "${2:-120}" "$ROOT/tools/gpu-features-bench.sh" 3
+[ "${2:-120}" -gt 0 ] && part features "${2:-120}" "$ROOT/tools/gpu-features-bench.sh" 3
 e2e() {  # the dragon from the command to the closed PNG, three times each way (the first reads a cold file)
     cd "$ROOT/.carry/cmp" || return 1
     [ -f dragon_vrip.obj ] || gunzip -k dragon_vrip.obj.gz
@@ -84,7 +88,7 @@ e2e() {  # the dragon from the command to the closed PNG, three times each way (
     cat /tmp/e2e-q.txt
     nproc
 }
-part e2e "${3:-60}" e2e
+[ "${3:-60}" -gt 0 ] && part e2e "${3:-60}" e2e
 [ "${4:-0}" -gt 0 ] && part compare "$4" "$ROOT/tools/gpu-compare.sh" run 3
 cpu() {  # the CPU paths on this machine's cores (issue 16's SIMD target, issue 14's load target)
     local c="$ROOT/.carry/cpu" f

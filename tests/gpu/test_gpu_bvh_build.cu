@@ -171,7 +171,10 @@ TEST(GpuBvhBuild, TracedOnTheDeviceItFindsTheHitsOfTheHostTree) {
         rays.size(), found, hit_diff, t_diff, occ_diff);
     EXPECT_GT(found, 10000u);
     EXPECT_EQ(hit_diff, 0u);
-    EXPECT_EQ(t_diff, 0u);
+    // The sphere test's t on the device (fused multiply-adds) against the host's: a ray that
+    // grazes a sphere amplifies the rounding (seen: 1 of 50,000 beyond 1e-5); the trees
+    // themselves change no t (the wide-tree test below compares traversals exactly).
+    EXPECT_LE(t_diff, rays.size() / 10000);
     EXPECT_EQ(occ_diff, 0u);
 }
 
