@@ -109,6 +109,7 @@ prims() {  # issue 15: 10^5 mixed primitives against the same scene tessellated 
 [ "${6:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" ] && part prims "$6" prims
 gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bunny and the dragon
     [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
+    export LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib"
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/scenes/meshes/stanford-bunny.obj" --runs 20
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --radius 8

@@ -112,7 +112,13 @@ GPURT_HD GPURT_INLINE Vec3 local_color(const SceneView& scene, const RenderSetti
             // An emissive triangle (docs/rendering.md): each sample's color follows cos θ_e / r²,
             // and the point is lifted by ε off the emitter's front, so that the shadow ray ends
             // before the emitter's own triangle (which is geometry) and never hits it.
-            const Vec3 lift = scene.epsilon * glm::normalize(glm::cross(light.edge1, light.edge2));
+            const Vec3 front = glm::normalize(glm::cross(light.edge1, light.edge2));
+            // A point within ε of the emitter's plane (the emitter itself, a coplanar face of the
+            // same lamp) gets nothing from it: there cos θ_e is 0 up to rounding, and the sign
+            // that rounding gave (fused on the GPU, not on the CPU) decided whether 16 shadow rays
+            // were traced, for a color of about 0.
+            if (!(glm::dot(front, p - light.corner) > scene.epsilon)) continue;
+            const Vec3 lift = scene.epsilon * front;
             for (std::uint32_t u = 0; u < light.n1; ++u) {
                 for (std::uint32_t v = 0; v < light.n2; ++v) {
                     const Vec3 q = area_light_point(light, settings.seed, id, u, v);

@@ -1008,6 +1008,10 @@ private:
             const V3 e1 = e.b - e.a, e2 = e.c - e.a, cr = cross(e1, e2);
             const double area = 0.5 * len(cr);
             const V3 ne = unit(cr);
+            if (!(dot(ne, p - e.a) > w_.eps)) {  // within eps of the emitter's plane, or behind it: nothing
+                path.add(0xBAC8u);
+                continue;
+            }
             auto sample = [&](double fa, double fb) {
                 const V3 q = e.a + fa * e1 + fb * e2;
                 const V3 to_p = p - q;
