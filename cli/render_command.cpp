@@ -27,6 +27,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <future>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -249,23 +250,32 @@ int prepare(const RenderOptions& opt, bool speaks, bool alone, Prepared& p) {
     if (speaks) check_output_path(opt);
     if (speaks) refuse_output_over_inputs(opt.output_path, {opt.scene_path});
     p.devices = resolve_devices(opt);
-    const DeviceChoice choice = p.devices.empty() ? choose_device(opt.device) : DeviceChoice{Device::gpu, {}};
-    p.device = choice.device;
-    // --build gpu asks for what only the GPU path, rendering alone, does (checked before the read).
-    if (opt.build == "gpu" && p.device != Device::gpu)
-        GPURT_THROW(UsageError, "--build gpu: the BVH is built on the GPU only when the GPU renders (--device gpu)");
     if (opt.build == "gpu" && !alone)
         GPURT_THROW(UsageError, "--build gpu: under mpirun every rank builds its BVH on the CPU (--build cpu)");
+    // The device check starts the GPU's driver (cuInit and the context: a few hundred ms in a
+    // fresh process), so it runs on a thread of its own while the scene is read; should it fail
+    // (--device gpu without a GPU), the read stops at its next MiB and that error is reported.
+    std::shared_future<DeviceChoice> choice_f =
+        p.devices.empty() ? std::async(std::launch::async, choose_device, opt.device).share()
+                          : std::async(std::launch::deferred, [] { return DeviceChoice{Device::gpu, {}}; }).share();
+    const auto device_failed = [&choice_f] {
+        if (choice_f.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+        try {
+            choice_f.get();
+            return false;
+        } catch (...) { return true; }
+    };
 
     const Clock::time_point t_read = Clock::now();
     std::vector<std::string> warnings;
     // The readers ask the hook per MiB read, scanned or parsed, and per mesh (issue 10, item 6).
     SceneReadOptions read_opt;
-    read_opt.control.cancel = [] { return interrupt_signal() != 0; };
+    read_opt.control.cancel = [&device_failed] { return interrupt_signal() != 0 || device_failed(); };
     try {
         p.scene = is_obj_path(opt.scene_path) ? quick_look_scene(opt.scene_path, 1280, 720, read_opt.control, &warnings)
                                               : read_scene_file(opt.scene_path, &warnings, read_opt);
     } catch (const Cancelled&) {
+        if (device_failed()) choice_f.get();  // rethrows the device check's error
         return interrupt_signal();
     } catch (const IoError& e) {
         const std::string hint = fetch_hint(opt.scene_path, e.what());
@@ -277,6 +287,11 @@ int prepare(const RenderOptions& opt, bool speaks, bool alone, Prepared& p) {
         GPURT_THROW(UsageError, e.what() + hint);
     }
     p.read_ms = ms_since(t_read);
+    const DeviceChoice choice = choice_f.get();  // rethrows the device check's error
+    p.device = choice.device;
+    // --build gpu asks for what only the GPU path does.
+    if (opt.build == "gpu" && p.device != Device::gpu)
+        GPURT_THROW(UsageError, "--build gpu: the BVH is built on the GPU only when the GPU renders (--device gpu)");
     // The reader words its warnings "FILE:LINE: warning: ...", like a compiler.
     for (const std::string& w : warnings) {
         const bool tagged = w.find("warning:") != std::string::npos;

@@ -907,7 +907,7 @@ test_device_gpu_without_gpu() {
 
 # --build (issue 16): where the BVH is built. Here the CPU renders, so every choice but gpu
 # builds on the CPU and says so in --stats; --build gpu without the GPU rendering is a usage
-# error before anything is read.
+# error, and nothing is written.
 test_build_option() {
     expect_bad_value --build render "$DATA/small.txt" -o out.png --build tpu
     run render "$DATA/small.txt" -o gpu.png --device cpu --build gpu
