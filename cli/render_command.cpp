@@ -10,6 +10,7 @@
 #include "gpurt/error.hpp"
 #include "gpurt/film.hpp"
 #include "gpurt/io/image_write.hpp"
+#include "gpurt/io/parallel_for.hpp"
 #include "gpurt/io/png.hpp"
 #include "gpurt/io/quick_look.hpp"
 #include "gpurt/io/scene_file.hpp"
@@ -29,6 +30,7 @@
 #include <exception>
 #include <future>
 #include <memory>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -255,9 +257,18 @@ int prepare(const RenderOptions& opt, bool speaks, bool alone, Prepared& p) {
     // The device check starts the GPU's driver (cuInit and the context: a few hundred ms in a
     // fresh process), so it runs on a thread of its own while the scene is read; should it fail
     // (--device gpu without a GPU), the read stops at its next MiB and that error is reported.
-    std::shared_future<DeviceChoice> choice_f =
-        p.devices.empty() ? std::async(std::launch::async, choose_device, opt.device).share()
-                          : std::async(std::launch::deferred, [] { return DeviceChoice{Device::gpu, {}}; }).share();
+    // Under an address-space limit (docs/robustness.md), or where no thread starts, it runs
+    // here, before the read, as it did before.
+    std::shared_future<DeviceChoice> choice_f;
+    if (p.devices.empty() && opt.device != "cpu" && !gpurt::detail::address_space_limited()) {
+        try {
+            choice_f = std::async(std::launch::async, choose_device, opt.device).share();
+        } catch (const std::system_error&) {}
+    }
+    if (!choice_f.valid()) {
+        const DeviceChoice now = p.devices.empty() ? choose_device(opt.device) : DeviceChoice{Device::gpu, {}};
+        choice_f = std::async(std::launch::deferred, [now] { return now; }).share();
+    }
     const auto device_failed = [&choice_f] {
         if (choice_f.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
         try {

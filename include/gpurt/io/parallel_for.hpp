@@ -18,11 +18,17 @@
 
 namespace gpurt::detail {
 
+/// True under an address-space limit (ulimit -v): a thread of its own then costs more than
+/// a limit sized by the input pays for (its stack and its 64 MiB malloc arena).
+inline bool address_space_limited() {
+    struct rlimit as {};
+    return ::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY;
+}
+
 /// How many bands parallel_for cuts `count` into: one per `grain` items, at most one per
 /// hardware thread and 16, at least 1; 1 under an address-space limit.
 inline std::size_t parallel_bands(std::size_t count, std::size_t grain) {
-    struct rlimit as {};
-    if (::getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) return 1;
+    if (address_space_limited()) return 1;
     const std::size_t hw = std::min(16u, std::max(1u, std::thread::hardware_concurrency()));
     return std::max<std::size_t>(1, std::min(hw, count / std::max<std::size_t>(grain, 1)));
 }
