@@ -163,9 +163,9 @@ TEST(GpuMultiDevice, RectOutsideTheFrameIsRefused) {
     gpurt::cuda::FrameOut out;
     out.rgbf = frame.data();
     out.pitch = 64;
-    EXPECT_THROW(
-        gpurt::cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{0, 0, 65, 48}, out, counts.data()),
-        UsageError);
+    EXPECT_THROW(gpurt::cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{0, 0, 65, 48}, out,
+                                                 counts.data()),
+                 UsageError);
     EXPECT_THROW(
         gpurt::cuda::launch_render_rect(d_scene.view(), s.camera, s.settings, TileRect{5, 5, 5, 9}, out, counts.data()),
         UsageError);

@@ -403,9 +403,7 @@ TEST(ShapeBvh, SameAsBruteForce) {
         const Ray r = ray(Vec3(6 * u(rng), 6 * u(rng), 6 * u(rng)), Vec3(u(rng), u(rng), u(rng)) + Vec3(1e-3f));
         const Hit a = closest_hit(brute, r), b = closest_hit(forced, r);
         ASSERT_EQ(a.found(), b.found()) << i;
-        if (a.found()) {
-            EXPECT_EQ(a.prim, b.prim) << i;
-        }
+        if (a.found()) { EXPECT_EQ(a.prim, b.prim) << i; }
         EXPECT_EQ(occluded(brute, r), occluded(forced, r)) << i;
     }
 }
