@@ -124,7 +124,7 @@ inline float obj_real(const char*& p, const char* e, double fallback = 0.0) {
 struct ObjBand {
     const char* begin = nullptr;
     const char* end = nullptr;
-    std::uint64_t v = 0, vn = 0, vt = 0;   ///< lines of each kind
+    std::uint64_t v = 0, vn = 0, vt = 0;  ///< lines of each kind
     std::uint64_t triangles = 0;          ///< that the band's faces make (3 corners: 1, 4: 2)
     std::uint64_t usemtl = 0;             ///< usemtl lines
     std::string other;                    ///< the lines LoadObj reads (markers after usemtl)
@@ -281,9 +281,7 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
         const auto run = [&](std::size_t b) {
             try {
                 ok[b] = job(b, tick) ? 1 : 0;
-            } catch (...) {
-                ok[b] = 0;
-            }
+            } catch (...) { ok[b] = 0; }
             {
                 std::lock_guard<std::mutex> lock(m);
                 ++done;
@@ -327,38 +325,41 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
     // Pass 1: count each band's lines; keep the lines LoadObj reads.
     const bool counted = run_bands([&](std::size_t bi, auto&& tick) {
         ObjBand& band = bands[bi];
-        return obj_band_lines(band.begin, band.end, max_line, [&](const char* b, const char* e) {
-            if (stop) return false;
-            switch (obj_line_kind(b, e)) {
-                case ObjLine::blank:
-                case ObjLine::dropped: break;
-                case ObjLine::v: ++band.v; break;
-                case ObjLine::vn: ++band.vn; break;
-                case ObjLine::vt: ++band.vt; break;
-                case ObjLine::f: {
-                    std::size_t corners = 0;
-                    for (const char* p = b + 1; p < e;) {
-                        while (p < e && (*p == ' ' || *p == '\t')) ++p;
-                        if (p == e) break;
-                        while (p < e && *p != ' ' && *p != '\t') ++p;
-                        ++corners;
+        return obj_band_lines(
+            band.begin, band.end, max_line,
+            [&](const char* b, const char* e) {
+                if (stop) return false;
+                switch (obj_line_kind(b, e)) {
+                    case ObjLine::blank:
+                    case ObjLine::dropped: break;
+                    case ObjLine::v: ++band.v; break;
+                    case ObjLine::vn: ++band.vn; break;
+                    case ObjLine::vt: ++band.vt; break;
+                    case ObjLine::f: {
+                        std::size_t corners = 0;
+                        for (const char* p = b + 1; p < e;) {
+                            while (p < e && (*p == ' ' || *p == '\t')) ++p;
+                            if (p == e) break;
+                            while (p < e && *p != ' ' && *p != '\t') ++p;
+                            ++corners;
+                        }
+                        if (corners > 4) return false;
+                        if (corners >= 3) band.triangles += corners - 2;
+                        break;
                     }
-                    if (corners > 4) return false;
-                    if (corners >= 3) band.triangles += corners - 2;
-                    break;
+                    case ObjLine::usemtl:
+                        ++band.usemtl;
+                        band.other.append(b, e);
+                        band.other += "\nf 1 1 1\n";  // its material id comes back on this face
+                        break;
+                    case ObjLine::other:
+                        band.other.append(b, e);
+                        band.other += '\n';
+                        break;
                 }
-                case ObjLine::usemtl:
-                    ++band.usemtl;
-                    band.other.append(b, e);
-                    band.other += "\nf 1 1 1\n";  // its material id comes back on this face
-                    break;
-                case ObjLine::other:
-                    band.other.append(b, e);
-                    band.other += '\n';
-                    break;
-            }
-            return true;
-        }, tick);
+                return true;
+            },
+            tick);
     });
     if (!counted) return false;
     std::uint64_t v = 0, vn = 0, vt = 0, triangles = 0, usemtl = 0;
@@ -379,21 +380,24 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
         float* pv = pos.data() + 3 * v0[bi];
         float* pn = nor.data() + 3 * vn0[bi];
         float* pt = tex.data() + 2 * vt0[bi];
-        return obj_band_lines(band.begin, band.end, max_line, [&](const char* b, const char* e) {
-            if (stop) return false;
-            const ObjLine kind = obj_line_kind(b, e);
-            if (kind == ObjLine::v) {
-                const char* p = b + 2;
-                for (int k = 0; k < 3; ++k) *pv++ = obj_real(p, e);
-            } else if (kind == ObjLine::vn) {
-                const char* p = b + 3;
-                for (int k = 0; k < 3; ++k) *pn++ = obj_real(p, e);
-            } else if (kind == ObjLine::vt) {
-                const char* p = b + 3;
-                for (int k = 0; k < 2; ++k) *pt++ = obj_real(p, e);
-            }
-            return true;
-        }, tick);
+        return obj_band_lines(
+            band.begin, band.end, max_line,
+            [&](const char* b, const char* e) {
+                if (stop) return false;
+                const ObjLine kind = obj_line_kind(b, e);
+                if (kind == ObjLine::v) {
+                    const char* p = b + 2;
+                    for (int k = 0; k < 3; ++k) *pv++ = obj_real(p, e);
+                } else if (kind == ObjLine::vn) {
+                    const char* p = b + 3;
+                    for (int k = 0; k < 3; ++k) *pn++ = obj_real(p, e);
+                } else if (kind == ObjLine::vt) {
+                    const char* p = b + 3;
+                    for (int k = 0; k < 2; ++k) *pt++ = obj_real(p, e);
+                }
+                return true;
+            },
+            tick);
     });
     if (!read_vertices) return false;
 
@@ -409,61 +413,67 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
         // Until LoadObj has read the other lines, a face's material is the count of usemtl
         // lines before it (0: none, so no material).
         int material = static_cast<int>(mtl);
-        return obj_band_lines(band.begin, band.end, max_line, [&](const char* b, const char* e) {
-            if (stop) return false;
-            switch (obj_line_kind(b, e)) {
-                case ObjLine::v: ++nv; break;
-                case ObjLine::vn: ++nn; break;
-                case ObjLine::vt: ++nt; break;
-                case ObjLine::usemtl: material = static_cast<int>(++mtl); break;
-                case ObjLine::f: {
-                    tinyobj::index_t c[4];
-                    int corners = 0;
-                    for (const char* p = b + 1; p < e;) {
-                        while (p < e && (*p == ' ' || *p == '\t')) ++p;
-                        if (p == e) break;
-                        const char* s = p;
-                        while (p < e && *p != ' ' && *p != '\t') ++p;
-                        long long idx[3];
-                        if (!obj_corner(s, p, idx)) return false;
-                        const long long vi = obj_fix(idx[0], nv), ti = obj_fix(idx[1], nt), ni = obj_fix(idx[2], nn);
-                        if (vi < 0 || ti == -2 || ni == -2) return false;
-                        c[corners].vertex_index = static_cast<int>(vi);
-                        c[corners].texcoord_index = static_cast<int>(ti);
-                        c[corners].normal_index = static_cast<int>(ni);
-                        ++corners;
-                    }
-                    if (corners < 3) break;  // LoadObj drops it ("degenerated face")
-                    tinyobj::index_t* out = shape.mesh.indices.data() + 3 * t;
-                    int* mat = shape.mesh.material_ids.data() + t;
-                    if (corners == 3) {
-                        out[0] = c[0], out[1] = c[1], out[2] = c[2];
-                        mat[0] = material;
-                        t += 1;
-                    } else {
-                        // The shorter diagonal, in floats, as LoadObj computes it.
-                        const float* a = pos.data() + 3 * c[0].vertex_index;
-                        const float* p1 = pos.data() + 3 * c[1].vertex_index;
-                        const float* p2 = pos.data() + 3 * c[2].vertex_index;
-                        const float* p3 = pos.data() + 3 * c[3].vertex_index;
-                        const float e02x = p2[0] - a[0], e02y = p2[1] - a[1], e02z = p2[2] - a[2];
-                        const float e13x = p3[0] - p1[0], e13y = p3[1] - p1[1], e13z = p3[2] - p1[2];
-                        const float sqr02 = e02x * e02x + e02y * e02y + e02z * e02z;
-                        const float sqr13 = e13x * e13x + e13y * e13y + e13z * e13z;
-                        if (sqr02 < sqr13) {
-                            out[0] = c[0], out[1] = c[1], out[2] = c[2], out[3] = c[0], out[4] = c[2], out[5] = c[3];
-                        } else {
-                            out[0] = c[0], out[1] = c[1], out[2] = c[3], out[3] = c[1], out[4] = c[2], out[5] = c[3];
+        return obj_band_lines(
+            band.begin, band.end, max_line,
+            [&](const char* b, const char* e) {
+                if (stop) return false;
+                switch (obj_line_kind(b, e)) {
+                    case ObjLine::v: ++nv; break;
+                    case ObjLine::vn: ++nn; break;
+                    case ObjLine::vt: ++nt; break;
+                    case ObjLine::usemtl: material = static_cast<int>(++mtl); break;
+                    case ObjLine::f: {
+                        tinyobj::index_t c[4];
+                        int corners = 0;
+                        for (const char* p = b + 1; p < e;) {
+                            while (p < e && (*p == ' ' || *p == '\t')) ++p;
+                            if (p == e) break;
+                            const char* s = p;
+                            while (p < e && *p != ' ' && *p != '\t') ++p;
+                            long long idx[3];
+                            if (!obj_corner(s, p, idx)) return false;
+                            const long long vi = obj_fix(idx[0], nv), ti = obj_fix(idx[1], nt),
+                                            ni = obj_fix(idx[2], nn);
+                            if (vi < 0 || ti == -2 || ni == -2) return false;
+                            c[corners].vertex_index = static_cast<int>(vi);
+                            c[corners].texcoord_index = static_cast<int>(ti);
+                            c[corners].normal_index = static_cast<int>(ni);
+                            ++corners;
                         }
-                        mat[0] = mat[1] = material;
-                        t += 2;
+                        if (corners < 3) break;  // LoadObj drops it ("degenerated face")
+                        tinyobj::index_t* out = shape.mesh.indices.data() + 3 * t;
+                        int* mat = shape.mesh.material_ids.data() + t;
+                        if (corners == 3) {
+                            out[0] = c[0], out[1] = c[1], out[2] = c[2];
+                            mat[0] = material;
+                            t += 1;
+                        } else {
+                            // The shorter diagonal, in floats, as LoadObj computes it.
+                            const float* a = pos.data() + 3 * c[0].vertex_index;
+                            const float* p1 = pos.data() + 3 * c[1].vertex_index;
+                            const float* p2 = pos.data() + 3 * c[2].vertex_index;
+                            const float* p3 = pos.data() + 3 * c[3].vertex_index;
+                            const float e02x = p2[0] - a[0], e02y = p2[1] - a[1], e02z = p2[2] - a[2];
+                            const float e13x = p3[0] - p1[0], e13y = p3[1] - p1[1], e13z = p3[2] - p1[2];
+                            const float sqr02 = e02x * e02x + e02y * e02y + e02z * e02z;
+                            const float sqr13 = e13x * e13x + e13y * e13y + e13z * e13z;
+                            if (sqr02 < sqr13) {
+                                out[0] = c[0], out[1] = c[1], out[2] = c[2], out[3] = c[0], out[4] = c[2],
+                                out[5] = c[3];
+                            } else {
+                                out[0] = c[0], out[1] = c[1], out[2] = c[3], out[3] = c[1], out[4] = c[2],
+                                out[5] = c[3];
+                            }
+                            mat[0] = mat[1] = material;
+                            t += 2;
+                        }
+                        break;
                     }
-                    break;
+                    default: break;
                 }
-                default: break;
-            }
-            return true;
-        }, tick);
+                return true;
+            },
+            tick);
     });
     if (!read_faces) return false;
     control.check();
@@ -488,7 +498,6 @@ inline bool obj_parse_parallel(const std::string& text, std::size_t max_triangle
     if (marker_material.size() != usemtl) return false;
     for (int& m : shape.mesh.material_ids) m = m == 0 ? -1 : marker_material[static_cast<std::size_t>(m) - 1];
     control.check();
-
 
     attrib->vertices = std::move(pos);
     attrib->normals = std::move(nor);

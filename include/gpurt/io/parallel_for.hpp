@@ -42,9 +42,7 @@ void parallel_for_bands(std::size_t count, std::size_t bands, Job&& job) {
     const auto run = [&](std::size_t b) {
         try {
             job(b, count * b / bands, count * (b + 1) / bands);
-        } catch (...) {
-            errors[b] = std::current_exception();
-        }
+        } catch (...) { errors[b] = std::current_exception(); }
     };
     std::vector<std::thread> workers;
     workers.reserve(bands);  // before any thread starts: only a thread's start can fail below
