@@ -6,6 +6,7 @@
 #include "gpurt/cpu/ploc_builder.hpp"
 #include "gpurt/intersect.hpp"
 #include "gpurt/io/obj.hpp"
+#include "random_prims.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,35 +20,13 @@ using gpurt::Sphere;
 using gpurt::Triangle;
 using gpurt::Vec3;
 
-struct Prims {
-    std::vector<Sphere> spheres;
-    std::vector<Triangle> triangles;
-    gpurt::SceneView view() const {
-        gpurt::SceneView v{};
-        v.spheres = spheres.data();
-        v.sphere_count = static_cast<std::uint32_t>(spheres.size());
-        v.triangles = triangles.data();
-        v.triangle_count = static_cast<std::uint32_t>(triangles.size());
-        v.epsilon = 1e-4f;
-        return v;
-    }
-};
+using gpurt::testing::Prims;
 
 Prims random_prims(std::size_t spheres, std::size_t triangles, unsigned seed, bool flat = false) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f), d(-0.02f, 0.02f), r(0.002f, 0.02f);
-    Prims p;
-    for (std::size_t i = 0; i < spheres; ++i)
-        p.spheres.push_back(Sphere{Vec3(u(rng), u(rng), u(rng)), r(rng), Vec3(1), 0});
-    for (std::size_t i = 0; i < triangles; ++i) {
-        Triangle t{};
-        const Vec3 c(u(rng), u(rng), flat ? 0.5f : u(rng));
-        t.a = c + Vec3(d(rng), d(rng), flat ? 0.0f : d(rng));
-        t.b = c + Vec3(d(rng), d(rng), flat ? 0.0f : d(rng));
-        t.c = c + Vec3(d(rng), d(rng), flat ? 0.0f : d(rng));
-        p.triangles.push_back(t);
-    }
-    return p;
+    gpurt::testing::RandomPrimsOptions opt;
+    opt.copy_every = 0;  // no copies: every triangle its own
+    opt.flat = flat;
+    return gpurt::testing::random_prims(spheres, triangles, seed, opt);
 }
 
 bool holds(const Aabb& outer, const Aabb& b) {
@@ -119,13 +98,10 @@ void expect_same_hits(const gpurt::Cwbvh& w, const gpurt::Bvh& binary, const gpu
     gpurt::SceneView bv = scene;
     bv.bvh = binary.view();
     bv.bvh.host = nullptr;
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
     int hits = 0;
-    for (int i = 0; i < rays; ++i) {
-        const Vec3 o(u(rng), u(rng), u(rng)), to(u(rng), u(rng), u(rng));
-        if (glm::length(to - o) < 1e-3f) continue;
-        const gpurt::Ray ray{o, 0.0f, glm::normalize(to - o), 10.0f};
+    const std::vector<gpurt::Ray> ray_set = gpurt::testing::random_rays(static_cast<std::size_t>(rays), seed);
+    for (std::size_t i = 0; i < ray_set.size(); ++i) {
+        const gpurt::Ray& ray = ray_set[i];
         const gpurt::Hit a = gpurt::closest_hit_cwbvh(w.view(), ray), b = gpurt::closest_hit(bv, ray);
         ASSERT_EQ(a.found(), b.found()) << "ray " << i;
         if (a.found()) {
@@ -179,7 +155,14 @@ TEST(Cwbvh, FlatSceneAndTinyTrees) {
         const gpurt::Bvh b = binary_tree(p);
         const gpurt::Cwbvh w = gpurt::build_cwbvh(b);
         check_wide(w, p.view());
-        EXPECT_EQ(w.nodes.size(), count <= 8 ? 1u : 2u);  // up to 8 of the binary leaves fit one wide node
+        // One wide node holds the whole tree exactly when the binary leaves need at most 8
+        // slots (a slot per three primitives of a leaf): opening inner nodes only adds slots.
+        std::size_t slots = 0;
+        for (const gpurt::BvhNode& n : b.nodes) {
+            if (n.count0 > 0) slots += (n.count0 + 2) / 3;
+            if (n.count1 > 0 && !(n.count0 > 0 && n.index0 == n.index1)) slots += (n.count1 + 2) / 3;
+        }
+        EXPECT_EQ(w.nodes.size() == 1, slots <= 8) << slots << " slots, " << w.nodes.size() << " wide nodes";
         expect_same_hits(w, b, p.view(), 8, 2000, 0);
     }
     EXPECT_TRUE(gpurt::build_cwbvh(gpurt::Bvh{}).nodes.empty());

@@ -6,6 +6,7 @@
 #include "gpurt/cpu/ploc_builder.hpp"
 #include "gpurt/intersect.hpp"
 #include "gpurt/io/obj.hpp"
+#include "random_prims.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,42 +20,8 @@ using gpurt::Sphere;
 using gpurt::Triangle;
 using gpurt::Vec3;
 
-struct Prims {
-    std::vector<Sphere> spheres;
-    std::vector<Triangle> triangles;
-    gpurt::SceneView view() const {
-        gpurt::SceneView v{};
-        v.spheres = spheres.data();
-        v.sphere_count = static_cast<std::uint32_t>(spheres.size());
-        v.triangles = triangles.data();
-        v.triangle_count = static_cast<std::uint32_t>(triangles.size());
-        v.epsilon = 1e-4f;
-        return v;
-    }
-};
-
-/// Small random spheres and triangles in the unit cube; every 53rd triangle a copy of the
-/// one before (equal Morton codes and boxes: the ties of the sort and of the search).
-Prims random_prims(std::size_t spheres, std::size_t triangles, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f), d(-0.02f, 0.02f), r(0.002f, 0.02f);
-    Prims p;
-    for (std::size_t i = 0; i < spheres; ++i)
-        p.spheres.push_back(Sphere{Vec3(u(rng), u(rng), u(rng)), r(rng), Vec3(1), 0});
-    for (std::size_t i = 0; i < triangles; ++i) {
-        Triangle t{};
-        if (i % 53 == 7) {
-            t = p.triangles.back();
-        } else {
-            const Vec3 c(u(rng), u(rng), u(rng));
-            t.a = c + Vec3(d(rng), d(rng), d(rng));
-            t.b = c + Vec3(d(rng), d(rng), d(rng));
-            t.c = c + Vec3(d(rng), d(rng), d(rng));
-        }
-        p.triangles.push_back(t);
-    }
-    return p;
-}
+using gpurt::testing::Prims;
+using gpurt::testing::random_prims;
 
 bool inside(const gpurt::Aabb& outer, const gpurt::Aabb& b) {
     return b.lo.x >= outer.lo.x && b.lo.y >= outer.lo.y && b.lo.z >= outer.lo.z && b.hi.x <= outer.hi.x &&
@@ -128,13 +95,10 @@ void expect_brute_force_hits(const gpurt::Bvh& bvh, const gpurt::SceneView& scen
     with.bvh = bvh.view();
     with.bvh.host = nullptr;  // the binary traversal, as the GPU runs it
     without.bvh = gpurt::BvhView{};
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
     int hits = 0;
-    for (int i = 0; i < 3000; ++i) {
-        const Vec3 o(u(rng), u(rng), u(rng)), to(u(rng), u(rng), u(rng));
-        if (glm::length(to - o) < 1e-3f) continue;
-        const gpurt::Ray ray{o, 0.0f, glm::normalize(to - o), 10.0f};
+    const std::vector<gpurt::Ray> rays = gpurt::testing::random_rays(3000, seed);
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+        const gpurt::Ray& ray = rays[i];
         const gpurt::Hit a = gpurt::closest_hit(with, ray), b = gpurt::closest_hit(without, ray);
         ASSERT_EQ(a.prim, b.prim) << "ray " << i;
         if (a.found()) {
