@@ -63,8 +63,7 @@ GPURT_HD GPURT_INLINE bool csg_walk(const Shape* shapes, const std::uint32_t* op
         const Shape s = load_readonly(shapes + base + i);
         const ObjectRay r = shape_object_ray(s, ray);
         if (shape_leaf_inside(s, r.o + ray.t_min * r.d)) mask |= 1u << i;
-        float t;
-        next[i] = shape_leaf_hit(s, r, ray.t_min, ray.t_max, t) ? t : infinity_f();
+        next[i] = shape_leaf_hit(s, r, ray.t_min, ray.t_max);
     }
     const std::uint32_t* tree = ops + root.first;
     bool state = csg_eval(tree, root.count, mask);
@@ -81,8 +80,7 @@ GPURT_HD GPURT_INLINE bool csg_walk(const Shape* shapes, const std::uint32_t* op
             if (next[i] != t) continue;
             mask ^= 1u << i;
             const Shape s = load_readonly(shapes + base + i);
-            float u;
-            next[i] = shape_leaf_hit(s, shape_object_ray(s, ray), t, ray.t_max, u) ? u : infinity_f();
+            next[i] = shape_leaf_hit(s, shape_object_ray(s, ray), t, ray.t_max);
         }
         const bool now = csg_eval(tree, root.count, mask);
         if (now != state) {
@@ -97,9 +95,10 @@ GPURT_HD GPURT_INLINE bool csg_walk(const Shape* shapes, const std::uint32_t* op
 GPURT_HD GPURT_INLINE int shape_leaf_crossings(const Shape& s, const Ray& ray) {
     const ObjectRay r = shape_object_ray(s, ray);
     int n = 0;
-    float lo = ray.t_min, t;
-    while (n < 8 && shape_leaf_hit(s, r, lo, ray.t_max, t)) {
-        ++n;
+    float lo = ray.t_min;
+    for (; n < 8; ++n) {
+        const float t = shape_leaf_hit(s, r, lo, ray.t_max);
+        if (!(t < infinity_f())) break;
         lo = t;
     }
     return n;

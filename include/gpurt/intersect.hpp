@@ -33,23 +33,22 @@ GPURT_HD GPURT_INLINE ShapeArrays shape_arrays(const SceneView& scene) {
 }
 
 /// Nearest hit of top-level shape `index` (a primitive, or a CSG object: its first
-/// surface point, csg.hpp) with t_min < t < t_max: writes t and the shape index whose surface
-/// it is (the operand, for CSG) and returns true; false on a miss.
-GPURT_HD GPURT_SHAPE_CALL bool shape_closest(const ShapeArrays scene, std::uint32_t index, const Ray& ray, float& t,
-                                             std::uint32_t& leaf) {
+/// surface point, csg.hpp) with t_min < t < t_max: its t and the shape index whose surface it
+/// is (the operand, for CSG) in prim; prim == k_no_hit on a miss. On the GPU a real call whose
+/// arguments and result travel in registers (no reference: a reference to the caller's ray
+/// would put the ray in local memory at every shape leaf).
+GPURT_HD GPURT_SHAPE_CALL Hit shape_closest(const ShapeArrays scene, std::uint32_t index, const Ray ray) {
     const Shape s = load_readonly(scene.shapes + index);
     if (s.kind != k_shape_kind_csg) {
-        leaf = index;
-        return shape_leaf_hit(s, shape_object_ray(s, ray), ray.t_min, ray.t_max, t);
+        const float t = shape_leaf_hit(s, shape_object_ray(s, ray), ray.t_min, ray.t_max);
+        return t < infinity_f() ? Hit{t, index} : no_hit(ray.t_max);
     }
-    bool found = false;
+    Hit h = no_hit(ray.t_max);
     csg_walk(scene.shapes, scene.csg_ops, s, ray, [&](float at, std::uint32_t which) {
-        t = at;
-        leaf = which;
-        found = true;
+        h = Hit{at, which};
         return false;
     });
-    return found;
+    return h;
 }
 
 /// Transparency of shape `index`'s material.
@@ -59,7 +58,7 @@ GPURT_HD GPURT_INLINE float shape_transparency(const ShapeArrays& scene, std::ui
 
 /// SPEC §8.6's product of transparencies over the crossings of `ray` with top-level shape
 /// `index` in (t_min, t_max); for a CSG object, the crossings of its solid's surface.
-GPURT_HD GPURT_SHAPE_CALL float shape_transmittance(const ShapeArrays scene, std::uint32_t index, const Ray& ray) {
+GPURT_HD GPURT_SHAPE_CALL float shape_transmittance(const ShapeArrays scene, std::uint32_t index, const Ray ray) {
     const Shape s = load_readonly(scene.shapes + index);
     float through = 1.0f;
     if (s.kind != k_shape_kind_csg) {
@@ -90,11 +89,10 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
     const WatertightRay w = make_watertight_ray(r.dir);
     const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
     for (std::uint32_t i = 0; i < scene.unbounded_shape_count; ++i) {  // planes: before the BVH, to cull it
-        float t;
-        std::uint32_t leaf;
-        if (shape_closest(shape_arrays(scene), scene.top_shapes[i], r, t, leaf)) {
-            best = Hit{t, shape_base + leaf};
-            r.t_max = t;
+        const Hit h = shape_closest(shape_arrays(scene), scene.top_shapes[i], r);
+        if (h.found()) {
+            best = Hit{h.t, shape_base + h.prim};
+            r.t_max = h.t;
         }
     }
     if (scene.bvh.node_count > 0) {
@@ -109,10 +107,10 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
                         r.t_max = t;
                     }
                 } else {
-                    std::uint32_t leaf;
-                    if (shape_closest(shape_arrays(scene), p.prim - shape_base, r, t, leaf)) {
-                        best = Hit{t, shape_base + leaf};
-                        r.t_max = t;
+                    const Hit h = shape_closest(shape_arrays(scene), p.prim - shape_base, r);
+                    if (h.found()) {
+                        best = Hit{h.t, shape_base + h.prim};
+                        r.t_max = h.t;
                     }
                 }
             }
@@ -137,11 +135,10 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
         }
     }
     for (std::uint32_t i = scene.unbounded_shape_count; i < scene.top_shape_count; ++i) {
-        float t;
-        std::uint32_t leaf;
-        if (shape_closest(shape_arrays(scene), scene.top_shapes[i], r, t, leaf)) {
-            best = Hit{t, shape_base + leaf};
-            r.t_max = t;
+        const Hit h = shape_closest(shape_arrays(scene), scene.top_shapes[i], r);
+        if (h.found()) {
+            best = Hit{h.t, shape_base + h.prim};
+            r.t_max = h.t;
         }
     }
     return best;
@@ -157,16 +154,16 @@ GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
     const WatertightRay w = make_watertight_ray(ray.dir);
     const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
     float t;
-    std::uint32_t leaf;
     for (std::uint32_t i = 0; i < scene.unbounded_shape_count; ++i)
-        if (shape_closest(shape_arrays(scene), scene.top_shapes[i], ray, t, leaf)) return true;
+        if (shape_closest(shape_arrays(scene), scene.top_shapes[i], ray).found()) return true;
     if (scene.bvh.node_count > 0) {
         bool hit = false;
         traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             for (std::uint32_t i = first; i < first + count; ++i) {
                 const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
-                if (p.radius >= 0.0f || !has_shapes(scene) ? intersect_leaf_prim(p, ray, w, t)
-                                                           : shape_closest(shape_arrays(scene), p.prim - shape_base, ray, t, leaf)) {
+                if (p.radius >= 0.0f || !has_shapes(scene)
+                        ? intersect_leaf_prim(p, ray, w, t)
+                        : shape_closest(shape_arrays(scene), p.prim - shape_base, ray).found()) {
                     hit = true;
                     return -1.0f;
                 }
@@ -184,7 +181,7 @@ GPURT_HD GPURT_INLINE bool occluded(const SceneView& scene, const Ray& ray) {
         if (intersect_triangle(ray, w, tri.a, tri.b, tri.c, t)) return true;
     }
     for (std::uint32_t i = scene.unbounded_shape_count; i < scene.top_shape_count; ++i)
-        if (shape_closest(shape_arrays(scene), scene.top_shapes[i], ray, t, leaf)) return true;
+        if (shape_closest(shape_arrays(scene), scene.top_shapes[i], ray).found()) return true;
     return false;
 }
 
@@ -242,7 +239,8 @@ GPURT_HD GPURT_INLINE float transmittance(const SceneView& scene, const Ray& ray
         traverse_bvh(scene.bvh, ray, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             for (std::uint32_t i = first; i < first + count; ++i) {
                 const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
-                if (p.radius >= 0.0f || !has_shapes(scene)) cross_prim(p.prim, p.radius > 0.0f, p.a, p.radius, p.b, p.c);
+                if (p.radius >= 0.0f || !has_shapes(scene))
+                    cross_prim(p.prim, p.radius > 0.0f, p.a, p.radius, p.b, p.c);
                 else through *= shape_transmittance(shape_arrays(scene), p.prim - shape_base, ray);
                 if (!(through > 0.0f)) return -1.0f;
             }
@@ -270,7 +268,7 @@ struct SurfacePoint {
     Vec3 shading_normal;  ///< N_s of SPEC §8.5 (interpolated vertex normals), else N; not yet facing
     Vec3 color;           ///< the object's color, or its texture's at this point (SPEC §8.5)
     std::uint32_t material;
-    bool textured;        ///< color came from a texture (which wins over a checker, SPEC §8.4)
+    bool textured;  ///< color came from a texture (which wins over a checker, SPEC §8.4)
 };
 
 /// Surface data at `hit` (which must be found()) of `ray`.
@@ -279,7 +277,8 @@ GPURT_HD GPURT_INLINE SurfacePoint surface_at(const SceneView& scene, const Ray&
     s.position = point_at(ray, hit.t);
     s.textured = false;
     const std::uint32_t shape_base = scene.sphere_count + scene.triangle_count;
-    if (has_shapes(scene) && hit.prim >= shape_base) {  // format 1.3 primitives; for CSG the operand, its normal turned to the result
+    if (has_shapes(scene) &&
+        hit.prim >= shape_base) {  // format 1.3 primitives; for CSG the operand, its normal turned to the result
         const Shape sh = load_readonly(scene.shapes + (hit.prim - shape_base));
         const Vec3 n = shape_normal_to_world(sh, shape_leaf_normal(sh, shape_to_object_point(sh, s.position)));
         s.normal = (sh.flags & k_shape_flip) ? -n : n;

@@ -9,6 +9,7 @@
 #include "gpurt/math.hpp"
 #include "gpurt/ray.hpp"
 
+#include <cmath>
 #include <type_traits>
 
 namespace gpurt {
@@ -103,6 +104,69 @@ GPURT_HD GPURT_INLINE int solve_quadratic(float a, float b, float c, float& t0, 
     t1 = r1;
     return 2;
 }
+
+/// A shape's object-to-world map (the inverse of its world-to-object map) in double, and the
+/// world boxes of the pieces the kinds' bounds are made of: the box of an object-space box's
+/// corners, and that of a ring (the points within `ball` of a circle about the object y axis),
+/// which is exact for a circle, an ellipse of a scaled one, a torus and a ball. Host-only
+/// (the BVH builder's boxes).
+struct ShapeFrame {
+    double a[3][3];  ///< linear part: world = a q + c
+    double c[3];     ///< world point of the object origin
+
+    explicit ShapeFrame(const Shape& s) {
+        double m[3][3], w[3];
+        for (int i = 0; i < 3; ++i) {
+            m[i][0] = s.to_object[i].x;
+            m[i][1] = s.to_object[i].y;
+            m[i][2] = s.to_object[i].z;
+            w[i] = s.to_object[i].w;
+        }
+        double inv[3][3];  // the adjugate
+        inv[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+        inv[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+        inv[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+        inv[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+        inv[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+        inv[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+        inv[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+        inv[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+        inv[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+        const double det = m[0][0] * inv[0][0] + m[0][1] * inv[1][0] + m[0][2] * inv[2][0];
+        for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) a[i][j] = inv[i][j] / det;
+            c[i] = -(a[i][0] * w[0] + a[i][1] * w[1] + a[i][2] * w[2]);
+        }
+    }
+    /// World point of object-space point q.
+    Vec3 point(const Vec3& q) const {
+        Vec3 p;
+        for (int i = 0; i < 3; ++i) p[i] = static_cast<float>(a[i][0] * q.x + a[i][1] * q.y + a[i][2] * q.z + c[i]);
+        return p;
+    }
+    /// World box of the eight corners of object box `ob` (exact for a box).
+    Aabb corners(const Aabb& ob) const {
+        Aabb b = Aabb::empty();
+        for (int k = 0; k < 8; ++k)
+            b.extend(
+                point(Vec3((k & 1) ? ob.hi.x : ob.lo.x, (k & 2) ? ob.hi.y : ob.lo.y, (k & 4) ? ob.hi.z : ob.lo.z)));
+        return b;
+    }
+    /// World box of the points within `ball` of the circle of radius `rho` about the object y
+    /// axis centred at object point `centre` (rho = 0: a ball; ball = 0: the circle): per world
+    /// axis i, the circle reaches rho √(a_i0² + a_i2²) and the ball ball · |row i of a|.
+    Aabb ring(const Vec3& centre, double rho, double ball) const {
+        const Vec3 o = point(centre);
+        Aabb b;
+        for (int i = 0; i < 3; ++i) {
+            const double reach = rho * std::sqrt(a[i][0] * a[i][0] + a[i][2] * a[i][2]) +
+                                 ball * std::sqrt(a[i][0] * a[i][0] + a[i][1] * a[i][1] + a[i][2] * a[i][2]);
+            b.lo[i] = static_cast<float>(o[i] - reach);
+            b.hi[i] = static_cast<float>(o[i] + reach);
+        }
+        return b;
+    }
+};
 
 /// Kind of value a primitive's own key holds (the reader's table, io/scene_keys.hpp, is made
 /// from these).

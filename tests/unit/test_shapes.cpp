@@ -11,7 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <vector>
 
 using namespace gpurt;
 using gpurt_test::D3;
@@ -84,8 +86,8 @@ ShapeDesc plane(Vec3 n, Vec3 p) {
 float hit_t(const ShapeDesc& d, const Ray& r) {
     Shape s;
     EXPECT_EQ(make_shape(d, s), nullptr);
-    float t;
-    return shape_leaf_hit(s, shape_object_ray(s, r), r.t_min, r.t_max, t) ? t : -1.0f;
+    const float t = shape_leaf_hit(s, shape_object_ray(s, r), r.t_min, r.t_max);
+    return t < infinity_f() ? t : -1.0f;
 }
 
 /// Random rays aimed at points near the shape's box, from outside it, against the oracle:
@@ -125,6 +127,123 @@ void check_against_oracle(ShapeDesc d, std::uint32_t seed, int rays = 3000, int 
 }
 
 }  // namespace
+
+/// Points on the surface of `s` (object space), dense enough that their box is the surface's
+/// within ~1e-4 of its size.
+static std::vector<Vec3> surface_samples(const Shape& s) {
+    std::vector<Vec3> pts;
+    const float two_pi = 6.28318530718f;
+    const int n = 720;
+    const auto circle = [&](float y, float rho) {
+        for (int i = 0; i < n; ++i)
+            pts.push_back(Vec3(rho * std::cos(two_pi * i / n), y, rho * std::sin(two_pi * i / n)));
+    };
+    switch (s.kind) {
+        case k_shape_kind_box:
+            for (int k = 0; k < 8; ++k)
+                pts.push_back(Vec3((k & 1) ? s.param[1].x : s.param[0].x, (k & 2) ? s.param[1].y : s.param[0].y,
+                                   (k & 4) ? s.param[1].z : s.param[0].z));
+            break;
+        case k_shape_kind_cylinder:
+        case k_shape_kind_cone:
+            circle(0.0f, s.param[0].x);
+            circle(s.param[0].z, s.param[0].y);
+            break;
+        case k_shape_kind_disc: circle(0.0f, s.param[0].z); break;
+        case k_shape_kind_torus:
+            for (int j = 0; j < n / 4; ++j) {
+                const float b = two_pi * j / (n / 4);
+                const float rho = s.param[0].x + s.param[0].y * std::cos(b), y = s.param[0].y * std::sin(b);
+                for (int i = 0; i < n; ++i)
+                    pts.push_back(Vec3(rho * std::cos(two_pi * i / n), y, rho * std::sin(two_pi * i / n)));
+            }
+            break;
+        case k_shape_kind_ball:
+            for (int j = 0; j <= n / 4; ++j) {
+                const float b = 0.5f * two_pi * j / (n / 4);
+                const float rho = s.param[0].w * std::sin(b), y = s.param[0].w * std::cos(b);
+                for (int i = 0; i < n; ++i)
+                    pts.push_back(Vec3(s.param[0]) +
+                                  Vec3(rho * std::cos(two_pi * i / n), y, rho * std::sin(two_pi * i / n)));
+            }
+            break;
+        default: break;
+    }
+    return pts;
+}
+
+// The world box of each kind, turned and scaled at random, holds its surface and is no larger
+// than the surface's own box (the box of the object box's corners, which the first cut used,
+// is up to 1.7 times wider for a turned disc or torus).
+TEST(ShapeBounds, TightAndHoldingTheSurface) {
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    const ShapeDesc kinds[] = {box(Vec3(-1, -0.5f, -0.25f), Vec3(1, 0.5f, 0.75f)),
+                               ball(Vec3(0.2f, 0, 0), 0.8f),
+                               cylinder(0.5f, 1.5f),
+                               cone(0.7f, 0.0f, 1.2f),
+                               cone(0.7f, 0.3f, 1.2f),
+                               torus(1.0f, 0.3f),
+                               disc(1.0f, 0.4f)};
+    for (const ShapeDesc& k : kinds) {
+        for (int trial = 0; trial < 20; ++trial) {
+            ShapeDesc d = k;
+            d.position = Vec3(5.0f * u(rng), 5.0f * u(rng), 5.0f * u(rng));
+            d.rotation_deg = Vec3(180.0f * u(rng), 180.0f * u(rng), 180.0f * u(rng));
+            d.scale = Vec3(1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng));
+            Shape s;
+            ASSERT_EQ(make_shape(d, s), nullptr);
+            const Aabb b = shape_world_bounds(s);
+            Aabb sampled = Aabb::empty();
+            for (const Vec3& q : surface_samples(s)) sampled.extend(shape_to_world_point(s, q));
+            const float size = glm::length(sampled.extent());
+            for (int a = 0; a < 3; ++a) {
+                EXPECT_LE(b.lo[a], sampled.lo[a]) << "kind " << d.kind << " trial " << trial;
+                EXPECT_GE(b.hi[a], sampled.hi[a]) << "kind " << d.kind << " trial " << trial;
+                EXPECT_LT(sampled.lo[a] - b.lo[a], 1e-3f * size) << "kind " << d.kind << " trial " << trial;
+                EXPECT_LT(b.hi[a] - sampled.hi[a], 1e-3f * size) << "kind " << d.kind << " trial " << trial;
+            }
+        }
+    }
+}
+
+// The root isolation of shapes/quartic.hpp on quartics with known roots: all four, the first
+// ones only (max_roots), a cut interval, a double root (touching: counted once) and a quartic
+// that stays above 0.
+TEST(Quartic, KnownRoots) {
+    // (x − 1)(x − 2)(x − 3)(x − 4) = x⁴ − 10x³ + 35x² − 50x + 24
+    const double c[5] = {24.0, -50.0, 35.0, -10.0, 1.0};
+    double r[4];
+    ASSERT_EQ(poly_roots_in(c, 4, 0.0, 10.0, r), 4);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(r[i], i + 1.0, 1e-12);
+    ASSERT_EQ(poly_roots_in(c, 4, 0.0, 10.0, r, 1), 1);
+    EXPECT_NEAR(r[0], 1.0, 1e-12);
+    ASSERT_EQ(poly_roots_in(c, 4, 1.5, 3.5, r, 4), 2);
+    EXPECT_NEAR(r[0], 2.0, 1e-12);
+    EXPECT_NEAR(r[1], 3.0, 1e-12);
+    ASSERT_EQ(poly_roots_in(c, 4, 2.5, 3.5, r, 2), 1);
+    EXPECT_NEAR(r[0], 3.0, 1e-12);
+    // (x − 1)²(x − 3)(x + 2) = x⁴ − 3x³ − 3x² + 11x − 6
+    const double d[5] = {-6.0, 11.0, -3.0, -3.0, 1.0};
+    // the double root at 1 touches 0 from below: found when the extremum rounds to 0, else not
+    const int nd = poly_roots_in(d, 4, -5.0, 5.0, r);
+    ASSERT_TRUE(nd == 2 || nd == 3) << nd;
+    EXPECT_NEAR(r[0], -2.0, 1e-12);
+    if (nd == 3) {
+        EXPECT_NEAR(r[1], 1.0, 1e-6);  // a double root is only found to √ε
+    }
+    EXPECT_NEAR(r[nd - 1], 3.0, 1e-12);
+    // (x² + 1)(x² + 2): no real root
+    const double e[5] = {2.0, 0.0, 3.0, 0.0, 1.0};
+    EXPECT_EQ(poly_roots_in(e, 4, -10.0, 10.0, r), 0);
+    // degree 2 and 1 through the closed-form levels
+    const double q[3] = {2.0, -3.0, 1.0};  // (x − 1)(x − 2)
+    ASSERT_EQ(poly_roots_in(q, 2, 0.0, 1.5, r), 1);
+    EXPECT_DOUBLE_EQ(r[0], 1.0);
+    const double l[2] = {-3.0, 2.0};
+    ASSERT_EQ(poly_roots_in(l, 1, 0.0, 5.0, r), 1);
+    EXPECT_DOUBLE_EQ(r[0], 1.5);
+}
 
 TEST(ShapeOracle, Box) { check_against_oracle(box(Vec3(-1, -0.5f, -0.25f), Vec3(1, 0.5f, 0.75f)), 1); }
 TEST(ShapeOracle, Sphere) { check_against_oracle(ball(Vec3(0.2f, 0, 0), 0.8f), 2); }
@@ -205,13 +324,12 @@ TEST(ShapeTorus, GrazingHoleAndFar) {
     const float expect[4] = {1.75f, 2.25f, 3.75f, 4.25f};
     float lo = 0.0f;
     for (float e : expect) {
-        float x;
-        ASSERT_TRUE(shape_leaf_hit(s, shape_object_ray(s, r), lo, infinity_f(), x));
+        const float x = shape_leaf_hit(s, shape_object_ray(s, r), lo, infinity_f());
+        ASSERT_LT(x, infinity_f());
         EXPECT_NEAR(x, e, 1e-5);
         lo = x;
     }
-    float x;
-    EXPECT_FALSE(shape_leaf_hit(s, shape_object_ray(s, r), lo, infinity_f(), x));
+    EXPECT_EQ(shape_leaf_hit(s, shape_object_ray(s, r), lo, infinity_f()), infinity_f());
 }
 
 // Normals point out of the solid, through the placement (a scaled box keeps axis normals).

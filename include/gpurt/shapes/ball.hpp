@@ -17,10 +17,7 @@ struct BallShape {
         return nullptr;
     }
     static bool closed(const Shape&) { return true; }
-    static Aabb bounds(const Shape& s) {
-        const Vec3 c(s.param[0]);
-        return Aabb{c - Vec3(s.param[0].w), c + Vec3(s.param[0].w)};
-    }
+    static Aabb bounds(const Shape& s, const ShapeFrame& f) { return f.ring(Vec3(s.param[0]), 0.0, s.param[0].w); }
     /// The sphere test of sphere.hpp's form (offset of the centre from the ray), for a
     /// direction of any length.
     GPURT_HD static bool hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {

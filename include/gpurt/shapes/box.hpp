@@ -22,7 +22,9 @@ struct BoxShape {
         return nullptr;
     }
     static bool closed(const Shape&) { return true; }
-    static Aabb bounds(const Shape& s) { return Aabb{Vec3(s.param[0]), Vec3(s.param[1])}; }
+    static Aabb bounds(const Shape& s, const ShapeFrame& f) {
+        return f.corners(Aabb{Vec3(s.param[0]), Vec3(s.param[1])});
+    }
     /// Slab test; an axis the ray runs parallel to is a miss unless the origin lies inside
     /// that slab (no 0/0). A ray along an edge or through a corner meets the box once there.
     GPURT_HD static bool hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {

@@ -11,28 +11,37 @@ namespace gpurt {
 /// `capped`, as one test: param[0] = (r0, r1, h, k).
 struct FrustumShape {
     /// Nearest crossing in (t_lo, t_hi). The side is a quadratic whose a vanishes for a ray
-    /// parallel to the slant (then linear); the rim belongs to both side and cap.
+    /// parallel to the slant (then linear); the rim belongs to both side and cap. The
+    /// quadratic is set up from the ray's point nearest to the frame's origin (t = t_c), not
+    /// from its origin: from an eye far away (|o| ≫ the radius) b² and 4ac agree in almost
+    /// every digit and their float difference would be mostly rounding (roots off by a good
+    /// part of the radius, and differing between a build with fused multiply-adds and one
+    /// without); from there the coefficients are of the shape's own size.
     GPURT_HD static bool hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
         const float r0 = s.param[0].x, r1 = s.param[0].y, h = s.param[0].z, k = s.param[0].w;
-        const float rr = r0 + k * r.o.y;  // radius at the origin's height
+        const float dd = r.d.x * r.d.x + r.d.y * r.d.y + r.d.z * r.d.z;
+        if (!(dd > 0.0f)) return false;
+        const float tc = -(r.o.x * r.d.x + r.o.y * r.d.y + r.o.z * r.d.z) / dd;
+        const Vec3 o(r.o.x + tc * r.d.x, r.o.y + tc * r.d.y, r.o.z + tc * r.d.z);
+        const float rr = r0 + k * o.y;  // radius at that point's height
         const float a = r.d.x * r.d.x + r.d.z * r.d.z - k * k * r.d.y * r.d.y;
-        const float b = 2.0f * (r.o.x * r.d.x + r.o.z * r.d.z - k * rr * r.d.y);
-        const float c = r.o.x * r.o.x + r.o.z * r.o.z - rr * rr;
+        const float b = 2.0f * (o.x * r.d.x + o.z * r.d.z - k * rr * r.d.y);
+        const float c = o.x * o.x + o.z * o.z - rr * rr;
         float best = t_hi;
         float q0, q1;
         const int n = solve_quadratic(a, b, c, q0, q1);
         for (int i = 0; i < n; ++i) {
             const float x = i == 0 ? q0 : q1;
-            const float y = r.o.y + x * r.d.y;
+            const float y = o.y + x * r.d.y;
             // y in [0, h], and on the nappe whose radius is >= 0 (not the mirrored cone)
-            if (y >= 0.0f && y <= h && r0 + k * y >= 0.0f) keep_nearer(x, t_lo, best);
+            if (y >= 0.0f && y <= h && r0 + k * y >= 0.0f) keep_nearer(tc + x, t_lo, best);
         }
         if ((s.flags & k_shape_capped) && r.d.y != 0.0f) {
             for (int e = 0; e < 2; ++e) {
                 const float y = e == 0 ? 0.0f : h, rad = e == 0 ? r0 : r1;
-                const float x = (y - r.o.y) / r.d.y;
-                const float px = r.o.x + x * r.d.x, pz = r.o.z + x * r.d.z;
-                if (px * px + pz * pz <= rad * rad) keep_nearer(x, t_lo, best);
+                const float x = (y - o.y) / r.d.y;
+                const float px = o.x + x * r.d.x, pz = o.z + x * r.d.z;
+                if (px * px + pz * pz <= rad * rad) keep_nearer(tc + x, t_lo, best);
             }
         }
         if (!(best < t_hi)) return false;
@@ -61,9 +70,11 @@ struct FrustumShape {
         return p.y > 0.0f && p.y < s.param[0].z && p.x * p.x + p.z * p.z < ry * ry;
     }
     static bool closed(const Shape& s) { return (s.flags & k_shape_capped) != 0; }
-    static Aabb bounds(const Shape& s) {
-        const float r = max_f(s.param[0].x, s.param[0].y);
-        return Aabb{Vec3(-r, 0.0f, -r), Vec3(r, s.param[0].z, r)};
+    /// The hull of the two end circles.
+    static Aabb bounds(const Shape& s, const ShapeFrame& f) {
+        Aabb b = f.ring(Vec3(0.0f), s.param[0].x, 0.0);
+        b.extend(f.ring(Vec3(0.0f, s.param[0].z, 0.0f), s.param[0].y, 0.0));
+        return b;
     }
 };
 

@@ -21,10 +21,7 @@ struct DiscShape {
         return nullptr;
     }
     static bool closed(const Shape&) { return false; }
-    static Aabb bounds(const Shape& s) {
-        const float r = s.param[0].z;
-        return Aabb{Vec3(-r, 0.0f, -r), Vec3(r, 0.0f, r)};
-    }
+    static Aabb bounds(const Shape& s, const ShapeFrame& f) { return f.ring(Vec3(0.0f), s.param[0].z, 0.0); }
     /// The rim itself (ρ = r or ρ = r_inner) belongs to the disc.
     GPURT_HD static bool hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
         if (r.d.y == 0.0f) return false;

@@ -21,7 +21,7 @@ struct PlaneShape {
         return nullptr;
     }
     static bool closed(const Shape&) { return true; }
-    static Aabb bounds(const Shape&) { return Aabb{Vec3(-infinity_f()), Vec3(infinity_f())}; }
+    static Aabb bounds(const Shape&, const ShapeFrame&) { return Aabb{Vec3(-infinity_f()), Vec3(infinity_f())}; }
     /// A ray in the plane (n·d = 0) misses it.
     GPURT_HD static bool hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
         const Vec3 n(s.param[0]);

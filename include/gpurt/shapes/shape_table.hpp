@@ -2,7 +2,7 @@
 /// \file shapes/shape_table.hpp
 /// The table of primitive kinds beyond the sphere and the triangle: one line of
 /// GPURT_SHAPE_TABLE per kind, and everything that switches on the kind made from it — the
-/// object-space hit, normal and inside tests (GPURT_HD), the object-space bounds, the key
+/// object-space hit, normal and inside tests (GPURT_HD), the world bounds, the key
 /// list the reader and writer use (io/scene_keys.hpp, io/scene_writer.hpp) and the placement
 /// of a ShapeDesc into a Shape. A new kind is a header in shapes/ with the members of
 /// shapes/box.hpp and one line here (docs/design.md, "Adding a primitive").
@@ -46,15 +46,20 @@ constexpr int k_shape_block_count = 0
 #undef GPURT_SHAPE_HAS_TAG
     ;
 
-/// Nearest crossing of a primitive (not a CSG object) with t_lo < t < t_hi, in its frame.
-GPURT_HD GPURT_SHAPE_CALL bool shape_leaf_hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
+/// Nearest crossing t of a primitive (not a CSG object) with t_lo < t < t_hi, in its frame;
+/// +infinity when there is none. Inline: the kinds' tests are short, and they run inside the
+/// GPU's shape calls (intersect.hpp); the torus's quartic is a call of its own.
+GPURT_HD GPURT_INLINE float shape_leaf_hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi) {
+    float t = infinity_f();
+    bool found = false;
     switch (s.kind) {
 #define GPURT_SHAPE_HIT(name, Type) \
-    case k_shape_kind_##name: return Type::hit(s, r, t_lo, t_hi, t);
+    case k_shape_kind_##name: found = Type::hit(s, r, t_lo, t_hi, t); break;
         GPURT_SHAPE_TABLE(GPURT_SHAPE_HIT)
 #undef GPURT_SHAPE_HIT
-        default: return false;
+        default: break;
     }
+    return found ? t : infinity_f();
 }
 
 /// Outward normal (object space, any length) at object-space point p on the primitive.
@@ -94,17 +99,6 @@ inline const ShapeKindInfo& shape_kind_info(std::uint32_t kind) {
 #undef GPURT_SHAPE_INFO
     };
     return infos[kind];
-}
-
-/// Bounds of a primitive in its own frame (infinite for a plane).
-inline Aabb shape_object_bounds(const Shape& s) {
-    switch (s.kind) {
-#define GPURT_SHAPE_BOUNDS(name, Type) \
-    case k_shape_kind_##name: return Type::bounds(s);
-        GPURT_SHAPE_TABLE(GPURT_SHAPE_BOUNDS)
-#undef GPURT_SHAPE_BOUNDS
-        default: return Aabb::empty();
-    }
 }
 
 /// True when the primitive bounds a solid (a CSG operand): capped cylinders and cones,
@@ -175,45 +169,26 @@ inline const char* make_shape(const ShapeDesc& d, Shape& out) {
 }
 
 /// World point of object-space point q: the inverse of the world-to-object map, by the
-/// adjugate in double. Host-only.
-inline Vec3 shape_to_world_point(const Shape& s, const Vec3& q) {
-    double m[3][3], w[3];
-    for (int i = 0; i < 3; ++i) {
-        m[i][0] = s.to_object[i].x;
-        m[i][1] = s.to_object[i].y;
-        m[i][2] = s.to_object[i].z;
-        w[i] = s.to_object[i].w;
-    }
-    double inv[3][3];
-    inv[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-    inv[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
-    inv[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
-    inv[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-    inv[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
-    inv[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
-    inv[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-    inv[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
-    inv[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    const double det = m[0][0] * inv[0][0] + m[0][1] * inv[1][0] + m[0][2] * inv[2][0];
-    const double d[3] = {q.x - w[0], q.y - w[1], q.z - w[2]};
-    Vec3 p;
-    for (int i = 0; i < 3; ++i)
-        p[i] = static_cast<float>((inv[i][0] * d[0] + inv[i][1] * d[1] + inv[i][2] * d[2]) / det);
-    return p;
-}
+/// adjugate in double (ShapeFrame). Host-only.
+inline Vec3 shape_to_world_point(const Shape& s, const Vec3& q) { return ShapeFrame(s).point(q); }
 
-/// World-space box of a primitive (not a CSG object): its object box's corners through
-/// shape_to_world_point; infinite when the primitive is unbounded.
+/// World-space box of a primitive (not a CSG object): its kind's `bounds` through the
+/// shape's frame (the tight box of the turned and scaled surface, not the box of its object
+/// box's corners); infinite when the primitive is unbounded.
 inline Aabb shape_world_bounds(const Shape& s) {
-    const Aabb ob = shape_object_bounds(s);
-    const Vec3 e = ob.extent();
+    const ShapeFrame f(s);
+    Aabb b = Aabb::empty();
+    switch (s.kind) {
+#define GPURT_SHAPE_BOUNDS(name, Type) \
+    case k_shape_kind_##name: b = Type::bounds(s, f); break;
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_BOUNDS)
+#undef GPURT_SHAPE_BOUNDS
+        default: break;
+    }
+    const Vec3 e = b.extent();
     if (!(std::isfinite(e.x) && std::isfinite(e.y) && std::isfinite(e.z)))
         return Aabb{Vec3(-infinity_f()), Vec3(infinity_f())};
-    Aabb b = Aabb::empty();
-    for (int c = 0; c < 8; ++c)
-        b.extend(shape_to_world_point(
-            s, Vec3((c & 1) ? ob.hi.x : ob.lo.x, (c & 2) ? ob.hi.y : ob.lo.y, (c & 4) ? ob.hi.z : ob.lo.z)));
-    // slack for the rounding of the corners and of the map (the surface is not rounded so)
+    // slack for the rounding of the map and of the box (the surface is not rounded so)
     const Vec3 pad = 1e-5f * (b.hi - b.lo) + Vec3(1e-30f);
     return Aabb{b.lo - pad, b.hi + pad};
 }
