@@ -14,6 +14,7 @@
 #include "gpurt/scene.hpp"
 
 #include "bench_util.hpp"
+#include "gpu_timing.cuh"
 #include "mesh_rays_workload.hpp"
 
 #include <cmath>
@@ -21,6 +22,7 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <utility>
 
 // No `using namespace gpurt`: its `cuda` would make CUB's `cuda::std` in nvcc's generated stubs ambiguous.
 using gpurt::build_scene_bvh;
@@ -43,27 +45,6 @@ using gpurt::SceneView;
 using namespace gpurt::bench;
 
 namespace {
-
-double gpu_median_ms(int runs, const std::function<void()>& launch) {
-    for (int i = 0; i < 3; ++i) launch();
-    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
-    cudaEvent_t a, b;
-    GPURT_CUDA_CHECK(cudaEventCreate(&a));
-    GPURT_CUDA_CHECK(cudaEventCreate(&b));
-    std::vector<double> times;
-    for (int i = 0; i < runs; ++i) {
-        GPURT_CUDA_CHECK(cudaEventRecord(a));
-        launch();
-        GPURT_CUDA_CHECK(cudaEventRecord(b));
-        GPURT_CUDA_CHECK(cudaEventSynchronize(b));
-        float ms = 0.0f;
-        GPURT_CUDA_CHECK(cudaEventElapsedTime(&ms, a, b));
-        times.push_back(ms);
-    }
-    cudaEventDestroy(a);
-    cudaEventDestroy(b);
-    return median(times);
-}
 
 /// Median ms of closest-hit (or occluded) launches over `rays` through `scene`'s tree.
 double trace_ms(const SceneView& scene, const std::vector<Ray>& rays, bool shadow, int runs) {
@@ -175,11 +156,26 @@ int main(int argc, char** argv) try {
         cluster.push_back(tm.cluster_ms);
         layout.push_back(tm.layout_ms);
     }
-    gpu_tree.adopt_bvh(builder.build(gpu_tree.view()));
-    const Bvh gpu_host_copy = [&] {
-        gpurt::cuda::DeviceBvhBuilder again(popt);
-        return again.build(gpu_tree.view()).download();
-    }();
+    // Where the one-block tail kernel takes over the rounds (the tree is the same whatever it is).
+    const std::uint32_t tails[] = {0u, 1024u, 2048u, 4096u, 8192u, 16384u};
+    double tail_ms[6];
+    int tail_rounds[6];
+    for (int k = 0; k < 6; ++k) {
+        builder.set_tail_clusters(tails[k]);
+        builder.build(gpu_tree.view());  // warm-up
+        std::vector<double> tt;
+        gpurt::cuda::GpuBvhBuildTimes tk;
+        for (int i = 0; i < runs; ++i) {
+            builder.build(gpu_tree.view(), &tk);
+            tt.push_back(tk.total_ms);
+        }
+        tail_ms[k] = median(tt);
+        tail_rounds[k] = tk.tail_rounds;
+    }
+    builder.set_tail_clusters(gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters);
+    gpurt::cuda::DeviceBvh built = builder.build(gpu_tree.view());
+    const Bvh gpu_host_copy = built.download();
+    gpu_tree.adopt_bvh(std::move(built));
     const double sah_host = bvh_sah_cost(scene.bvh.view()), sah_gpu = bvh_sah_cost(gpu_host_copy.view());
     const double node_mb_host = (scene.bvh.nodes.size() * sizeof(BvhNode)) / 1e6;
     const double node_mb_gpu = (gpu_host_copy.nodes.size() * sizeof(BvhNode)) / 1e6;
@@ -220,8 +216,12 @@ int main(int argc, char** argv) try {
         "GPU PLOC r=%d, leaves <= %d: build %.3f ms (events, median of %d; wall %.3f ms; first build with scratch %.1f "
         "ms), %d rounds\n",
         popt.radius, popt.max_leaf_size, median(total), runs, median(wall), first_ms, tm.rounds);
-    std::printf("  stages: codes %.3f, sort %.3f, clustering %.3f, layout %.3f ms\n", median(codes), median(sort),
-                median(cluster), median(layout));
+    std::printf(
+        "  stages: codes %.3f, sort %.3f, clustering %.3f, layout %.3f ms; %d of the rounds in the one-block tail\n",
+        median(codes), median(sort), median(cluster), median(layout), tm.tail_rounds);
+    std::printf("  tail from (clusters): ");
+    for (int k = 0; k < 6; ++k)
+        std::printf("%u: %.3f ms (%d rounds)%s", tails[k], tail_ms[k], tail_rounds[k], k < 5 ? ", " : "\n");
     std::printf("  SAH cost %.2f (%.3f x host), %zu nodes (%.1f MB, %.2f x host), depth %d\n", sah_gpu,
                 sah_gpu / sah_host, gpu_host_copy.nodes.size(), node_mb_gpu, node_mb_gpu / node_mb_host,
                 gpu_host_copy.depth);

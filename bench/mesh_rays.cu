@@ -8,10 +8,10 @@
 #include "gpurt/cuda/device_scene.hpp"
 #include "gpurt/cuda/trace_rays.cuh"
 #include "gpurt/io/obj.hpp"
-#include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/scene.hpp"
 
 #include "bench_util.hpp"
+#include "gpu_timing.cuh"
 #include "mesh_rays_workload.hpp"
 
 #include <cstdio>
@@ -31,27 +31,6 @@ struct KindResult {
     double gpu_ms = 0.0, cpu_ms = 0.0;
     std::size_t mismatches = 0;  ///< GPU vs CPU: hit/miss or primitive differs
 };
-
-double gpu_median_ms(int runs, const std::function<void()>& launch) {
-    for (int i = 0; i < 3; ++i) launch();  // warm-up
-    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
-    cudaEvent_t a, b;
-    GPURT_CUDA_CHECK(cudaEventCreate(&a));
-    GPURT_CUDA_CHECK(cudaEventCreate(&b));
-    std::vector<double> times;
-    for (int i = 0; i < runs; ++i) {
-        GPURT_CUDA_CHECK(cudaEventRecord(a));
-        launch();
-        GPURT_CUDA_CHECK(cudaEventRecord(b));
-        GPURT_CUDA_CHECK(cudaEventSynchronize(b));
-        float ms = 0.0f;
-        GPURT_CUDA_CHECK(cudaEventElapsedTime(&ms, a, b));
-        times.push_back(ms);
-    }
-    GPURT_CUDA_CHECK(cudaEventDestroy(a));
-    GPURT_CUDA_CHECK(cudaEventDestroy(b));
-    return median(times);
-}
 
 }  // namespace
 

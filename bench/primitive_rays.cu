@@ -11,6 +11,7 @@
 #include "gpurt/cuda/trace_rays.cuh"
 
 #include "bench_util.hpp"
+#include "gpu_timing.cuh"
 #include "primitives_workload.hpp"
 
 #include <cstdio>
@@ -21,28 +22,6 @@ using namespace gpurt;
 using namespace gpurt::bench;
 
 namespace {
-
-double gpu_median_ms(int runs, const SceneView& v, const cuda::DeviceBuffer<Ray>& rays, cuda::DeviceBuffer<Hit>& hits,
-                     std::uint32_t n) {
-    for (int i = 0; i < 3; ++i) cuda::launch_closest_hit(v, rays.data(), hits.data(), n);
-    GPURT_CUDA_CHECK(cudaDeviceSynchronize());
-    cudaEvent_t a, b;
-    GPURT_CUDA_CHECK(cudaEventCreate(&a));
-    GPURT_CUDA_CHECK(cudaEventCreate(&b));
-    std::vector<double> times;
-    for (int i = 0; i < runs; ++i) {
-        GPURT_CUDA_CHECK(cudaEventRecord(a));
-        cuda::launch_closest_hit(v, rays.data(), hits.data(), n);
-        GPURT_CUDA_CHECK(cudaEventRecord(b));
-        GPURT_CUDA_CHECK(cudaEventSynchronize(b));
-        float ms = 0.0f;
-        GPURT_CUDA_CHECK(cudaEventElapsedTime(&ms, a, b));
-        times.push_back(ms);
-    }
-    GPURT_CUDA_CHECK(cudaEventDestroy(a));
-    GPURT_CUDA_CHECK(cudaEventDestroy(b));
-    return median(times);
-}
 
 /// Rays whose GPU hit differs from the CPU's (hit/miss or primitive).
 std::size_t mismatches(const SceneView& host, const std::vector<Ray>& rays, const std::vector<Hit>& gpu) {
@@ -91,7 +70,8 @@ int main(int argc, char** argv) try {
     const Scene* scenes[2] = {&analytic, &tess};
     for (int k = 0; k < 2; ++k) {
         cuda::DeviceScene d(make_view(*scenes[k]));
-        ms[k] = gpu_median_ms(runs, d.view(), d_rays, d_hits, n);
+        const SceneView dv = d.view();
+        ms[k] = gpu_median_ms(runs, [&] { cuda::launch_closest_hit(dv, d_rays.data(), d_hits.data(), n); });
         std::vector<Hit> h(rays.size());
         d_hits.download(h.data(), h.size());
         bad[k] = mismatches(make_view(*scenes[k]), rays, h);

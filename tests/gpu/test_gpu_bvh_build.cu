@@ -11,10 +11,12 @@
 #include "gpurt/cuda/device_scene.hpp"
 #include "gpurt/cuda/trace_rays.cuh"
 #include "gpurt/io/obj.hpp"
+#include "random_prims.hpp"
 
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace {
@@ -23,53 +25,24 @@ using gpurt::Sphere;
 using gpurt::Triangle;
 using gpurt::Vec3;
 
-struct Prims {
-    std::vector<Sphere> spheres;
-    std::vector<Triangle> triangles;
-    std::vector<gpurt::Material> materials{gpurt::Material{}};
-    gpurt::SceneView view() const {
-        gpurt::SceneView v{};
-        v.spheres = spheres.data();
-        v.sphere_count = static_cast<std::uint32_t>(spheres.size());
-        v.triangles = triangles.data();
-        v.triangle_count = static_cast<std::uint32_t>(triangles.size());
-        v.materials = materials.data();
-        v.material_count = 1;
-        v.epsilon = 1e-4f;
-        return v;
-    }
-};
-
-Prims random_prims(std::size_t spheres, std::size_t triangles, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f), d(-0.02f, 0.02f), r(0.002f, 0.02f);
-    Prims p;
-    for (std::size_t i = 0; i < spheres; ++i)
-        p.spheres.push_back(Sphere{Vec3(u(rng), u(rng), u(rng)), r(rng), Vec3(1), 0});
-    for (std::size_t i = 0; i < triangles; ++i) {
-        Triangle t{};
-        if (i % 53 == 7) {
-            t = p.triangles.back();
-        } else {
-            const Vec3 c(u(rng), u(rng), u(rng));
-            t.a = c + Vec3(d(rng), d(rng), d(rng));
-            t.b = c + Vec3(d(rng), d(rng), d(rng));
-            t.c = c + Vec3(d(rng), d(rng), d(rng));
-        }
-        p.triangles.push_back(t);
-    }
-    return p;
-}
+using gpurt::testing::Prims;
+using gpurt::testing::random_prims;
+using gpurt::testing::random_rays;
 
 /// The device tree against the host reference, array for array and byte for byte.
-void expect_same_tree(const Prims& p, int radius, int max_leaf = 8) {
+void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
+                      std::uint32_t tail = gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters) {
     gpurt::PlocOptions opt;
     opt.radius = radius;
     opt.max_leaf_size = max_leaf;
     const gpurt::Bvh want = gpurt::build_bvh_ploc(p.view(), opt);
     gpurt::cuda::DeviceScene ds(p.view());
     gpurt::cuda::DeviceBvhBuilder builder(opt);
-    const gpurt::Bvh got = builder.build(ds.view()).download();
+    builder.set_tail_clusters(tail);
+    gpurt::cuda::GpuBvhBuildTimes times;
+    const gpurt::Bvh got = builder.build(ds.view(), &times).download();
+    SCOPED_TRACE("tail " + std::to_string(tail) + ", " + std::to_string(times.rounds) + " rounds, " +
+                 std::to_string(times.tail_rounds) + " in the tail");
     ASSERT_EQ(got.nodes.size(), want.nodes.size());
     ASSERT_EQ(got.prim_order.size(), want.prim_order.size());
     EXPECT_EQ(got.depth, want.depth);
@@ -89,6 +62,16 @@ TEST(GpuBvhBuild, SameTreeAsTheHostReference) {
     expect_same_tree(random_prims(0, 20000, 22), 4, 1);
     expect_same_tree(random_prims(3000, 0, 23), 32, 4);
     expect_same_tree(random_prims(100, 900, 24), 16, 64);
+}
+
+// The rounds across the GPU (the host reading their counts behind it) and those of the one-block
+// tail kernel make the same tree wherever the tail starts: never, at once, or in between.
+TEST(GpuBvhBuild, SameTreeWhereverTheTailStarts) {
+    GPURT_REQUIRE_GPU();
+    const Prims p = random_prims(400, 20000, 25);
+    for (std::uint32_t tail : {0u, 1u, 2u, 64u, 1000u, 4096u, 1u << 30})
+        expect_same_tree(p, gpurt::k_ploc_radius, 8, tail);
+    expect_same_tree(random_prims(0, 2, 26), gpurt::k_ploc_radius, 8, 0u);
 }
 
 TEST(GpuBvhBuild, SameTreeOfTheBunny) {
@@ -135,14 +118,7 @@ TEST(GpuBvhBuild, TracedOnTheDeviceItFindsTheHitsOfTheHostTree) {
     ds.adopt_bvh(gpurt::cuda::DeviceBvhBuilder().build(ds.view()));
     ASSERT_GT(ds.view().bvh.node_count, 1000u);  // collapsed: fewer nodes than primitives - 1
     ASSERT_LT(ds.view().bvh.node_count, p.spheres.size() + p.triangles.size() - 1);
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> u(-0.2f, 1.2f);
-    std::vector<gpurt::Ray> rays;
-    while (rays.size() < 50000) {
-        const Vec3 o(u(rng), u(rng), u(rng)), to(u(rng), u(rng), u(rng));
-        if (glm::length(to - o) < 1e-3f) continue;
-        rays.push_back(gpurt::Ray{o, 0.0f, glm::normalize(to - o), 10.0f});
-    }
+    const std::vector<gpurt::Ray> rays = random_rays(50000, 7);
     gpurt::cuda::DeviceBuffer<gpurt::Ray> d_rays;
     d_rays.upload(rays.data(), rays.size());
     gpurt::cuda::DeviceBuffer<gpurt::Hit> d_hits(rays.size());
@@ -203,14 +179,7 @@ TEST(GpuCwbvh, TracedOnTheDeviceItFindsTheHitsOfTheHostTraversal) {
         const gpurt::Bvh* tree = &binary;
         const gpurt::Cwbvh wide = gpurt::build_cwbvh(*tree);
         const gpurt::cuda::DeviceCwbvh d_wide(wide);
-        std::mt19937 rng(8);
-        std::uniform_real_distribution<float> u(-0.2f, 1.2f);
-        std::vector<gpurt::Ray> rays;
-        while (rays.size() < 50000) {
-            const Vec3 o(u(rng), u(rng), u(rng)), to(u(rng), u(rng), u(rng));
-            if (glm::length(to - o) < 1e-3f) continue;
-            rays.push_back(gpurt::Ray{o, 0.0f, glm::normalize(to - o), 10.0f});
-        }
+        const std::vector<gpurt::Ray> rays = random_rays(50000, 8);
         gpurt::cuda::DeviceBuffer<gpurt::Ray> d_rays;
         d_rays.upload(rays.data(), rays.size());
         gpurt::cuda::DeviceBuffer<gpurt::Hit> d_hits(rays.size());
