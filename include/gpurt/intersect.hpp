@@ -34,10 +34,11 @@ GPURT_HD GPURT_INLINE ShapeArrays shape_arrays(const SceneView& scene) {
 
 /// Nearest hit of top-level shape `index` (a primitive, or a CSG object: its first
 /// surface point, csg.hpp) with t_min < t < t_max: its t and the shape index whose surface it
-/// is (the operand, for CSG) in prim; prim == k_no_hit on a miss. On the GPU a real call whose
-/// arguments and result travel in registers (no reference: a reference to the caller's ray
-/// would put the ray in local memory at every shape leaf).
-GPURT_HD GPURT_SHAPE_CALL Hit shape_closest(const ShapeArrays scene, std::uint32_t index, const Ray ray) {
+/// is (the operand, for CSG) in prim; prim == k_no_hit on a miss. On the GPU a real call. The
+/// ray goes by reference: by value (sm_90, ptxas) it cost the shape-free kernels, where the call
+/// is compiled out, 2 registers and 3 % of their speed, and the shape kernels 8 registers and
+/// half again the spill loads.
+GPURT_HD GPURT_SHAPE_CALL Hit shape_closest(const ShapeArrays scene, std::uint32_t index, const Ray& ray) {
     const Shape s = load_readonly(scene.shapes + index);
     if (s.kind != k_shape_kind_csg) {
         const float t = shape_leaf_hit(s, shape_object_ray(s, ray), ray.t_min, ray.t_max);
@@ -58,7 +59,7 @@ GPURT_HD GPURT_INLINE float shape_transparency(const ShapeArrays& scene, std::ui
 
 /// SPEC §8.6's product of transparencies over the crossings of `ray` with top-level shape
 /// `index` in (t_min, t_max); for a CSG object, the crossings of its solid's surface.
-GPURT_HD GPURT_SHAPE_CALL float shape_transmittance(const ShapeArrays scene, std::uint32_t index, const Ray ray) {
+GPURT_HD GPURT_SHAPE_CALL float shape_transmittance(const ShapeArrays scene, std::uint32_t index, const Ray& ray) {
     const Shape s = load_readonly(scene.shapes + index);
     float through = 1.0f;
     if (s.kind != k_shape_kind_csg) {

@@ -61,33 +61,6 @@ GPURT_HD GPURT_INLINE std::uint32_t ploc_prim_count(const SceneView& scene) {
     return scene.sphere_count + scene.triangle_count;
 }
 
-/// Box of build primitive `i` (a sphere, or a triangle after the spheres).
-GPURT_HD GPURT_INLINE Aabb ploc_prim_box(const SceneView& scene, std::uint32_t i) {
-    if (i < scene.sphere_count) {
-        const Sphere s = load_readonly(scene.spheres + i);
-        return Aabb{s.center - Vec3(s.radius), s.center + Vec3(s.radius)};
-    }
-    const Triangle& t = scene.triangles[i - scene.sphere_count];
-    return Aabb{min_v(min_v(t.a, t.b), t.c), max_v(max_v(t.a, t.b), t.c)};
-}
-
-/// The leaf record of build primitive `p` (bvh.hpp LeafPrim; padding zeroed: the arrays are
-/// compared and uploaded byte for byte).
-GPURT_HD GPURT_INLINE LeafPrim ploc_leaf_prim(const SceneView& scene, std::uint32_t p) {
-    LeafPrim lp{};
-    lp.prim = p;
-    if (p < scene.sphere_count) {
-        lp.a = scene.spheres[p].center;
-        lp.radius = scene.spheres[p].radius;
-    } else {
-        const Triangle& t = scene.triangles[p - scene.sphere_count];
-        lp.a = t.a;
-        lp.b = t.b;
-        lp.c = t.c;
-    }
-    return lp;
-}
-
 /// The 10 bits of v spread to every third bit.
 GPURT_HD GPURT_INLINE std::uint32_t ploc_spread_bits(std::uint32_t v) {
     v &= 0x3ffu;

@@ -7,6 +7,7 @@
 #include "gpurt/bvh.hpp"
 #include "gpurt/camera.hpp"
 #include "gpurt/light.hpp"
+#include "gpurt/load.hpp"
 #include "gpurt/material.hpp"
 #include "gpurt/shape.hpp"
 #include "gpurt/sphere.hpp"
@@ -31,10 +32,10 @@ struct SceneView {
     float epsilon;  ///< offset of secondary and shadow ray origins (SPEC §2)
     BvhView bvh;    ///< over all primitives (spheres, then triangles); node_count 0: brute force
     // Version 1.2 (SPEC §8); all counts 0 in an older scene.
-    const AreaLight* area_lights;              ///< SPEC §8.3
-    const TriangleShading* triangle_shading;   ///< Triangle::shading − 1 indexes it (SPEC §8.5)
-    const Texture* textures;                   ///< TriangleShading::texture indexes it
-    const Vec3* texels;                        ///< linear RGB of every texture (Texture::offset)
+    const AreaLight* area_lights;             ///< SPEC §8.3
+    const TriangleShading* triangle_shading;  ///< Triangle::shading − 1 indexes it (SPEC §8.5)
+    const Texture* textures;                  ///< TriangleShading::texture indexes it
+    const Vec3* texels;                       ///< linear RGB of every texture (Texture::offset)
     std::uint32_t area_light_count;
     std::uint32_t triangle_shading_count;
     std::uint32_t texture_count;
@@ -66,6 +67,34 @@ GPURT_HD GPURT_INLINE SceneView without_shapes(const SceneView& scene) {
     v.unbounded_shape_count = 0;
     v.csg_op_count = 0;
     return v;
+}
+
+/// Box of sphere-or-triangle `i` of `scene` (the spheres, then the triangles: Hit::prim order),
+/// as every BVH builder takes it (cpu/bvh_builder.hpp, ploc.hpp on both sides).
+GPURT_HD GPURT_INLINE Aabb sphere_triangle_box(const SceneView& scene, std::uint32_t i) {
+    if (i < scene.sphere_count) {
+        const Sphere s = load_readonly(scene.spheres + i);
+        return Aabb{s.center - Vec3(s.radius), s.center + Vec3(s.radius)};
+    }
+    const Triangle& t = scene.triangles[i - scene.sphere_count];
+    return Aabb{min_v(min_v(t.a, t.b), t.c), max_v(max_v(t.a, t.b), t.c)};
+}
+
+/// The BVH leaf record (bvh.hpp) of sphere-or-triangle `p`, padding zeroed: the arrays are
+/// compared and uploaded byte for byte.
+GPURT_HD GPURT_INLINE LeafPrim sphere_triangle_leaf(const SceneView& scene, std::uint32_t p) {
+    LeafPrim lp{};
+    lp.prim = p;
+    if (p < scene.sphere_count) {
+        lp.a = scene.spheres[p].center;
+        lp.radius = scene.spheres[p].radius;
+    } else {
+        const Triangle& t = scene.triangles[p - scene.sphere_count];
+        lp.a = t.a;
+        lp.b = t.b;
+        lp.c = t.c;
+    }
+    return lp;
 }
 
 }  // namespace gpurt

@@ -82,7 +82,7 @@ void check_wide(const gpurt::Cwbvh& w, const gpurt::SceneView& scene) {
                 const gpurt::LeafPrim& lp = w.prims[i];
                 ASSERT_LT(lp.prim, n);
                 ++prim_seen[lp.prim];
-                EXPECT_TRUE(holds(b, gpurt::ploc_prim_box(scene, lp.prim)))
+                EXPECT_TRUE(holds(b, gpurt::sphere_triangle_box(scene, lp.prim)))
                     << "a box on the way misses primitive " << lp.prim;
             }
         }

@@ -71,8 +71,8 @@ void check_tree(const gpurt::Bvh& bvh, const gpurt::SceneView& scene, std::uint3
                 if (n > 1) ++slot_seen[slot];
                 const std::uint32_t p = bvh.prim_order[slot];
                 ASSERT_LT(p, n);
-                EXPECT_TRUE(inside(box[c], gpurt::ploc_prim_box(scene, p))) << "leaf box misses primitive " << p;
-                const gpurt::LeafPrim want = gpurt::ploc_leaf_prim(scene, p);
+                EXPECT_TRUE(inside(box[c], gpurt::sphere_triangle_box(scene, p))) << "leaf box misses primitive " << p;
+                const gpurt::LeafPrim want = gpurt::sphere_triangle_leaf(scene, p);
                 EXPECT_EQ(std::memcmp(&want, &bvh.leaf_prims[slot], sizeof want), 0) << "leaf record of slot " << slot;
             }
         }

@@ -461,16 +461,7 @@ inline Aabb primitive_box(const SceneView& scene, std::size_t i) {
         const std::size_t k = i - scene.sphere_count - scene.triangle_count + scene.unbounded_shape_count;
         return shape_world_box(scene.shapes, scene.csg_ops, scene.top_shapes[k]);
     }
-    if (i < scene.sphere_count) {
-        const Sphere& s = scene.spheres[i];
-        return Aabb{s.center - Vec3(s.radius), s.center + Vec3(s.radius)};
-    }
-    const Triangle& t = scene.triangles[i - scene.sphere_count];
-    Aabb b = Aabb::empty();
-    b.extend(t.a);
-    b.extend(t.b);
-    b.extend(t.c);
-    return b;
+    return sphere_triangle_box(scene, static_cast<std::uint32_t>(i));
 }
 
 /// Hit::prim of build primitive `i` (primitive_box's numbering).
@@ -498,18 +489,12 @@ inline Bvh build_bvh(const SceneView& scene, const BvhBuildOptions& opt = {}) {
         for (std::size_t k = b; k < e; ++k) {
             const std::uint32_t p = bvh.prim_order[k];
             LeafPrim& lp = bvh.leaf_prims[k];
-            lp = LeafPrim{};  // zero padding: the arrays are uploaded byte for byte
-            lp.prim = p;
             if (p >= scene.sphere_count + scene.triangle_count) {
+                lp = LeafPrim{};  // zero padding: the arrays are uploaded byte for byte
+                lp.prim = p;
                 lp.radius = -1.0f;  // a shape: tested through scene.shapes
-            } else if (p < scene.sphere_count) {
-                lp.a = scene.spheres[p].center;
-                lp.radius = scene.spheres[p].radius;
             } else {
-                const Triangle& t = scene.triangles[p - scene.sphere_count];
-                lp.a = t.a;
-                lp.b = t.b;
-                lp.c = t.c;
+                lp = sphere_triangle_leaf(scene, p);
             }
         }
     });

@@ -38,7 +38,7 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
     std::vector<Aabb> prim_box(n);
     Aabb centres = Aabb::empty();
     for (std::uint32_t i = 0; i < n; ++i) {
-        prim_box[i] = ploc_prim_box(scene, i);
+        prim_box[i] = sphere_triangle_box(scene, i);
         centres.extend(prim_box[i].center());
     }
     std::vector<std::uint32_t> code(n);
@@ -52,7 +52,7 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
     bvh.leaf_prims.resize(n);
     if (n == 1) {  // bvh.hpp: a one-primitive root holds the same leaf twice
         bvh.prim_order[0] = 0;
-        bvh.leaf_prims[0] = ploc_leaf_prim(scene, 0);
+        bvh.leaf_prims[0] = sphere_triangle_leaf(scene, 0);
         BvhNode root{};
         root.lo0 = root.lo1 = leaf_box[0].lo;
         root.hi0 = root.hi1 = leaf_box[0].hi;
@@ -104,7 +104,7 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
             bvh.nodes[place[n + q].index] = ploc_layout_node(q, n, nodes, sub.data(), place.data(), leaf_box.data());
     for (std::uint32_t s = 0; s < n; ++s) {
         bvh.prim_order[place[s].first] = sorted[s];
-        bvh.leaf_prims[place[s].first] = ploc_leaf_prim(scene, sorted[s]);
+        bvh.leaf_prims[place[s].first] = sphere_triangle_leaf(scene, sorted[s]);
         bvh.depth = std::max(bvh.depth, place[s].depth);
     }
     if (bvh.depth > k_bvh_max_depth)

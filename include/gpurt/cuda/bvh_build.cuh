@@ -53,7 +53,7 @@ template <int = 0>  // a template, so that every .cu file may include this heade
 __global__ void ploc_boxes_kernel(const SceneView scene, std::uint32_t n, Aabb* prim_box, Aabb* centre) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     if (i >= n) return;
-    const Aabb b = ploc_prim_box(scene, i);
+    const Aabb b = sphere_triangle_box(scene, i);
     prim_box[i] = b;
     const Vec3 c = b.center();
     centre[i] = Aabb{c, c};
@@ -249,20 +249,20 @@ __global__ void ploc_slots_kernel(const SceneView scene, std::uint32_t leaf_coun
     if (s >= leaf_count) return;
     const PlocPlace p = place[s];
     prim_order[p.first] = sorted[s];
-    leaf_prims[p.first] = ploc_leaf_prim(scene, sorted[s]);
+    leaf_prims[p.first] = sphere_triangle_leaf(scene, sorted[s]);
     atomicMax(depth, p.depth);
 }
 
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_single_leaf_kernel(const SceneView scene, BvhNode* out, std::uint32_t* order, LeafPrim* leaf) {
-    const Aabb b = ploc_prim_box(scene, 0);
+    const Aabb b = sphere_triangle_box(scene, 0);
     BvhNode n{};
     n.lo0 = n.lo1 = b.lo;
     n.hi0 = n.hi1 = b.hi;
     n.count0 = n.count1 = 1;
     *out = n;
     *order = 0;
-    *leaf = ploc_leaf_prim(scene, 0);
+    *leaf = sphere_triangle_leaf(scene, 0);
 }
 
 }  // namespace detail
