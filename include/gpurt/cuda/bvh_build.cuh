@@ -7,7 +7,7 @@
 /// count lives on the device (PlocRoundState): the host queues the rounds without waiting
 /// for each one's count (it reads the counts back behind the GPU, only to shrink the next
 /// launches), and the last rounds, once few clusters are left, run in one kernel of one block
-/// (ploc_tail_kernel) instead of five launches each. The steps are
+/// (ploc_tail_kernel) instead of four launches each. The steps are
 /// ploc.hpp's, the very functions the host reference (cpu/ploc_builder.hpp) runs, so the two
 /// trees are equal node for node (tests/gpu/test_gpu_bvh_build.cu). Needs nvcc. It includes
 /// CUB: a file that includes it must not say `using namespace gpurt` at global scope (nvcc's
@@ -115,17 +115,6 @@ __global__ void ploc_flags_kernel(const PlocRoundState* st, std::uint32_t bound,
     flags[i] = count > 1 && i < count ? ploc_flags(i, nearest) : 0u;
 }
 
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_merge_kernel(const PlocRoundState* st, const std::uint32_t* nearest, const std::uint64_t* scan,
-                                  const PlocClusters c, const PlocNodes nodes, std::uint32_t leaf_count) {
-    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-    const std::uint32_t count = st->count;
-    if (count <= 1 || i >= count) return;
-    const std::uint32_t from = st->rounds & 1u;
-    ploc_merge(i, nearest, scan, c.ids[from], c.boxes[from], c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
-               st->made);
-}
-
 /// The end of a round: the next count and the nodes made, from the scan's total.
 __device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total, std::uint32_t* round_start) {
     const std::uint32_t next = static_cast<std::uint32_t>(total & 0xffffffffu);
@@ -140,12 +129,24 @@ __device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total, std:
     round_start[s.rounds] = s.made;
 }
 
+/// The merge of a round that reads state `st` and leaves the next one in `next` (the other of
+/// two slots, so that no thread reads a state another one is writing); `total` is the scan's
+/// entry `bound`. A round queued after the last (one cluster left) copies the state on.
 template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_advance_kernel(PlocRoundState* st, const std::uint64_t* total, std::uint32_t* round_start) {
-    PlocRoundState s = *st;
-    if (s.count <= 1) return;  // done already: a round the host queued before it knew
-    ploc_advance(s, *total, round_start);
-    *st = s;
+__global__ void ploc_merge_kernel(const PlocRoundState* st, PlocRoundState* next, const std::uint32_t* nearest,
+                                  const std::uint64_t* scan, const std::uint64_t* total, const PlocClusters c,
+                                  const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start) {
+    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
+    const PlocRoundState s = *st;
+    if (i == 0) {
+        PlocRoundState after = s;
+        if (s.count > 1) ploc_advance(after, *total, round_start);
+        *next = after;
+    }
+    if (s.count <= 1 || i >= s.count) return;
+    const std::uint32_t from = s.rounds & 1u;
+    ploc_merge(i, nearest, scan, c.ids[from], c.boxes[from], c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
+               s.made);
 }
 
 constexpr int k_tail_block = 1024;
@@ -329,35 +330,39 @@ public:
         const PlocNodes nodes{left_.data(), right_.data(), node_box_.data(), parent_.data()};
         const detail::PlocClusters clusters{{boxes_a_.data(), boxes_b_.data()}, {ids_a_.data(), ids_b_.data()}};
         const detail::PlocRoundState start{n, 0u, 0u, 0u};
-        GPURT_CUDA_CHECK(cudaMemcpyAsync(state_.data(), &start, sizeof start, cudaMemcpyHostToDevice));
+        GPURT_CUDA_CHECK(cudaMemcpyAsync(state_.data(), &start, sizeof start, cudaMemcpyHostToDevice));  // slot 0
         GPURT_CUDA_CHECK(cudaMemsetAsync(round_start_d_.data(), 0, sizeof(std::uint32_t)));
-        // Rounds across the GPU while many clusters are left. `bound` is the last count the host
-        // has seen (the launches' size; the kernels read the true count): it reads each round's
-        // state back into pinned memory without waiting, and waits only when it has queued
-        // k_ahead rounds beyond the last it has seen.
-        constexpr int k_ring = 8, k_ahead = 3;
+        // Rounds across the GPU while many clusters are left: four launches each, queued without
+        // waiting. Round q reads state slot q % 2 and writes the other. `bound` is the last count
+        // the host has seen (the launches' size; the kernels read the true count): every
+        // k_every-th round's state is read back into pinned memory behind the GPU, and the host
+        // waits only when k_ahead of those are still on their way.
+        constexpr int k_ring = 8, k_every = 2, k_ahead = 2;
         std::uint32_t bound = n;
-        int queued = 0, seen = 0;
+        int queued = 0, asked = 0, seen = 0;
         Events<k_ring> ring;
         while (bound > std::max(tail_clusters_, 1u)) {
+            detail::PlocRoundState* st = state_.data() + (queued & 1);
+            detail::PlocRoundState* next = state_.data() + ((queued + 1) & 1);
             const unsigned gb = detail::build_grid(bound), gf = detail::build_grid(bound + 1);
-            detail::ploc_nearest_kernel<>
-                <<<gb, detail::k_build_block>>>(state_.data(), clusters, opt_.radius, nearest_.data());
-            detail::ploc_flags_kernel<>
-                <<<gf, detail::k_build_block>>>(state_.data(), bound, nearest_.data(), flags_.data());
+            detail::ploc_nearest_kernel<><<<gb, detail::k_build_block>>>(st, clusters, opt_.radius, nearest_.data());
+            detail::ploc_flags_kernel<><<<gf, detail::k_build_block>>>(st, bound, nearest_.data(), flags_.data());
             tb = temp_.size();
             GPURT_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp_.data(), tb, flags_.data(), scan_.data(),
                                                            static_cast<int>(bound + 1)));
-            detail::ploc_merge_kernel<>
-                <<<gb, detail::k_build_block>>>(state_.data(), nearest_.data(), scan_.data(), clusters, nodes, n);
-            detail::ploc_advance_kernel<><<<1, 1>>>(state_.data(), scan_.data() + bound, round_start_d_.data());
+            detail::ploc_merge_kernel<><<<gb, detail::k_build_block>>>(st, next, nearest_.data(), scan_.data(),
+                                                                       scan_.data() + bound, clusters, nodes, n,
+                                                                       round_start_d_.data());
             GPURT_CUDA_CHECK_LAUNCH("PLOC round");
-            GPURT_CUDA_CHECK(cudaMemcpyAsync(seen_.get() + queued % k_ring, state_.data(),
-                                             sizeof(detail::PlocRoundState), cudaMemcpyDeviceToHost));
-            GPURT_CUDA_CHECK(cudaEventRecord(ring.e[queued % k_ring]));
             ++queued;
-            while (seen < queued) {
-                if (queued - seen > k_ahead) {
+            if (queued % k_every == 0) {
+                GPURT_CUDA_CHECK(cudaMemcpyAsync(seen_.get() + asked % k_ring, next, sizeof(detail::PlocRoundState),
+                                                 cudaMemcpyDeviceToHost));
+                GPURT_CUDA_CHECK(cudaEventRecord(ring.e[asked % k_ring]));
+                ++asked;
+            }
+            while (seen < asked) {
+                if (asked - seen > k_ahead) {
                     GPURT_CUDA_CHECK(cudaEventSynchronize(ring.e[seen % k_ring]));
                 } else {
                     const cudaError_t q = cudaEventQuery(ring.e[seen % k_ring]);
@@ -368,12 +373,13 @@ public:
                 ++seen;
             }
         }
+        detail::PlocRoundState* const last = state_.data() + (queued & 1);
         // The last rounds in one block.
-        detail::ploc_tail_kernel<><<<1, detail::k_tail_block>>>(state_.data(), clusters, opt_.radius, nearest_.data(),
+        detail::ploc_tail_kernel<><<<1, detail::k_tail_block>>>(last, clusters, opt_.radius, nearest_.data(),
                                                                 scan_.data(), nodes, n, round_start_d_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_tail_kernel");
         detail::PlocRoundState end{};
-        GPURT_CUDA_CHECK(cudaMemcpy(&end, state_.data(), sizeof end, cudaMemcpyDeviceToHost));
+        GPURT_CUDA_CHECK(cudaMemcpy(&end, last, sizeof end, cudaMemcpyDeviceToHost));
         if (end.error != 0 || end.count != 1 || end.made != n - 1)
             GPURT_THROW(Error, "PLOC round merged nothing (" + std::to_string(n) + " primitives, " +
                                    std::to_string(end.rounds) + " rounds)");
@@ -466,7 +472,7 @@ private:
         sub_.allocate(n - 1);
         place_.allocate(2 * n - 1);
         depth_.allocate(1);
-        state_.allocate(1);
+        state_.allocate(2);
         seen_.allocate(8);
         round_start_d_.allocate(n);  // at most n − 1 rounds (each merges once or more), and the 0 before
         // CUB's scratch: the largest of the three calls' needs.
