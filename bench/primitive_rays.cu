@@ -4,7 +4,8 @@
 // time per ray of both, their ratio (issue 15 asks ≤ 1.3), and checks the GPU's hits against
 // the CPU's on both scenes.
 //
-//   primitive_rays [--count 100000] [--segments 16] [--rays 4000000] [--runs 15]
+//   primitive_rays [--count 100000] [--segments 16] [--rays 4000000] [--runs 15] [--kinds box,torus,...]
+// (--kinds: the kinds of primitives_workload.hpp the scene takes in turn; default all five)
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/cuda/device_buffer.hpp"
 #include "gpurt/cuda/device_scene.hpp"
@@ -42,6 +43,8 @@ std::size_t mismatches(const SceneView& host, const std::vector<Ray>& rays, cons
 int main(int argc, char** argv) try {
     std::size_t count = 100000, nrays = 4000000;
     int segments = 16, runs = 15;
+    std::vector<std::uint32_t> kinds;
+    bool kinds_given = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const char* v = i + 1 < argc ? argv[i + 1] : "0";
@@ -49,12 +52,19 @@ int main(int argc, char** argv) try {
         else if (a == "--segments") segments = std::atoi(v), ++i;
         else if (a == "--rays") nrays = std::strtoull(v, nullptr, 10), ++i;
         else if (a == "--runs") runs = std::atoi(v), ++i;
+        else if (a == "--kinds") kinds = parse_primitive_kinds(v), kinds_given = true, ++i;
         else {
-            std::fprintf(stderr, "usage: primitive_rays [--count N] [--segments N] [--rays N] [--runs N]\n");
+            std::fprintf(
+                stderr,
+                "usage: primitive_rays [--count N] [--segments N] [--rays N] [--runs N] [--kinds box,torus,...]\n");
             return 2;
         }
     }
-    Scene analytic = primitives_scene(count);
+    if (kinds_given && kinds.empty()) {
+        std::fprintf(stderr, "--kinds: a comma-separated list of box, cylinder, cone, disc, torus\n");
+        return 2;
+    }
+    Scene analytic = primitives_scene(count, 15, kinds);
     Scene tess = tessellated_scene(analytic, segments);
     build_scene_bvh(analytic);
     build_scene_bvh(tess);

@@ -3,7 +3,7 @@
 // prints the cost per ray of each and their ratio, and how often the two find a hit on the
 // same ray (the tessellation's silhouettes differ slightly).
 //
-//   primitive_rays_cpu [--count 100000] [--segments 16] [--rays 1000000] [--threads N]
+//   primitive_rays_cpu [--count 100000] [--segments 16] [--rays 1000000] [--threads N] [--kinds box,torus,...]
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/intersect.hpp"
 
@@ -20,6 +20,8 @@ using namespace gpurt::bench;
 int main(int argc, char** argv) {
     std::size_t count = 100000, nrays = 1000000;
     int segments = 16, threads = hardware_threads();
+    std::vector<std::uint32_t> kinds;
+    bool kinds_given = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const char* v = i + 1 < argc ? argv[i + 1] : "0";
@@ -27,12 +29,19 @@ int main(int argc, char** argv) {
         else if (a == "--segments") segments = std::atoi(v), ++i;
         else if (a == "--rays") nrays = std::strtoull(v, nullptr, 10), ++i;
         else if (a == "--threads") threads = std::atoi(v), ++i;
+        else if (a == "--kinds") kinds = parse_primitive_kinds(v), kinds_given = true, ++i;
         else {
-            std::fprintf(stderr, "usage: primitive_rays_cpu [--count N] [--segments N] [--rays N] [--threads N]\n");
+            std::fprintf(stderr,
+                         "usage: primitive_rays_cpu [--count N] [--segments N] [--rays N] [--threads N] [--kinds "
+                         "box,torus,...]\n");
             return 2;
         }
     }
-    Scene analytic = primitives_scene(count);
+    if (kinds_given && kinds.empty()) {
+        std::fprintf(stderr, "--kinds: a comma-separated list of box, cylinder, cone, disc, torus\n");
+        return 2;
+    }
+    Scene analytic = primitives_scene(count, 15, kinds);
     Scene tess = tessellated_scene(analytic, segments);
     BvhBuildOptions opt;
     opt.threads = threads;

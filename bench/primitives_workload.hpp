@@ -8,15 +8,44 @@
 /// the CPU.
 #include "gpurt/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace gpurt::bench {
 
-/// The analytic scene: `count` primitives in a cube of side ~ count^(1/3).
-inline Scene primitives_scene(std::size_t count, std::uint32_t seed = 15) {
+/// The mixed kinds of the workload, in turn.
+inline std::vector<std::uint32_t> default_primitive_kinds() {
+    return {k_shape_kind_box, k_shape_kind_cylinder, k_shape_kind_cone, k_shape_kind_disc, k_shape_kind_torus};
+}
+
+/// Kinds from a comma-separated list of nouns ("box,torus"; shape_kind_info's nouns); empty
+/// on a name that is no kind of the workload.
+inline std::vector<std::uint32_t> parse_primitive_kinds(const std::string& list) {
+    std::vector<std::uint32_t> out;
+    std::size_t at = 0;
+    while (at <= list.size()) {
+        const std::size_t end = std::min(list.find(',', at), list.size());
+        const std::string name = list.substr(at, end - at);
+        bool known = false;
+        for (std::uint32_t k : default_primitive_kinds())
+            if (name == shape_kind_info(k).noun) {
+                out.push_back(k);
+                known = true;
+            }
+        if (!known) return {};
+        at = end + 1;
+    }
+    return out;
+}
+
+/// The analytic scene: `count` primitives in a cube of side ~ count^(1/3), of `kinds` in turn
+/// (default: the five of default_primitive_kinds).
+inline Scene primitives_scene(std::size_t count, std::uint32_t seed = 15, std::vector<std::uint32_t> kinds = {}) {
+    if (kinds.empty()) kinds = default_primitive_kinds();
     Scene s;
     Material m{};
     m.refraction = 1.0f;
@@ -24,11 +53,9 @@ inline Scene primitives_scene(std::size_t count, std::uint32_t seed = 15) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     const float side = 2.0f * std::cbrt(static_cast<float>(count));
-    const std::uint32_t kinds[5] = {k_shape_kind_box, k_shape_kind_cylinder, k_shape_kind_cone, k_shape_kind_disc,
-                                    k_shape_kind_torus};
     for (std::size_t i = 0; i < count; ++i) {
         ShapeDesc d;
-        d.kind = kinds[i % 5];
+        d.kind = kinds[i % kinds.size()];
         const float a = 0.2f + 0.3f * u(rng), b = 0.2f + 0.3f * u(rng);
         d.v[0] = Vec3(-a, -b, -0.3f);
         d.v[1] = Vec3(a, b, 0.3f);

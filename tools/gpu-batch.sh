@@ -7,13 +7,22 @@
 # With .carry/cpu (staged by `pack`) it also runs the CPU paths on the device machine's cores:
 # bench/cpu_rays (binary, wide and Embree on the mesh-rays workload, 16 threads; issue 16) and
 # bench/load_gltf (the dragon as OBJ and as glb; issue 14).
-#   here:   tools/gpu-batch.sh pack CPU_BUILD_DIR   (after gpu-suite.sh build and gpu-compare.sh pack:
+#   here:   [tools/gpu-batch.sh stage-old OLD_BUILD_DIR]  (optional, after gpu-suite.sh build: an older
+#           build's primitive and GPU-build benchmarks, run beside this build's)
+#           tools/gpu-batch.sh pack CPU_BUILD_DIR   (after gpu-suite.sh build and gpu-compare.sh pack:
 #           stages .carry/cpu and gzips the big binaries so that all fits the 64 MiB carry)
 #   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S GBUILD_S]
 #           (COMPARE_S, CPU_S, PRIMS_S or GBUILD_S 0 or absent: that part left out; PRIMS_S runs
 #           .carry/gpu/bin/gpurt_primitive_rays, GBUILD_S .carry/gpu/bin/gpurt_gpu_build where staged)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [ "${1:-}" = stage-old ]; then  # an older build's primitive and GPU-build benchmarks, run beside this build's
+    old=${2:?old build dir}
+    for b in gpurt_primitive_rays gpurt_gpu_build; do
+        cp "$old/bench/$b" "$ROOT/.carry/gpu/bin/old_$b" && strip "$ROOT/.carry/gpu/bin/old_$b"
+    done
+    exit 0
+fi
 if [ "${1:-}" = pack ]; then
     set -e
     build=${2:?CPU build dir}
@@ -104,13 +113,25 @@ cpu() {  # the CPU paths on this machine's cores (issue 16's SIMD target, issue 
 }
 [ "${5:-0}" -gt 0 ] && part cpu "$5" cpu
 prims() {  # issue 15: 10^5 mixed primitives against the same scene tessellated (bench/primitive_rays.cu)
-    "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" --count 100000 --segments 16 --rays 4000000 --runs 15
+    local b="$ROOT/.carry/gpu/bin" k
+    export LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib"
+    if [ -x "$b/old_gpurt_primitive_rays" ]; then  # an older build staged beside (tools/gpu-batch.sh stage-old)
+        echo "== old build"; "$b/old_gpurt_primitive_rays" --count 100000 --segments 16 --rays 4000000 --runs 15
+    fi
+    echo "== this build"; "$b/gpurt_primitive_rays" --count 100000 --segments 16 --rays 4000000 --runs 15
+    for k in box cylinder cone disc torus; do
+        echo "== this build, $k only"; "$b/gpurt_primitive_rays" --count 100000 --segments 16 --rays 2000000 --runs 7 --kinds $k | tail -3
+    done
 }
 [ "${6:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" ] && part prims "$6" prims
 gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bunny and the dragon
     [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
     export LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib"
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/scenes/meshes/stanford-bunny.obj" --runs 20
+    if [ -x "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" ]; then
+        echo "== old build"; "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 | head -5
+        echo "== this build"
+    fi
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --radius 8
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --max-leaf 1
@@ -121,6 +142,6 @@ echo "==== features"; tail -12 "$OUT/features.log"
 echo "==== e2e"; cat "$OUT/e2e.log"
 echo "==== compare"; tail -12 "$OUT/compare.log"
 echo "==== cpu"; grep -v "^\s*$" "$OUT/cpu.log" 2>/dev/null | tail -40
-echo "==== prims"; tail -12 "$OUT/prims.log" 2>/dev/null
+echo "==== prims"; grep -E "^==|ratio|ns/ray" "$OUT/prims.log" 2>/dev/null
 echo "==== gpu build"; cat "$OUT/gbuild.log" 2>/dev/null
 echo "==== parts"; cat "$OUT/parts.txt"
