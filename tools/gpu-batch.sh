@@ -95,6 +95,17 @@ e2e() {  # the dragon from the command to the closed PNG, three times each way (
         echo "e2e quick look run $i: $(((e - s) / 1000000)) ms wall, rc $rc"
     done
     cat /tmp/e2e-q.txt
+    # The fixed costs: the process alone (--help touches no GPU), and with the CUDA driver's
+    # start (--version asks whether a GPU is usable).
+    local what
+    for what in --help --version; do
+        for i in 1 2 3; do
+            s=$(date +%s%N)
+            LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib" "$ROOT/.carry/gpu/bin/gpurt" $what >/dev/null 2>&1
+            e=$(date +%s%N)
+            echo "gpurt $what run $i: $(((e - s) / 1000000)) ms wall"
+        done
+    done
     nproc
 }
 [ "${3:-60}" -gt 0 ] && part e2e "${3:-60}" e2e
@@ -122,6 +133,17 @@ prims() {  # issue 15: 10^5 mixed primitives against the same scene tessellated 
     for k in box cylinder cone disc torus; do
         echo "== this build, $k only"; "$b/gpurt_primitive_rays" --count 100000 --segments 16 --rays 2000000 --runs 7 --kinds $k | tail -3
     done
+    # Nsight Compute on the two closest-hit kernels (1 + 3 warm-up launches each: the primitives'
+    # shape kernel is launch 0, the triangles' shape-free one launch 4).
+    local skip
+    for skip in 0 4; do
+        echo "== ncu, closest_hit_kernel launch $skip"
+        ncu --clock-control none -k regex:closest_hit_kernel --launch-skip $skip --launch-count 1 \
+            --section LaunchStats --section Occupancy --section WarpStateStats --section SchedulerStats \
+            --metrics smsp__thread_inst_executed_per_inst_executed.ratio,smsp__inst_executed.sum,dram__bytes_read.sum,lts__t_bytes.sum \
+            "$b/gpurt_primitive_rays" --count 100000 --segments 16 --rays 1000000 --runs 1 2>&1 |
+            grep -E "closest_hit|Registers Per|Achieved Occupancy|Theoretical Occupancy|Warp Cycles Per Issued|Issued Warp|thread_inst_executed_per|inst_executed.sum|dram__bytes|lts__t_bytes|Duration|Local|Stall|No Eligible"
+    done
 }
 [ "${6:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_primitive_rays" ] && part prims "$6" prims
 gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bunny and the dragon
@@ -142,6 +164,6 @@ echo "==== features"; tail -12 "$OUT/features.log"
 echo "==== e2e"; cat "$OUT/e2e.log"
 echo "==== compare"; tail -12 "$OUT/compare.log"
 echo "==== cpu"; grep -v "^\s*$" "$OUT/cpu.log" 2>/dev/null | tail -40
-echo "==== prims"; grep -E "^==|ratio|ns/ray" "$OUT/prims.log" 2>/dev/null
+echo "==== prims"; grep -E "^==|ratio|ns/ray|Registers|Occupancy|Warp Cycles|thread_inst|inst_executed.sum|Issued" "$OUT/prims.log" 2>/dev/null
 echo "==== gpu build"; cat "$OUT/gbuild.log" 2>/dev/null
 echo "==== parts"; cat "$OUT/parts.txt"

@@ -18,7 +18,9 @@ pack() {
     strip "$CMP"/render_scene_old "$CMP"/render_scene_new
     local b
     b=$(mktemp -d)
-    "$ROOT/build-cpu/cli/gpurt" bench --tables lights --write-scene "$b" >/dev/null
+    local cli="$ROOT/build-cpu/cli/gpurt"  # any build's CLI writes the scene
+    [ -x "$cli" ] || cli="$ROOT/build-gpu/cli/gpurt"
+    "$cli" bench --tables lights --write-scene "$b" >/dev/null
     cp "$b/tablelights-o111-l5-d4.txt" "$CMP/thesis-frame.txt"
     rm -rf "$b"
     sed "s|file: .*/\(.*\.obj\)|file: dragon_vrip.obj|" "$ROOT/scenes/dragon.txt" >"$CMP/dragon.txt"
