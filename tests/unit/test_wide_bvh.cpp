@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -210,6 +211,30 @@ TEST(WideBvh, CollapseOfEveryMeshKeepsEachPrimitiveOnceUnderContainingBoxes) {
         if (s.bvh.nodes.size() > 8) {
             EXPECT_LT(w->nodes.size(), s.bvh.nodes.size() / 2);
         }
+    }
+}
+
+// The collapse below the top runs on several threads, each subtree into its own arrays, then
+// moved into the tree: the same tree, byte for byte, whatever the thread count (1 collapses
+// it all on the calling thread). The bunny's tree splits into hundreds of subtrees.
+TEST(WideBvh, TheSameTreeOnAnyNumberOfThreads) {
+    Scene s;
+    s.triangles = load_obj(std::string(GPURT_SOURCE_DIR) + "/scenes/meshes/stanford-bunny.obj");
+    s.spheres.push_back(Sphere{Vec3(0.0f, 0.1f, 0.0f), 0.02f, Vec3(1.0f), 0});
+    BvhBuildOptions opt;
+    opt.host_wide = false;
+    build_scene_bvh(s, opt);
+    const std::shared_ptr<WideBvh> one = build_wide_bvh(s.bvh.view(), SimdIsa::scalar, 1);
+    check_collapse(s.bvh, *one);
+    ASSERT_GT(one->nodes.size(), 1000u);
+    for (int threads : {2, 3, 7, 16, 0}) {
+        SCOPED_TRACE(threads);
+        const std::shared_ptr<WideBvh> w = build_wide_bvh(s.bvh.view(), SimdIsa::scalar, threads);
+        EXPECT_EQ(w->depth, one->depth);
+        ASSERT_EQ(w->nodes.size(), one->nodes.size());
+        ASSERT_EQ(w->blocks.size(), one->blocks.size());
+        EXPECT_EQ(std::memcmp(w->nodes.data(), one->nodes.data(), one->nodes.size() * sizeof(WideNode)), 0);
+        EXPECT_EQ(std::memcmp(w->blocks.data(), one->blocks.data(), one->blocks.size() * sizeof(LeafBlock)), 0);
     }
 }
 
