@@ -169,6 +169,11 @@ run_suite() {
     grep -E "^\[  FAILED  \] .*\(" "$work/gpu-tests.log" | sed 's/^/  /' >>"$summary"
 
     echo "=== 2. CLI: --device gpu against --device cpu"
+    # The dragon travels in .carry/cmp (tools/gpu-compare.sh pack), not in scenes/meshes.
+    if [ ! -e scenes/meshes/dragon_vrip.obj ] && [ -f .carry/cmp/dragon_vrip.obj.gz ]; then
+        [ -f .carry/cmp/dragon_vrip.obj ] || gunzip -k .carry/cmp/dragon_vrip.obj.gz
+        ln -s "$ROOT/.carry/cmp/dragon_vrip.obj" scenes/meshes/dragon_vrip.obj
+    fi
     local s name accel
     for s in scenes/*.txt; do
         name=$(basename "$s" .txt)
