@@ -408,7 +408,10 @@ inline Scene parse_scene_text(const std::string& text, const std::string& name, 
         } catch (const IoError& e) {
             GPURT_THROW(IoError, name + ":" + std::to_string(file_field.line) + ": " + where + e.what());
         }
-        scene.triangles.insert(scene.triangles.end(), tris.begin(), tris.end());
+        if (scene.triangles.empty())
+            scene.triangles = std::move(tris);  // the first mesh: no copy (the dragon's 56 MB)
+        else
+            scene.triangles.insert(scene.triangles.end(), tris.begin(), tris.end());
     };
 
     // Version 1.3: named objects are CSG operands (each a postfix subtree), drawn only as part
