@@ -214,13 +214,15 @@ TEST(WideBvh, CollapseOfEveryMeshKeepsEachPrimitiveOnceUnderContainingBoxes) {
     }
 }
 
-// The collapse below the top runs on several threads, each subtree into its own arrays, then
-// moved into the tree: the same tree, byte for byte, whatever the thread count (1 collapses
-// it all on the calling thread). The bunny's tree splits into hundreds of subtrees.
+// The subtrees below the top are collapsed on several threads, each counted and then written
+// at its place: the same tree, byte for byte, whatever the thread count (1 does every part on
+// the calling thread). The bunny has dozens of times k_wide_part_prims primitives, so its tree
+// splits into many parts.
 TEST(WideBvh, TheSameTreeOnAnyNumberOfThreads) {
     Scene s;
     s.triangles = load_obj(std::string(GPURT_SOURCE_DIR) + "/scenes/meshes/stanford-bunny.obj");
     s.spheres.push_back(Sphere{Vec3(0.0f, 0.1f, 0.0f), 0.02f, Vec3(1.0f), 0});
+    ASSERT_GT(s.triangles.size(), 16u * k_wide_part_prims);
     BvhBuildOptions opt;
     opt.host_wide = false;
     build_scene_bvh(s, opt);

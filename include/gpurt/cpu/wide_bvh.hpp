@@ -294,8 +294,12 @@ inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa =
                 local[i] = node_count++;
                 out.child[i] = static_cast<std::int32_t>(slot(local[i]));
             }
-            for (int i = 0; i < k && defer; ++i) {
-                if (kids[i].count == 0 && sub_prims[kids[i].index] <= k_wide_part_prims && rest) {
+            // An inner child left to a part of its own (with `defer`), not collapsed here.
+            const auto deferred = [&](int i) {
+                return defer && kids[i].count == 0 && sub_prims[kids[i].index] <= k_wide_part_prims;
+            };
+            for (int i = 0; i < k && rest; ++i) {
+                if (deferred(i)) {
                     Part q;
                     q.root_slot = static_cast<std::uint32_t>(out.child[i]);
                     q.binary = kids[i].index;
@@ -304,8 +308,7 @@ inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa =
                 }
             }
             for (int i = k - 1; i >= 0; --i) {
-                if (kids[i].count == 0 && !(defer && sub_prims[kids[i].index] <= k_wide_part_prims))
-                    todo.push_back(Task{local[i], kids[i].index, task.depth + 1});
+                if (kids[i].count == 0 && !deferred(i)) todo.push_back(Task{local[i], kids[i].index, task.depth + 1});
             }
             if (nodes) nodes[slot(task.wide)] = out;
         }
