@@ -5,7 +5,9 @@
 // the CPU's on both scenes.
 //
 //   primitive_rays [--count 100000] [--segments 16] [--rays 4000000] [--runs 15] [--kinds box,torus,...]
-// (--kinds: the kinds of primitives_workload.hpp the scene takes in turn; default all five)
+//                [--primitives-only]
+// (--kinds: the kinds of primitives_workload.hpp the scene takes in turn; default all five;
+// --primitives-only: the analytic scene alone, for comparing builds of the shape code)
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/cuda/device_buffer.hpp"
 #include "gpurt/cuda/device_scene.hpp"
@@ -44,7 +46,7 @@ int main(int argc, char** argv) try {
     std::size_t count = 100000, nrays = 4000000;
     int segments = 16, runs = 15;
     std::vector<std::uint32_t> kinds;
-    bool kinds_given = false;
+    bool kinds_given = false, primitives_only = false;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const char* v = i + 1 < argc ? argv[i + 1] : "0";
@@ -53,10 +55,12 @@ int main(int argc, char** argv) try {
         else if (a == "--rays") nrays = std::strtoull(v, nullptr, 10), ++i;
         else if (a == "--runs") runs = std::atoi(v), ++i;
         else if (a == "--kinds") kinds = parse_primitive_kinds(v), kinds_given = true, ++i;
+        else if (a == "--primitives-only") primitives_only = true;
         else {
             std::fprintf(
                 stderr,
-                "usage: primitive_rays [--count N] [--segments N] [--rays N] [--runs N] [--kinds box,torus,...]\n");
+                "usage: primitive_rays [--count N] [--segments N] [--rays N] [--runs N] [--kinds box,torus,...]\n"
+                "                      [--primitives-only]\n");
             return 2;
         }
     }
@@ -65,9 +69,9 @@ int main(int argc, char** argv) try {
         return 2;
     }
     Scene analytic = primitives_scene(count, 15, kinds);
-    Scene tess = tessellated_scene(analytic, segments);
+    Scene tess = primitives_only ? Scene{} : tessellated_scene(analytic, segments);
     build_scene_bvh(analytic);
-    build_scene_bvh(tess);
+    if (!primitives_only) build_scene_bvh(tess);
     const std::vector<Ray> rays = primitives_rays(analytic, nrays);
     const auto n = static_cast<std::uint32_t>(rays.size());
     cudaDeviceProp prop{};
@@ -78,7 +82,8 @@ int main(int argc, char** argv) try {
     double ms[2];
     std::size_t bad[2], hits[2];
     const Scene* scenes[2] = {&analytic, &tess};
-    for (int k = 0; k < 2; ++k) {
+    const int sides = primitives_only ? 1 : 2;
+    for (int k = 0; k < sides; ++k) {
         cuda::DeviceScene d(make_view(*scenes[k]));
         const SceneView dv = d.view();
         ms[k] = gpu_median_ms(runs, [&] { cuda::launch_closest_hit(dv, d_rays.data(), d_hits.data(), n); });
@@ -92,6 +97,7 @@ int main(int argc, char** argv) try {
                 tess.triangles.size(), segments, rays.size(), runs);
     std::printf("primitives: %.3f ns/ray (%.1f Mrays/s), %zu hits, %zu GPU/CPU mismatches\n", 1e6 * ms[0] / n,
                 n / ms[0] / 1e3, hits[0], bad[0]);
+    if (primitives_only) return bad[0] > n / 10000 ? 1 : 0;
     std::printf("triangles:  %.3f ns/ray (%.1f Mrays/s), %zu hits, %zu GPU/CPU mismatches\n", 1e6 * ms[1] / n,
                 n / ms[1] / 1e3, hits[1], bad[1]);
     std::printf("ratio primitives / triangles: %.3f (issue 15: at most 1.3)\n", ms[0] / ms[1]);

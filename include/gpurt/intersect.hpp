@@ -76,6 +76,10 @@ GPURT_HD GPURT_SHAPE_CALL float shape_transmittance(const ShapeArrays scene, std
     return through;
 }
 
+/// How many shapes of the kinds shape_kind_deferred names closest_hit keeps for after its walk
+/// (a ray that meets more boxes of such shapes walks the tree a second time for them).
+constexpr std::uint32_t k_deferred_shapes = 8;
+
 /// Nearest primitive hit with ray.t_min < t < ray.t_max (SPEC §2), or a Hit with
 /// prim == k_no_hit and t == ray.t_max. Through the BVH when the scene has one (thesis
 /// §7.2), else by testing every primitive (the thesis's brute force, §4.3); both find the
@@ -97,6 +101,12 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
         }
     }
     if (scene.bvh.node_count > 0) {
+        // Shapes whose test is a call (shape_kind_deferred: tori, CSG objects) wait in `later`
+        // until the walk is done, so that no call sits in its loop (on the GPU the caller saves
+        // the walk's state around every call: docs/performance.md, "Primitives, round three").
+        // The walk then does not shorten the ray at them; the answer is the same.
+        std::uint32_t later[k_deferred_shapes];
+        std::uint32_t later_count = 0;  // more than k_deferred_shapes: the rest were not kept
         traverse_bvh(scene.bvh, r, [&](std::uint32_t first, std::uint32_t count, float t_max) {
             r.t_max = t_max;
             for (std::uint32_t i = first; i < first + count; ++i) {
@@ -108,15 +118,45 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
                         r.t_max = t;
                     }
                 } else {
-                    const Hit h = shape_closest(shape_arrays(scene), p.prim - shape_base, r);
-                    if (h.found()) {
-                        best = Hit{h.t, shape_base + h.prim};
-                        r.t_max = h.t;
+                    const std::uint32_t index = p.prim - shape_base;
+                    const Shape s = load_readonly(scene.shapes + index);
+                    if (shape_kind_deferred(s.kind)) {
+                        if (later_count < k_deferred_shapes) later[later_count] = index;
+                        ++later_count;
+                    } else {
+                        t = shape_leaf_hit_inline(s, shape_object_ray(s, r), r.t_min, r.t_max);
+                        if (t < infinity_f()) {
+                            best = Hit{t, p.prim};
+                            r.t_max = t;
+                        }
                     }
                 }
             }
             return r.t_max;
         });
+        if (has_shapes(scene) && later_count > 0) {
+            const auto test_shape = [&](std::uint32_t index) {
+                const Hit h = shape_closest(shape_arrays(scene), index, r);
+                if (h.found()) {
+                    best = Hit{h.t, shape_base + h.prim};
+                    r.t_max = h.t;
+                }
+            };
+            const std::uint32_t kept = later_count < k_deferred_shapes ? later_count : k_deferred_shapes;
+            for (std::uint32_t k = 0; k < kept; ++k) test_shape(later[k]);
+            if (later_count > k_deferred_shapes) {  // more than `later` holds: a second walk for them all
+                traverse_bvh(scene.bvh, r, [&](std::uint32_t first, std::uint32_t count, float t_max) {
+                    r.t_max = t_max;
+                    for (std::uint32_t i = first; i < first + count; ++i) {
+                        const LeafPrim p = load_readonly(scene.bvh.leaf_prims + i);
+                        if (p.radius < 0.0f &&
+                            shape_kind_deferred(load_readonly(scene.shapes + (p.prim - shape_base)).kind))
+                            test_shape(p.prim - shape_base);
+                    }
+                    return r.t_max;
+                });
+            }
+        }
         return best;
     }
     for (std::uint32_t i = 0; i < scene.sphere_count; ++i) {

@@ -27,7 +27,10 @@ mode=${1:?usage: docs_test.sh commands|links ...}
 
 doc_files() {  # the Markdown files the tests read, relative to the repository
     local src=$1 f
-    for f in README.md docs/*.md scenes/README.md scenes/meshes/README.md examples/README.md; do
+    # docs/*.md expands in the repository, not in the folder the test runs from (ctest runs it
+    # in the build folder, where the pattern matched nothing until 2026-12-24)
+    for f in README.md "$src"/docs/*.md scenes/README.md scenes/meshes/README.md examples/README.md; do
+        f=${f#"$src"/}
         [[ -f $src/$f ]] && echo "$f"
     done
     return 0

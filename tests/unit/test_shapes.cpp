@@ -208,41 +208,56 @@ TEST(ShapeBounds, TightAndHoldingTheSurface) {
 }
 
 // The root isolation of shapes/quartic.hpp on quartics with known roots: all four, the first
-// ones only (max_roots), a cut interval, a double root (touching: counted once) and a quartic
-// that stays above 0.
+// one only (the walk stops when the callback says so), a cut interval, a double root (touching:
+// counted once) and a quartic that stays above 0; in double and in float.
+template <class T>
+std::vector<T> quartic_roots(const Quartic<T>& q, T lo, T hi, std::size_t stop_after = 4) {
+    std::vector<T> r;
+    quartic_roots_in(q, lo, hi, [&](T x) {
+        r.push_back(x);
+        return r.size() >= stop_after;
+    });
+    return r;
+}
+
 TEST(Quartic, KnownRoots) {
     // (x − 1)(x − 2)(x − 3)(x − 4) = x⁴ − 10x³ + 35x² − 50x + 24
-    const double c[5] = {24.0, -50.0, 35.0, -10.0, 1.0};
-    double r[4];
-    ASSERT_EQ(poly_roots_in(c, 4, 0.0, 10.0, r), 4);
+    const Quartic<double> c{24.0, -50.0, 35.0, -10.0};
+    std::vector<double> r = quartic_roots(c, 0.0, 10.0);
+    ASSERT_EQ(r.size(), 4u);
     for (int i = 0; i < 4; ++i) EXPECT_NEAR(r[i], i + 1.0, 1e-12);
-    ASSERT_EQ(poly_roots_in(c, 4, 0.0, 10.0, r, 1), 1);
+    r = quartic_roots(c, 0.0, 10.0, 1);
+    ASSERT_EQ(r.size(), 1u);
     EXPECT_NEAR(r[0], 1.0, 1e-12);
-    ASSERT_EQ(poly_roots_in(c, 4, 1.5, 3.5, r, 4), 2);
+    r = quartic_roots(c, 1.5, 3.5);
+    ASSERT_EQ(r.size(), 2u);
     EXPECT_NEAR(r[0], 2.0, 1e-12);
     EXPECT_NEAR(r[1], 3.0, 1e-12);
-    ASSERT_EQ(poly_roots_in(c, 4, 2.5, 3.5, r, 2), 1);
+    r = quartic_roots(c, 2.5, 3.5);
+    ASSERT_EQ(r.size(), 1u);
     EXPECT_NEAR(r[0], 3.0, 1e-12);
+    EXPECT_TRUE(quartic_roots(c, 4.5, 10.0).empty());
+    // the interval's ends are roots: each reported once
+    r = quartic_roots(c, 1.0, 2.0);
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_DOUBLE_EQ(r[0], 1.0);
+    EXPECT_DOUBLE_EQ(r[1], 2.0);
     // (x − 1)²(x − 3)(x + 2) = x⁴ − 3x³ − 3x² + 11x − 6
-    const double d[5] = {-6.0, 11.0, -3.0, -3.0, 1.0};
+    const Quartic<double> d{-6.0, 11.0, -3.0, -3.0};
     // the double root at 1 touches 0 from below: found when the extremum rounds to 0, else not
-    const int nd = poly_roots_in(d, 4, -5.0, 5.0, r);
-    ASSERT_TRUE(nd == 2 || nd == 3) << nd;
+    r = quartic_roots(d, -5.0, 5.0);
+    ASSERT_TRUE(r.size() == 2u || r.size() == 3u) << r.size();
     EXPECT_NEAR(r[0], -2.0, 1e-12);
-    if (nd == 3) {
+    if (r.size() == 3u) {
         EXPECT_NEAR(r[1], 1.0, 1e-6);  // a double root is only found to √ε
     }
-    EXPECT_NEAR(r[nd - 1], 3.0, 1e-12);
+    EXPECT_NEAR(r.back(), 3.0, 1e-12);
     // (x² + 1)(x² + 2): no real root
-    const double e[5] = {2.0, 0.0, 3.0, 0.0, 1.0};
-    EXPECT_EQ(poly_roots_in(e, 4, -10.0, 10.0, r), 0);
-    // degree 2 and 1 through the closed-form levels
-    const double q[3] = {2.0, -3.0, 1.0};  // (x − 1)(x − 2)
-    ASSERT_EQ(poly_roots_in(q, 2, 0.0, 1.5, r), 1);
-    EXPECT_DOUBLE_EQ(r[0], 1.0);
-    const double l[2] = {-3.0, 2.0};
-    ASSERT_EQ(poly_roots_in(l, 1, 0.0, 5.0, r), 1);
-    EXPECT_DOUBLE_EQ(r[0], 1.5);
+    EXPECT_TRUE(quartic_roots(Quartic<double>{2.0, 0.0, 3.0, 0.0}, -10.0, 10.0).empty());
+    // float: the same roots to float precision, the walk ending however close the bracket gets
+    const std::vector<float> f = quartic_roots(Quartic<float>{24.0f, -50.0f, 35.0f, -10.0f}, 0.0f, 10.0f);
+    ASSERT_EQ(f.size(), 4u);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(f[i], i + 1.0f, 1e-5f);
 }
 
 TEST(ShapeOracle, Box) { check_against_oracle(box(Vec3(-1, -0.5f, -0.25f), Vec3(1, 0.5f, 0.75f)), 1); }
@@ -469,6 +484,52 @@ TEST(Csg, RefractionThroughCsgIsStraight) {
 }
 
 // The BVH (planes outside it) and brute force find the same hits in a mixed scene.
+// closest_hit through the tree tests tori and CSG objects after the walk (intersect.hpp's
+// `later`, k_deferred_shapes of them; more send the ray through the tree a second time). A row
+// of tori along x, the first twelve with their axis along x (the row's axis passes through
+// their holes), the next twelve upright (the axis crosses their tubes), a box among the first
+// and a CSG object past the last: a ray along the axis from the left end passes twelve tori's
+// boxes before it meets the first upright tube, more than `later` holds.
+TEST(ShapeBvh, DeferredShapesBeyondTheListAreTested) {
+    Scene s = one_material_scene();
+    for (int i = 0; i < 24; ++i) {
+        ShapeDesc t = torus(0.4f, 0.1f);
+        t.position = Vec3(2.0f * i, 0, 0);
+        if (i < 12) t.rotation_deg = Vec3(0, 0, 90);  // its axis along x
+        ASSERT_EQ(add_shape(s, t), nullptr);
+    }
+    ASSERT_EQ(add_shape(s, box(Vec3(8.9f, -0.1f, 0.2f), Vec3(9.1f, 0.1f, 0.3f))), nullptr);  // beside the axis
+    ASSERT_EQ(add_csg(s, {box(Vec3(60, -1, -1), Vec3(61, 1, 1)), ball(Vec3(60, 0, 0), 0.5f)},
+                      {k_csg_leaf, k_csg_leaf, k_csg_difference}),
+              nullptr);
+    s.epsilon = scene_epsilon(s);
+    const SceneView brute = make_view(s);
+    build_scene_bvh(s);
+    const SceneView bvh = make_view(s);
+    ASSERT_GT(bvh.bvh.node_count, 0u);
+    const std::uint32_t shape_base = static_cast<std::uint32_t>(s.spheres.size() + s.triangles.size());
+    // from x = −1: through twelve holes, then the first upright torus's tube at x = 24 − 0.5
+    const Hit first = closest_hit(bvh, ray(Vec3(-1, 0, 0), Vec3(1, 0, 0)));
+    ASSERT_TRUE(first.found());
+    EXPECT_EQ(first.prim, shape_base + 12u);
+    EXPECT_NEAR(first.t, 24.5f, 1e-4f);
+    int kinds[3] = {0, 0, 0};  // torus, box, CSG
+    for (int i = 0; i < 240; ++i) {
+        const float z = 0.25f * static_cast<float>(i % 3) / 2.0f;  // 0, 0.125, 0.25: inside the holes
+        const Ray r = ray(Vec3(static_cast<float>(i % 60) - 1.0f, 0.0f, z), Vec3(1, 0, 0));
+        const Hit a = closest_hit(brute, r), b = closest_hit(bvh, r);
+        ASSERT_EQ(a.found(), b.found()) << i;
+        if (!a.found()) continue;
+        EXPECT_NEAR(a.t, b.t, 1e-5f * a.t) << i;  // the torus's bracket starts where each ray's t_max was
+        EXPECT_EQ(a.prim, b.prim) << i;
+        const Shape& hit = s.shapes[b.prim - shape_base];
+        ++kinds[(hit.flags & k_shape_csg_leaf) != 0 ? 2 : hit.kind == k_shape_kind_torus ? 0 : 1];
+    }
+    EXPECT_GT(kinds[0], 50);
+    EXPECT_GT(kinds[1], 10);
+    EXPECT_GT(kinds[2], 10);
+}
+
 TEST(ShapeBvh, SameAsBruteForce) {
     Scene s = one_material_scene();
     std::mt19937 rng(5);

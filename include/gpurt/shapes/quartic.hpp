@@ -1,25 +1,21 @@
 #pragma once
 /// \file shapes/quartic.hpp
-/// Real roots of a polynomial of degree ≤ 4 inside an interval, by isolation rather than by
-/// the closed-form (Ferrari) formulas, which lose all digits near a double root (a grazing
-/// ray): the roots of the derivative split the interval into pieces where the polynomial is
-/// monotone, and each piece with a sign change holds one root, found by safeguarded Newton
-/// (Newton steps kept inside the shrinking bracket, else bisection). The derivative's roots
-/// come the same way from its own derivative, down to a quadratic. In double precision on
-/// the host and the device alike; no recursion, fixed-size arrays.
+/// Real roots of a monic quartic x⁴ + c₃x³ + c₂x² + c₁x + c₀ inside an interval, in ascending
+/// order and one at a time, by isolation rather than by the closed-form (Ferrari) formulas,
+/// which lose all digits near a double root (a grazing ray). The roots of the derivative (a
+/// cubic) split the interval into pieces where the quartic is monotone, and each piece with a
+/// sign change holds one root; the cubic's roots come the same way from the roots of its own
+/// derivative, a quadratic solved in closed form. Each root is found by safeguarded Newton
+/// (steps kept inside the shrinking bracket, else bisection). The walk is lazy: it goes from
+/// the left end and finds a root of the cubic only when it needs the next piece, so the first
+/// root of the quartic (a nearest hit) costs the cubic's roots left of it and one root solve,
+/// not all of them. One template for float and double, on the host and the device alike; no
+/// recursion.
 #include "gpurt/config.hpp"
-
-// Loops kept as loops on the GPU: unrolled, the solver's state would sit in registers that every
-// kernel reaching a shape test then reserves.
-#if defined(__CUDA_ARCH__)  // the device pass only: the host compiler knows no such pragma
-#define GPURT_NO_UNROLL _Pragma("unroll 1")
-#else
-#define GPURT_NO_UNROLL
-#endif
 
 namespace gpurt {
 
-GPURT_HD GPURT_INLINE double sqrt_d(double x) {
+GPURT_HD GPURT_INLINE double sqrt_any(double x) {
 #if GPURT_DEVICE_CODE
     return ::sqrt(x);
 #else
@@ -27,56 +23,53 @@ GPURT_HD GPURT_INLINE double sqrt_d(double x) {
 #endif
 }
 
-/// Coefficient of x^i in the k-th derivative of c: c[i + k] (i + k)!/i!.
-GPURT_HD GPURT_INLINE double poly_derivative_coef(const double* c, int k, int i) {
-    double f = c[i + k];
-    GPURT_NO_UNROLL
-    for (int j = 1; j <= k; ++j) f *= static_cast<double>(i + j);
-    return f;
+GPURT_HD GPURT_INLINE float sqrt_any(float x) {
+#if GPURT_DEVICE_CODE
+    return ::sqrtf(x);
+#else
+    return __builtin_sqrtf(x);
+#endif
 }
 
-/// The k-th derivative of c[0] + c[1] x + ... + c[n] x^n at x (f) and its slope (df), by one
-/// Horner pass over c[i] i!/(i−k)!: no coefficient rows are stored, so the solver's state is a
-/// handful of doubles.
-GPURT_HD GPURT_INLINE void poly_eval(const double* c, int n, int k, double x, double& f, double& df) {
-    f = 0.0;
-    df = 0.0;
-    GPURT_NO_UNROLL
-    for (int i = n - k; i >= 0; --i) {
-        df = df * x + f;
-        f = f * x + poly_derivative_coef(c, k, i);
-    }
-}
+/// Bracket width, relative to the interval searched, at which a root counts as found.
+template <class T>
+struct QuarticTolerance;
+template <>
+struct QuarticTolerance<double> {
+    static constexpr double relative = 1e-12;
+};
+template <>
+struct QuarticTolerance<float> {
+    static constexpr float relative = 2e-6f;
+};
 
-/// The k-th derivative of c at x.
-GPURT_HD GPURT_INLINE double poly_value(const double* c, int n, int k, double x) {
-    double f, df;
-    poly_eval(c, n, k, x, f, df);
-    return f;
-}
-
-/// The root in [a, b] of the k-th derivative of c (degree n), where it is monotone and its
-/// values at a and b differ in sign or one is 0 (fa is its value at a). Safeguarded Newton:
-/// converges to |bracket| ≤ 1e-12 (b − a), a Newton step below that, or 64 steps.
-GPURT_HD GPURT_INLINE double poly_bracketed_root(const double* c, int n, int k, double a, double b, double fa) {
-    if (fa == 0.0) return a;
-    const double tol = 1e-12 * (b - a);
-    double x = 0.5 * (a + b);
-    GPURT_NO_UNROLL
+/// The root in [a, b] of a function that is monotone there, whose values at a (fa) and b
+/// differ in sign or one is 0: eval(x, f, df) gives the value and slope at x. Safeguarded
+/// Newton: stops at a bracket of at most QuarticTolerance (b − a), a Newton step below that,
+/// when no number is left between the bracket's ends, or after 64 steps.
+template <class T, class Eval>
+GPURT_HD GPURT_INLINE T bracketed_root(const Eval& eval, T a, T b, T fa) {
+    if (fa == T(0)) return a;
+    const T tol = QuarticTolerance<T>::relative * (b - a);
+    T x = T(0.5) * (a + b);
+#if defined(__CUDA_ARCH__)
+#pragma unroll 1
+#endif
     for (int it = 0; it < 64; ++it) {
-        double f, df;
-        poly_eval(c, n, k, x, f, df);
-        if (f == 0.0) return x;
-        if ((f < 0.0) == (fa < 0.0)) {
+        T f, df;
+        eval(x, f, df);
+        if (f == T(0)) return x;
+        if ((f < T(0)) == (fa < T(0))) {
             a = x;
             fa = f;
         } else {
             b = x;
         }
         if (b - a <= tol) break;
-        double next = df != 0.0 ? x - f / df : a;
+        T next = df != T(0) ? x - f / df : a;
         if (!(next > a && next < b)) {
-            next = 0.5 * (a + b);  // Newton left the bracket: bisect
+            next = T(0.5) * (a + b);             // Newton left the bracket: bisect
+            if (!(next > a && next < b)) break;  // no number left between a and b
         } else if ((next > x ? next - x : x - next) <= tol) {
             return next;  // converged
         }
@@ -85,65 +78,93 @@ GPURT_HD GPURT_INLINE double poly_bracketed_root(const double* c, int n, int k, 
     return x;
 }
 
-/// Writes the real roots of c (degree 1 ≤ n ≤ 4, c[n] != 0) in [lo, hi] to roots in ascending
-/// order, at most `max_roots` of them (the first ones: a nearest hit needs one); returns how
-/// many. A double root (the polynomial touches 0 at a local extremum) gives one root when the
-/// extremum is exactly 0, none when it stays on one side.
-GPURT_HD GPURT_INLINE int poly_roots_in(const double* c, int n, double lo, double hi, double* roots,
-                                        int max_roots = 4) {
-    // From the linear (n−1)-th derivative up to c itself: the roots of the k+1-th derivative
-    // split [lo, hi] into pieces where the k-th is monotone; each sign change holds one root.
-    // The two lowest levels, linear and quadratic, are solved in closed form (their roots only
-    // split the next level's interval); the others by isolation.
-    int count = 0;  // roots[0 .. count): those of the derivative one order up
-    {
-        const double x = -poly_derivative_coef(c, n - 1, 0) / poly_derivative_coef(c, n - 1, 1);
-        if (x >= lo && x <= hi) roots[count++] = x;
+/// A monic quartic x⁴ + c3 x³ + c2 x² + c1 x + c0 and its derivatives.
+template <class T>
+struct Quartic {
+    T c0, c1, c2, c3;
+    GPURT_HD T value(T x) const { return (((x + c3) * x + c2) * x + c1) * x + c0; }
+    /// The quartic (f) and its slope (df) at x.
+    GPURT_HD void eval(T x, T& f, T& df) const {
+        f = value(x);
+        df = slope(x);
     }
-    if (n == 1) return count < max_roots ? count : max_roots;
+    GPURT_HD T slope(T x) const { return ((T(4) * x + T(3) * c3) * x + T(2) * c2) * x + c1; }
+    GPURT_HD T curvature(T x) const { return (T(12) * x + T(6) * c3) * x + T(2) * c2; }
+};
+
+/// Calls on_root(x) for the real roots x of q in [lo, hi], in ascending order, until it
+/// returns true (found: the walk stops) or the roots run out. Returns whether on_root took
+/// one. A double root (the quartic touching 0 at a local extremum) is one root when the
+/// extremum is exactly 0 and none when it stays on one side; a root on a split point is
+/// reported once.
+template <class T, class OnRoot>
+GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, OnRoot&& on_root) {
+    if (!(lo <= hi)) return false;
+    // the cubic q' is monotone between the roots z0 ≤ z1 of q'' = 12x² + 6c3 x + 2c2
+    T z[2] = {hi, hi};
     {
-        const double qa = poly_derivative_coef(c, n - 2, 2), qb = poly_derivative_coef(c, n - 2, 1),
-                     qc = poly_derivative_coef(c, n - 2, 0);
-        const double disc = qb * qb - 4.0 * qa * qc;
-        count = 0;
-        if (disc >= 0.0) {
-            const double root = sqrt_d(disc);
-            const double q = qb < 0.0 ? -0.5 * (qb - root) : -0.5 * (qb + root);
-            double r0 = q != 0.0 ? q / qa : 0.0, r1 = q != 0.0 ? qc / q : 0.0;
+        const T qa = T(12), qb = T(6) * q.c3, qc = T(2) * q.c2;
+        const T disc = qb * qb - T(4) * qa * qc;
+        if (disc >= T(0)) {
+            const T root = sqrt_any(disc);
+            const T s = qb < T(0) ? T(-0.5) * (qb - root) : T(-0.5) * (qb + root);
+            T r0 = s / qa, r1 = s != T(0) ? qc / s : T(0);
             if (r0 > r1) {
-                const double x = r0;
+                const T x = r0;
                 r0 = r1;
                 r1 = x;
             }
-            if (r0 >= lo && r0 <= hi) roots[count++] = r0;
-            if (r1 > r0 && r1 >= lo && r1 <= hi) roots[count++] = r1;
+            int n = 0;
+            if (r0 > lo && r0 < hi) z[n++] = r0;
+            if (r1 > r0 && r1 > lo && r1 < hi) z[n++] = r1;
         }
-        if (n == 2) return count < max_roots ? count : max_roots;
     }
-    GPURT_NO_UNROLL
-    for (int k = n - 3; k >= 0; --k) {
-        double found[4];
-        int nf = 0;
-        const int limit = k == 0 ? max_roots : 4;
-        double a = lo, fa = poly_value(c, n, k, lo);
-        GPURT_NO_UNROLL
-        for (int j = 0; j <= count && nf < limit; ++j) {
-            const double b = j < count ? roots[j] : hi;
-            if (b > a || (j == count && b >= a)) {
-                const double fb = poly_value(c, n, k, b);
-                if ((fa <= 0.0 && fb >= 0.0) || (fa >= 0.0 && fb <= 0.0)) {
-                    const double x = fb == 0.0 && fa != 0.0 ? b : poly_bracketed_root(c, n, k, a, b, fa);
-                    if (nf == 0 || x > found[nf - 1]) found[nf++] = x;  // a root on a split point once
-                }
-                a = b;
-                fa = fb;
+    const auto cubic = [&](T x, T& f, T& df) {
+        f = q.slope(x);
+        df = q.curvature(x);
+    };
+    const auto quartic = [&](T x, T& f, T& df) { q.eval(x, f, df); };
+    T a = lo, fa = q.value(lo);  // left end of the quartic's current monotone piece
+    T u = lo, gu = q.slope(lo);  // left end of the cubic's current monotone piece
+    T last = lo;
+    bool any = false;
+#if defined(__CUDA_ARCH__)
+#pragma unroll 1
+#endif
+    for (int piece = 0; piece < 4; ++piece) {
+        // the right end b of the quartic's piece: the next root of the cubic, or hi
+        T b = hi;
+#if defined(__CUDA_ARCH__)
+#pragma unroll 1
+#endif
+        while (u < hi) {
+            const T v = z[0] > u ? z[0] : (z[1] > u ? z[1] : hi);
+            const T gv = q.slope(v);
+            const bool change = (gu <= T(0) && gv >= T(0)) || (gu >= T(0) && gv <= T(0));
+            const T w = change ? (gv == T(0) && gu != T(0) ? v : bracketed_root<T>(cubic, u, v, gu)) : v;
+            u = v;
+            gu = gv;
+            if (change && w > a) {
+                b = w;
+                break;
             }
         }
-        GPURT_NO_UNROLL
-        for (int i = 0; i < nf; ++i) roots[i] = found[i];
-        count = nf;
+        if (b > a || (b == hi && b >= a)) {
+            const T fb = q.value(b);
+            if ((fa <= T(0) && fb >= T(0)) || (fa >= T(0) && fb <= T(0))) {
+                const T x = fb == T(0) && fa != T(0) ? b : bracketed_root<T>(quartic, a, b, fa);
+                if (!any || x > last) {
+                    any = true;
+                    last = x;
+                    if (on_root(x)) return true;
+                }
+            }
+            a = b;
+            fa = fb;
+        }
+        if (!(b < hi)) break;
     }
-    return count;
+    return false;
 }
 
 }  // namespace gpurt

@@ -15,6 +15,7 @@
 #include "gpurt/shapes/torus.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 namespace gpurt {
 
@@ -57,6 +58,48 @@ GPURT_HD GPURT_INLINE float shape_leaf_hit(const Shape& s, const ObjectRay& r, f
     case k_shape_kind_##name: found = Type::hit(s, r, t_lo, t_hi, t); break;
         GPURT_SHAPE_TABLE(GPURT_SHAPE_HIT)
 #undef GPURT_SHAPE_HIT
+        default: break;
+    }
+    return found ? t : infinity_f();
+}
+
+namespace detail {
+/// Type::deferred where a kind declares it (the torus: its test is a call), else false.
+template <class Type, class = void>
+struct ShapeDeferred {
+    static constexpr bool value = false;
+};
+template <class Type>
+struct ShapeDeferred<Type, std::void_t<decltype(Type::deferred)>> {
+    static constexpr bool value = Type::deferred;
+};
+}  // namespace detail
+
+/// True for the kinds whose test the closest-hit traversal defers to after the tree walk
+/// (intersect.hpp): those whose `hit` is a call (Type::deferred) and CSG objects. Their calls
+/// then stay out of the walk's loop, whose state the GPU would otherwise save around each.
+GPURT_HD GPURT_INLINE bool shape_kind_deferred(std::uint32_t kind) {
+    switch (kind) {
+#define GPURT_SHAPE_DEFERRED(name, Type) \
+    case k_shape_kind_##name: return detail::ShapeDeferred<Type>::value;
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_DEFERRED)
+#undef GPURT_SHAPE_DEFERRED
+        default: return true;  // k_shape_kind_csg
+    }
+}
+
+/// shape_leaf_hit for a kind that is not deferred (shape_kind_deferred false): the same
+/// answer, with the deferred kinds' tests (and their calls) left out of the code.
+GPURT_HD GPURT_INLINE float shape_leaf_hit_inline(const Shape& s, const ObjectRay& r, float t_lo, float t_hi) {
+    float t = infinity_f();
+    bool found = false;
+    switch (s.kind) {
+#define GPURT_SHAPE_HIT_INLINE(name, Type)                                                         \
+    case k_shape_kind_##name:                                                                      \
+        if constexpr (!detail::ShapeDeferred<Type>::value) found = Type::hit(s, r, t_lo, t_hi, t); \
+        break;
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_HIT_INLINE)
+#undef GPURT_SHAPE_HIT_INLINE
         default: break;
     }
     return found ? t : infinity_f();

@@ -6,51 +6,65 @@
 #include "gpurt/shape.hpp"
 #include "gpurt/shapes/quartic.hpp"
 
+/// The number type of the torus's quartic: double unless a program defines GPURT_TORUS_REAL as
+/// float before including gpurt (in every translation unit alike: torus_hit is inline). Float
+/// traces a scene of tori 1.4 times as fast on the H100, but its roots move with the rounding of
+/// each step: the GPU's fused multiply-adds against the CPU's separate ones change about 10⁻⁴ of
+/// the hits (a thin or grazed tube), and in random scenes up to 0.8 % of the pixels, which the
+/// GPU = CPU tests refuse; in double the two agree (docs/performance.md, "Primitives, round
+/// three").
+#ifndef GPURT_TORUS_REAL
+#define GPURT_TORUS_REAL double
+#endif
+
 namespace gpurt {
+
+using TorusReal = GPURT_TORUS_REAL;
 
 /// Nearest crossing t in (t_lo, t_hi) of the ray o + t d with the torus of radii R > r about
 /// the y axis; +infinity when there is none.
-/// The quartic is set up in double, in a frame whose origin is moved along the unit ray
+/// The quartic is set up in TorusReal, in a frame whose origin is moved along the unit ray
 /// to where it enters the bounding sphere (radius R + r): its coefficients are then of the
 /// torus's own size whatever the distance of the eye, and the roots are isolated by
 /// shapes/quartic.hpp. A grazing ray (double root) hits when the quartic reaches 0 there.
 /// The interval searched is the ray's part inside both the bounding sphere and the slab
 /// |y| ≤ r that holds the tube (a ray passing above or below is rejected before the
-/// quartic), and only the first two roots in it are isolated (a nearest hit needs the
-/// first; the second is there for a first root that rounds onto t_lo).
+/// quartic), each widened by a hair for the rounding; the roots come in order and the first
+/// whose t lies in (t_lo, t_hi) is the hit (one that rounds onto t_lo lets the next one in).
 GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, const Vec3 o, const Vec3 d,
                                           const float t_lo, const float t_hi) {
-    const double R = major, rm = minor;
-    const double dx = d.x, dy = d.y, dz = d.z;
-    const double len = sqrt_d(dx * dx + dy * dy + dz * dz);
-    if (!(len > 0.0)) return infinity_f();
-    const double ux = dx / len, uy = dy / len, uz = dz / len;
-    double ox = o.x, oy = o.y, oz = o.z;
+    using T = TorusReal;
+    const T R = major, rm = minor;
+    const T dx = d.x, dy = d.y, dz = d.z;
+    const T len = sqrt_any(dx * dx + dy * dy + dz * dz);
+    if (!(len > T(0))) return infinity_f();
+    const T inv_len = T(1) / len;
+    const T ux = dx * inv_len, uy = dy * inv_len, uz = dz * inv_len;
+    T ox = o.x, oy = o.y, oz = o.z;
     // bounding sphere: |o + s u|² = (R + r)²
-    const double rb = R + rm;
-    const double e0 = ox * ux + oy * uy + oz * uz;
-    const double offx = ox - e0 * ux, offy = oy - e0 * uy, offz = oz - e0 * uz;
-    const double h2 = rb * rb - (offx * offx + offy * offy + offz * offz);
-    if (!(h2 >= 0.0)) return infinity_f();
-    const double h = sqrt_d(h2);
-    const double s_in = -e0 - h, s_out = -e0 + h;
+    const T rb = R + rm;
+    const T e0 = ox * ux + oy * uy + oz * uz;
+    const T offx = ox - e0 * ux, offy = oy - e0 * uy, offz = oz - e0 * uz;
+    const T h2 = rb * rb - (offx * offx + offy * offy + offz * offz);
+    if (!(h2 >= T(0))) return infinity_f();
+    const T h = sqrt_any(h2);
+    const T s_in = -e0 - h, s_out = -e0 + h;
     ox += s_in * ux;
     oy += s_in * uy;
     oz += s_in * uz;
-    const double k = ox * ox + oy * oy + oz * oz + R * R - rm * rm;
-    const double e = ox * ux + oy * uy + oz * uz;
-    const double a2 = ux * ux + uz * uz, b2 = ox * ux + oz * uz, c2 = ox * ox + oz * oz;
-    const double c[5] = {k * k - 4.0 * R * R * c2, 4.0 * e * k - 8.0 * R * R * b2,
-                         4.0 * e * e + 2.0 * k - 4.0 * R * R * a2, 4.0 * e, 1.0};
-    double lo = static_cast<double>(t_lo) * len - s_in, hi = static_cast<double>(t_hi) * len - s_in;
-    if (lo < 0.0) lo = 0.0;
-    if (hi > s_out - s_in) hi = s_out - s_in;
+    // the part of the ray inside the sphere, widened by a hair (TorusReal's rounding of the
+    // shift and of the quartic near the sphere, where the outer equator touches it)
+    const T hair = T(sizeof(T) == sizeof(float) ? 1e-5 : 1e-9);
+    T lo = static_cast<T>(t_lo) * len - s_in, hi = static_cast<T>(t_hi) * len - s_in;
+    if (lo < -hair * rb) lo = -hair * rb;
+    if (hi > s_out - s_in + hair * rb) hi = s_out - s_in + hair * rb;
     // the slab |y| <= r, widened by a hair so that a ray grazing the top keeps its root
-    const double slab = rm * (1.0 + 1e-9);
-    if (uy != 0.0) {
-        double y0 = (-slab - oy) / uy, y1 = (slab - oy) / uy;
+    const T slab = rm * (T(1) + hair);
+    if (uy != T(0)) {
+        const T inv_uy = T(1) / uy;
+        T y0 = (-slab - oy) * inv_uy, y1 = (slab - oy) * inv_uy;
         if (y0 > y1) {
-            const double x = y0;
+            const T x = y0;
             y0 = y1;
             y1 = x;
         }
@@ -60,20 +74,28 @@ GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, 
         return infinity_f();
     }
     if (!(lo <= hi)) return infinity_f();
-    double roots[4];
-    for (int want = 2;; want = 4) {
-        const int n = poly_roots_in(c, 4, lo, hi, roots, want);
-        for (int i = 0; i < n; ++i) {
-            const float x = static_cast<float>((roots[i] + s_in) / len);
-            if (x > t_lo && x < t_hi) return x;
-        }
-        if (n < want || want == 4) return infinity_f();
-    }
+    const T k = ox * ox + oy * oy + oz * oz + R * R - rm * rm;
+    const T e = ox * ux + oy * uy + oz * uz;
+    const T a2 = ux * ux + uz * uz, b2 = ox * ux + oz * uz, c2 = ox * ox + oz * oz;
+    const T four_r2 = T(4) * R * R;
+    const Quartic<T> q{k * k - four_r2 * c2, T(4) * e * k - T(2) * four_r2 * b2, T(4) * e * e + T(2) * k - four_r2 * a2,
+                       T(4) * e};
+    float hit = infinity_f();
+    quartic_roots_in(q, lo, hi, [&](T root) {
+        const float x = static_cast<float>((root + s_in) * inv_len);
+        if (!(x > t_lo && x < t_hi)) return false;  // a first root that rounds onto t_lo: the next
+        hit = x;
+        return true;
+    });
+    return hit;
 }
 
 struct TorusShape {
     static constexpr const char* tag = "<Torus>";
     static constexpr const char* noun = "torus";
+    /// Its test is a call (torus_hit): closest-hit queries test it after the tree walk
+    /// (shape_kind_deferred, intersect.hpp).
+    static constexpr bool deferred = true;
     static constexpr int key_count = 2;
     static constexpr ShapeKeyDef keys[key_count] = {
         {"major radius", ShapeKeyKind::number, 0, false, 0.0f, ShapeKeyCheck::positive},
