@@ -17,6 +17,7 @@ if [ "${1:-}" = pack ]; then
     rm -rf "$DIR" && mkdir -p "$DIR"
     names=()
     while [ $# -gt 0 ] && [ "$1" != -- ]; do
+        [[ "$1" =~ ^[A-Za-z0-9_]+=. ]] || { echo "pack: '$1' is not NAME=BINARY (NAME: letters, digits, _)" >&2; exit 2; }
         name=${1%%=*} bin=${1#*=}
         cp "$bin" "$DIR/$name"
         names+=("$name")
@@ -26,9 +27,10 @@ if [ "${1:-}" = pack ]; then
     cp "${2:?cases file}" "$DIR/cases"
     printf '%s\n' "${names[@]}" >"$DIR/names"
     strip "${names[@]/#/$DIR/}"
-    for lib in $(ldd "${names[@]/#/$DIR/}" | awk '/=>/ {print $3}' | sort -u); do
+    for lib in $(ldd "${names[@]/#/$DIR/}" | awk '/=> \// {print $3}' | sort -u); do
         case "$(basename "$lib")" in
             libc.so* | libm.so* | libstdc++.so* | libgcc_s.so* | libpthread.so* | libdl.so* | librt.so* | ld-linux*) ;;
+            libcuda.so* | libnvidia*) ;;  # the driver's: the device machine has its own
             *) cp "$lib" "$DIR/" ;;
         esac
     done
@@ -47,17 +49,25 @@ nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
 : >results
 c=0
 while IFS= read -r line; do
-    [ -z "$line" ] && continue
+    line=${line%$'\r'}
+    [[ "$line" =~ ^[[:space:]]*(#|$) ]] && continue
     c=$((c + 1))
     only=
-    if [[ "$line" =~ ^([A-Za-z0-9_]+):\ (.*)$ ]]; then only=${BASH_REMATCH[1]} line=${BASH_REMATCH[2]}; fi
+    if [[ "$line" =~ ^([A-Za-z0-9_]+):[[:space:]]+(.*)$ ]]; then only=${BASH_REMATCH[1]} line=${BASH_REMATCH[2]}; fi
+    if [ -n "$only" ] && ! printf '%s\n' "${names[@]}" | grep -qx "$only"; then
+        echo "== case $c: no build named $only (builds: ${names[*]})" >&2
+        continue
+    fi
+    read -ra args <<<"$line"
     echo "== case $c: $line${only:+ (build $only only)}"
     for ((r = 1; r <= rounds; ++r)); do
         for n in "${names[@]}"; do
             [ -n "$only" ] && [ "$n" != "$only" ] && continue
-            out=$(./"$n" $line 2>&1 </dev/null)
+            out=$(./"$n" "${args[@]}" 2>&1 </dev/null)
+            rc=$?
             echo "$out" | sed "s/^/[$n r$r] /" | grep -vE '^\[[^]]*\] *$'
-            v=$(echo "$out" | grep -E "$pattern" | head -1 | sed -E "s/$pattern//" | grep -oE '[0-9]+(\.[0-9]+)?' | head -1)
+            [ "$rc" -ne 0 ] && echo "[$n r$r] exit status $rc"
+            v=$(echo "$out" | awk -v pat="$pattern" '$0 ~ pat { sub(pat, ""); if (match($0, /-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?/)) print substr($0, RSTART, RLENGTH); exit }')
             echo "$c $n ${v:-nan}" >>results
         done
     done
