@@ -84,7 +84,7 @@ GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, 
     quartic_roots_in(q, lo, hi, [&](T root) {
         const float x = static_cast<float>((root + s_in) * inv_len);
         if (!(x > t_lo)) return false;  // a first root that rounds onto t_lo: the next
-        if (x < t_hi) hit = x;           // else past the ray's end, and so is every later root
+        if (x < t_hi) hit = x;          // else past the ray's end, and so is every later root
         return true;
     });
     return hit;
