@@ -124,7 +124,7 @@ GPURT_HD GPURT_INLINE Hit closest_hit(const SceneView& scene, const Ray& ray) {
                         if (later_count < k_deferred_shapes) later[later_count] = index;
                         ++later_count;
                     } else {
-                        t = shape_leaf_hit_inline(s, shape_object_ray(s, r), r.t_min, r.t_max);
+                        t = shape_leaf_hit<false>(s, shape_object_ray(s, r), r.t_min, r.t_max);
                         if (t < infinity_f()) {
                             best = Hit{t, p.prim};
                             r.t_max = t;

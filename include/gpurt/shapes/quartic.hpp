@@ -12,6 +12,7 @@
 /// not all of them. One template for float and double, on the host and the device alike; no
 /// recursion.
 #include "gpurt/config.hpp"
+#include "gpurt/math.hpp"
 
 namespace gpurt {
 
@@ -23,13 +24,7 @@ GPURT_HD GPURT_INLINE double sqrt_any(double x) {
 #endif
 }
 
-GPURT_HD GPURT_INLINE float sqrt_any(float x) {
-#if GPURT_DEVICE_CODE
-    return ::sqrtf(x);
-#else
-    return __builtin_sqrtf(x);
-#endif
-}
+GPURT_HD GPURT_INLINE float sqrt_any(float x) { return sqrt_f(x); }
 
 /// Bracket width, relative to the interval searched, at which a root counts as found.
 template <class T>

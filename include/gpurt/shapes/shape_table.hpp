@@ -47,22 +47,6 @@ constexpr int k_shape_block_count = 0
 #undef GPURT_SHAPE_HAS_TAG
     ;
 
-/// Nearest crossing t of a primitive (not a CSG object) with t_lo < t < t_hi, in its frame;
-/// +infinity when there is none. Inline: the kinds' tests are short, and they run inside the
-/// GPU's shape calls (intersect.hpp); the torus's quartic is a call of its own.
-GPURT_HD GPURT_INLINE float shape_leaf_hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi) {
-    float t = infinity_f();
-    bool found = false;
-    switch (s.kind) {
-#define GPURT_SHAPE_HIT(name, Type) \
-    case k_shape_kind_##name: found = Type::hit(s, r, t_lo, t_hi, t); break;
-        GPURT_SHAPE_TABLE(GPURT_SHAPE_HIT)
-#undef GPURT_SHAPE_HIT
-        default: break;
-    }
-    return found ? t : infinity_f();
-}
-
 namespace detail {
 /// Type::deferred where a kind declares it (the torus: its test is a call), else false.
 template <class Type, class = void>
@@ -75,6 +59,27 @@ struct ShapeDeferred<Type, std::void_t<decltype(Type::deferred)>> {
 };
 }  // namespace detail
 
+/// Nearest crossing t of a primitive (not a CSG object) with t_lo < t < t_hi, in its frame;
+/// +infinity when there is none. Inline: the kinds' tests are short, and they run inside the
+/// GPU's shape calls (intersect.hpp); the torus's quartic is a call of its own.
+/// shape_leaf_hit<false> leaves the deferred kinds' tests (and their calls) out of the code, for
+/// a caller that never passes one (shape_kind_deferred false: the closest-hit walk's loop).
+template <bool WithDeferred = true>
+GPURT_HD GPURT_INLINE float shape_leaf_hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi) {
+    float t = infinity_f();
+    bool found = false;
+    switch (s.kind) {
+#define GPURT_SHAPE_HIT(name, Type)                                                                                \
+    case k_shape_kind_##name:                                                                                      \
+        if constexpr (WithDeferred || !detail::ShapeDeferred<Type>::value) found = Type::hit(s, r, t_lo, t_hi, t); \
+        break;
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_HIT)
+#undef GPURT_SHAPE_HIT
+        default: break;
+    }
+    return found ? t : infinity_f();
+}
+
 /// True for the kinds whose test the closest-hit traversal defers to after the tree walk
 /// (intersect.hpp): those whose `hit` is a call (Type::deferred) and CSG objects. Their calls
 /// then stay out of the walk's loop, whose state the GPU would otherwise save around each.
@@ -86,23 +91,6 @@ GPURT_HD GPURT_INLINE bool shape_kind_deferred(std::uint32_t kind) {
 #undef GPURT_SHAPE_DEFERRED
         default: return true;  // k_shape_kind_csg
     }
-}
-
-/// shape_leaf_hit for a kind that is not deferred (shape_kind_deferred false): the same
-/// answer, with the deferred kinds' tests (and their calls) left out of the code.
-GPURT_HD GPURT_INLINE float shape_leaf_hit_inline(const Shape& s, const ObjectRay& r, float t_lo, float t_hi) {
-    float t = infinity_f();
-    bool found = false;
-    switch (s.kind) {
-#define GPURT_SHAPE_HIT_INLINE(name, Type)                                                         \
-    case k_shape_kind_##name:                                                                      \
-        if constexpr (!detail::ShapeDeferred<Type>::value) found = Type::hit(s, r, t_lo, t_hi, t); \
-        break;
-        GPURT_SHAPE_TABLE(GPURT_SHAPE_HIT_INLINE)
-#undef GPURT_SHAPE_HIT_INLINE
-        default: break;
-    }
-    return found ? t : infinity_f();
 }
 
 /// Outward normal (object space, any length) at object-space point p on the primitive.
