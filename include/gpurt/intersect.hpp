@@ -312,7 +312,8 @@ struct SurfacePoint {
     bool textured;  ///< color came from a texture (which wins over a checker, SPEC §8.4)
 };
 
-/// Surface data at `hit` (which must be found()) of `ray`.
+/// Surface data at `hit` (which must be found()) of `ray`. A shape's hit is first made as exact
+/// as its kind can (shape_leaf_refine: the torus's float root polished in double).
 GPURT_HD GPURT_INLINE SurfacePoint surface_at(const SceneView& scene, const Ray& ray, const Hit& hit) {
     SurfacePoint s;
     s.position = point_at(ray, hit.t);
@@ -321,6 +322,7 @@ GPURT_HD GPURT_INLINE SurfacePoint surface_at(const SceneView& scene, const Ray&
     if (has_shapes(scene) &&
         hit.prim >= shape_base) {  // format 1.3 primitives; for CSG the operand, its normal turned to the result
         const Shape sh = load_readonly(scene.shapes + (hit.prim - shape_base));
+        s.position = point_at(ray, shape_leaf_refine(sh, shape_object_ray(sh, ray), hit.t));
         const Vec3 n = shape_normal_to_world(sh, shape_leaf_normal(sh, shape_to_object_point(sh, s.position)));
         s.normal = (sh.flags & k_shape_flip) ? -n : n;
         s.shading_normal = s.normal;

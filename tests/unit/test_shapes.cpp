@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -297,6 +298,176 @@ TEST(ShapeEdges, CylinderTangentAndRim) {
 }
 
 // From inside each closed kind, the ray leaves through the far surface.
+// The window of quartic_roots_in saves work and changes no root: on random quartics with four
+// real roots, every root reported for a random window (or a window that starts exactly at a
+// root found before, as a ray stepping through a surface asks) is bit for bit the root the
+// whole interval gives, and every root inside the window is reported; in float and double.
+template <class T>
+void check_window_independence(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 4.0);
+    int windows = 0, refound = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+        double z[4];
+        for (double& x : z) x = u(rng);
+        // (x − z0)(x − z1)(x − z2)(x − z3)
+        const double e1 = z[0] + z[1] + z[2] + z[3];
+        const double e2 = z[0] * z[1] + z[0] * z[2] + z[0] * z[3] + z[1] * z[2] + z[1] * z[3] + z[2] * z[3];
+        const double e3 = z[0] * z[1] * z[2] + z[0] * z[1] * z[3] + z[0] * z[2] * z[3] + z[1] * z[2] * z[3];
+        const double e4 = z[0] * z[1] * z[2] * z[3];
+        const Quartic<T> q{T(e4), T(-e3), T(e2), T(-e1)};
+        const T lo = T(-0.5), hi = T(4.5);
+        const std::vector<T> all = quartic_roots(q, lo, hi);
+        std::vector<T> starts = all;
+        for (int k = 0; k < 3; ++k) starts.push_back(T(u(rng)));
+        for (const T wlo : starts) {
+            const T whi = wlo + T(u(rng));
+            ++windows;
+            std::vector<T> got;
+            quartic_roots_in(q, lo, hi, wlo, whi, [&](T x) {
+                got.push_back(x);
+                return false;
+            });
+            for (const T x : got) {
+                bool same = false;
+                for (const T y : all) same = same || x == y;
+                EXPECT_TRUE(same) << "trial " << trial << ": root " << x << " of window [" << wlo << ", " << whi
+                                  << "] is not one of the whole interval's";
+                refound += x == wlo;
+            }
+            // every root inside the window is reported, but for one within the isolation's rounding
+            // of an end (the window's sign test there can go either way: a root 4e-4 inside a
+            // float window of these quartics was seen left out)
+            const T margin = (hi - lo) * T(sizeof(T) == sizeof(float) ? 1e-3 : 1e-9);
+            for (const T y : all) {
+                if (y > wlo + margin && y < whi - margin) {
+                    EXPECT_NE(std::find(got.begin(), got.end(), y), got.end())
+                        << "trial " << trial << ": " << y << " in [" << wlo << ", " << whi << "], roots " << z[0] << " "
+                        << z[1] << " " << z[2] << " " << z[3] << ", found " << all.size() << " got " << got.size();
+                }
+            }
+        }
+    }
+    EXPECT_GT(windows, 8000);
+    EXPECT_GT(refound, 100);  // windows that start at a root get it back
+}
+
+TEST(Quartic, WindowChangesNoRoot) {
+    check_window_independence<double>(11);
+    check_window_independence<float>(12);
+}
+
+// The torus's float root, polished by torus_refine (shape_leaf_refine, which surface_at calls),
+// is the crossing rounded to float: on random tori and rays from near and far, the refined
+// point is within half a float step of t (plus a hair) of the tube, where the float
+// isolation's own root is often several steps off; every refined t stays within the refine's
+// bound of the float one, and other kinds' t is returned as it is.
+TEST(ShapeTorus, RefinedHitsLieOnTheSurface) {
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    int hits = 0, raw_off = 0;
+    for (int trial = 0; trial < 20; ++trial) {
+        const float R = 0.6f + 0.3f * u(rng), r = 0.15f + 0.1f * u(rng);
+        Shape s;
+        ASSERT_EQ(make_shape(torus(R, r), s), nullptr);
+        const auto tube_distance = [&](const ObjectRay& orr, float t) {
+            const double px = double(orr.o.x) + double(t) * orr.d.x, py = double(orr.o.y) + double(t) * orr.d.y,
+                         pz = double(orr.o.z) + double(t) * orr.d.z;
+            const double q = std::sqrt(px * px + pz * pz) - R;
+            return std::fabs(std::sqrt(q * q + py * py) - r);
+        };
+        for (int i = 0; i < 500; ++i) {
+            const Vec3 target(1.2f * u(rng), 0.3f * u(rng), 1.2f * u(rng));
+            const Vec3 dir = glm::normalize(Vec3(u(rng), u(rng), u(rng)) + Vec3(0.0f, 0.0f, 1e-3f));
+            const float back = 2.0f + 40.0f * (1.0f + u(rng));  // from near and from far
+            const ObjectRay orr{target - back * dir, dir};
+            const float t = shape_leaf_hit(s, orr, 0.0f, infinity_f());
+            if (!(t < infinity_f())) continue;
+            ++hits;
+            const float tr = shape_leaf_refine(s, orr, t);
+            EXPECT_LE(std::fabs(tr - t), 1e-4f * (R + r)) << "trial " << trial << " ray " << i;
+            const double half_step = 0.5 * (std::nextafter(tr, infinity_f()) - tr);
+            EXPECT_LE(tube_distance(orr, tr), 1.01 * half_step + 1e-9) << "trial " << trial << " ray " << i;
+            raw_off += tube_distance(orr, t) > 2.0 * half_step + 1e-9;
+        }
+    }
+    EXPECT_GT(hits, 2000);
+    EXPECT_GT(raw_off, hits / 100);  // the refine has work to do
+    Shape b;
+    ASSERT_EQ(make_shape(box(Vec3(-1), Vec3(1)), b), nullptr);
+    EXPECT_EQ(shape_leaf_refine(b, ObjectRay{Vec3(0, 0, -5), Vec3(0, 0, 1)}, 4.0f), 4.0f);
+}
+
+// A ray stepping through a torus one crossing at a time (t_lo = the crossing before, as CSG
+// objects and shadow rays do: shape_leaf_crossings) sees each crossing once: from outside to
+// far away, an even number of crossings, strictly increasing; on random tori and rays aimed at
+// them, with the isolation in float (the default) polished in double.
+TEST(ShapeTorus, SteppingSeesEachCrossingOnce) {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    int rays = 0, odd = 0, crossed = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+        ShapeDesc d = torus(0.6f + 0.3f * u(rng), 0.15f + 0.1f * u(rng));
+        d.position = Vec3(u(rng), u(rng), u(rng));
+        d.rotation_deg = Vec3(180.0f * u(rng), 180.0f * u(rng), 180.0f * u(rng));
+        d.scale = Vec3(1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng), 1.0f + 0.5f * u(rng));
+        Shape s;
+        ASSERT_EQ(make_shape(d, s), nullptr);
+        const Aabb b = shape_world_bounds(s);
+        const Vec3 c = b.center(), e = b.extent();
+        for (int i = 0; i < 500; ++i) {
+            const Vec3 target = c + 0.5f * Vec3(u(rng) * e.x, u(rng) * e.y, u(rng) * e.z);
+            const Vec3 dir = glm::normalize(Vec3(u(rng), u(rng), u(rng)) + Vec3(0.0f, 0.0f, 1e-3f));
+            const Ray r{target - 3.0f * glm::length(e) * dir, 0.0f, dir, infinity_f()};
+            const ObjectRay orr = shape_object_ray(s, r);
+            float lo = 0.0f;
+            int n = 0;
+            for (; n < 8; ++n) {
+                const float t = shape_leaf_hit(s, orr, lo, infinity_f());
+                if (!(t < infinity_f())) break;
+                EXPECT_GT(t, lo);
+                lo = t;
+            }
+            ++rays;
+            odd += n % 2;
+            crossed += n > 0;
+            EXPECT_LE(n, 4) << "trial " << trial << " ray " << i;
+        }
+    }
+    EXPECT_GT(crossed, rays / 3);
+    EXPECT_EQ(odd, 0) << "of " << rays << " rays";
+    // from just inside the tube (as a ray refracted into glass starts: ε, 10⁻⁴ of the scene's
+    // size and so more than 10⁻⁴ r, below the surface), in the torus's own frame: an odd
+    // number of crossings. (From closer still the float isolation may lose the exit: 38 of 10⁵
+    // rays started 0 to 2 × 10⁻³ r inside did; with the interval's hair at 10⁻⁵ instead of
+    // 10⁻³, 6 of these did.)
+    int even = 0, from_inside = 0;
+    for (int trial = 0; trial < 100; ++trial) {
+        const float R = 0.6f + 0.3f * u(rng), r = 0.15f + 0.1f * u(rng);
+        Shape s;
+        ASSERT_EQ(make_shape(torus(R, r), s), nullptr);
+        for (int i = 0; i < 1000; ++i) {
+            const float th = 3.14159265f * u(rng), ph = 3.14159265f * u(rng);
+            const float depth = r * (1.0f - 1e-3f * (1.1f + u(rng)));  // 1e-4 r to 2.1e-3 r inside
+            const Vec3 o((R + depth * std::cos(ph)) * std::cos(th), depth * std::sin(ph),
+                         (R + depth * std::cos(ph)) * std::sin(th));
+            const Vec3 dir = glm::normalize(Vec3(u(rng), u(rng), u(rng)) + Vec3(0.0f, 0.0f, 1e-3f));
+            if (!shape_leaf_inside(s, o)) continue;
+            ++from_inside;
+            float lo = 0.0f;
+            int n = 0;
+            for (; n < 8; ++n) {
+                const float t = shape_leaf_hit(s, ObjectRay{o, dir}, lo, infinity_f());
+                if (!(t < infinity_f())) break;
+                lo = t;
+            }
+            even += n % 2 == 0;
+        }
+    }
+    EXPECT_GT(from_inside, 95000);  // with each window cut from the interval (the old way): 28126 even
+    EXPECT_EQ(even, 0) << "of " << from_inside << " rays from inside";
+}
+
 TEST(ShapeInside, RaysFromInside) {
     EXPECT_NEAR(hit_t(box(Vec3(-1), Vec3(1)), ray(Vec3(0), Vec3(0, 0, 1))), 1.0f, 1e-6);
     EXPECT_NEAR(hit_t(cylinder(1.0f, 2.0f), ray(Vec3(0, 1, 0), Vec3(1, 0, 0))), 1.0f, 1e-6);

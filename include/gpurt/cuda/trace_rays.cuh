@@ -17,10 +17,18 @@ constexpr int k_trace_block = 128;
 
 namespace detail {
 
+/// Resident blocks per SM asked of ptxas for the closest-hit kernel of scenes with shapes
+/// (__launch_bounds__(128, 6): at most 80 registers). Left free, ptxas gives it 120 for the
+/// torus's quartic and the walk's state around its calls, 4 blocks an SM; at 6 the spills
+/// (about 0.5 KB, around the deferred shapes' calls) cost less than the occupancy gains:
+/// issue 15's mix of 10⁵ primitives 3.21 against 3.85 ns/ray on the H100
+/// (docs/performance.md, "Primitives, round four"). The shape-free kernel is left free.
+constexpr int k_shape_trace_min_blocks = 6;
+
 /// `Shapes`: the scene has format 1.3 shapes; false traces without_shapes(scene), which
 /// compiles the shape calls (and their registers) out.
 template <bool Shapes>
-__global__ void __launch_bounds__(k_trace_block)
+__global__ void __launch_bounds__(k_trace_block, Shapes ? k_shape_trace_min_blocks : 1)
     closest_hit_kernel(const SceneView scene_in, const Ray* __restrict__ d_rays, Hit* __restrict__ d_hits,
                        std::uint32_t count) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;

@@ -87,15 +87,29 @@ struct Quartic {
     GPURT_HD T curvature(T x) const { return (T(12) * x + T(6) * c3) * x + T(2) * c2; }
 };
 
-/// Calls on_root(x) for the real roots x of q in [lo, hi], in ascending order, until it
-/// returns true (found: the walk stops) or the roots run out. Returns whether on_root took
-/// one. A double root (the quartic touching 0 at a local extremum) is one root when the
-/// extremum is exactly 0 and none when it stays on one side; a root on a split point is
-/// reported once.
+/// Whether a and b lie on different sides of 0 (or one is 0).
+template <class T>
+GPURT_HD GPURT_INLINE bool sign_change(T a, T b) {
+    return (a <= T(0) && b >= T(0)) || (a >= T(0) && b <= T(0));
+}
+
+/// Calls on_root(x) for the real roots x of q in [lo, hi] that lie in the window [wlo, whi], in
+/// ascending order, until it returns true (found: the walk stops) or the roots run out. Returns
+/// whether on_root took one. A double root (the quartic touching 0 at a local extremum) is one
+/// root when the extremum is exactly 0 and none when it stays on one side; a root on a split
+/// point is reported once.
+/// Every root is solved from a bracket that depends on q, lo and hi only, never on the window,
+/// so a query whose window starts at a root found before finds that root again bit for bit
+/// (and its caller can tell it from the next): a ray that steps through a surface's crossings
+/// one at a time (csg.hpp) sees each crossing once, however the rounding goes. The window only
+/// saves work: roots of monotone pieces that end before wlo or start after whi are not solved.
 template <class T, class OnRoot>
-GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, OnRoot&& on_root) {
+GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T wlo, T whi, OnRoot&& on_root) {
     if (!(lo <= hi)) return false;
-    // the cubic q' is monotone between the roots z0 ≤ z1 of q'' = 12x² + 6c3 x + 2c2
+    if (wlo < lo) wlo = lo;
+    if (whi > hi) whi = hi;
+    if (!(wlo <= whi)) return false;
+    // the cubic q' is monotone between the roots z0 <= z1 of q'' = 12x² + 6c3 x + 2c2
     T z[2] = {hi, hi};
     {
         const T qa = T(12), qb = T(6) * q.c3, qc = T(2) * q.c2;
@@ -119,14 +133,46 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, OnR
         df = q.curvature(x);
     };
     const auto quartic = [&](T x, T& f, T& df) { q.eval(x, f, df); };
-    T a = lo, fa = q.value(lo);  // left end of the quartic's current monotone piece
+    // the cubic's root in its monotone piece [u, v] (slopes gu, gv of the quartic at the ends)
+    const auto cubic_root = [&](T u, T v, T gu, T gv) {
+        return gv == T(0) && gu != T(0) ? v : bracketed_root<T>(cubic, u, v, gu);
+    };
+    T a = lo;                    // left end of the quartic's current monotone piece
     T u = lo, gu = q.slope(lo);  // left end of the cubic's current monotone piece
+    if (wlo > lo) {
+        // skip the pieces left of the window: a becomes the last root of the cubic below wlo,
+        // solved from its own piece (found without solving the ones before it)
+        T su = lo, sv = lo, sgu = gu, sgv = gu;
+        bool skipped = false;
+#if defined(__CUDA_ARCH__)
+#pragma unroll 1
+#endif
+        while (u < wlo) {
+            const T v = z[0] > u ? z[0] : (z[1] > u ? z[1] : hi);
+            const T gv = q.slope(v);
+            if (sign_change(gu, gv)) {
+                if (v > wlo && !sign_change(gu, q.slope(wlo))) break;  // its root is in the window
+                skipped = true;
+                su = u;
+                sv = v;
+                sgu = gu;
+                sgv = gv;
+            }
+            u = v;
+            gu = gv;
+        }
+        if (skipped) a = cubic_root(su, sv, sgu, sgv);
+    }
+    T fa = q.value(a);
     T last = lo;
     bool any = false;
 #if defined(__CUDA_ARCH__)
 #pragma unroll 1
 #endif
     for (int piece = 0; piece < 4; ++piece) {
+        if (a > whi) break;
+        const T wa = a > wlo ? a : wlo;
+        const T fwa = wa == a ? fa : q.value(wa);
         // the right end b of the quartic's piece: the next root of the cubic, or hi
         T b = hi;
 #if defined(__CUDA_ARCH__)
@@ -135,18 +181,26 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, OnR
         while (u < hi) {
             const T v = z[0] > u ? z[0] : (z[1] > u ? z[1] : hi);
             const T gv = q.slope(v);
-            const bool change = (gu <= T(0) && gv >= T(0)) || (gu >= T(0) && gv <= T(0));
-            const T w = change ? (gv == T(0) && gu != T(0) ? v : bracketed_root<T>(cubic, u, v, gu)) : v;
+            if (!sign_change(gu, gv)) {
+                u = v;
+                gu = gv;
+                continue;
+            }
+            // the cubic's root w is past u >= whi: the piece [a, w] reaches past the window,
+            // and no later piece enters it, so unless the window's part changes sign, done
+            if (u >= whi && !sign_change(fwa, q.value(whi))) return false;
+            const T w = cubic_root(u, v, gu, gv);
             u = v;
             gu = gv;
-            if (change && w > a) {
+            if (w > a) {
                 b = w;
                 break;
             }
         }
         if (b > a || (b == hi && b >= a)) {
             const T fb = q.value(b);
-            if ((fa <= T(0) && fb >= T(0)) || (fa >= T(0) && fb <= T(0))) {
+            const T wb = b < whi ? b : whi;
+            if (wa <= wb && sign_change(fwa, wb == b ? fb : q.value(wb))) {
                 const T x = fb == T(0) && fa != T(0) ? b : bracketed_root<T>(quartic, a, b, fa);
                 if (!any || x > last) {
                     any = true;
@@ -160,6 +214,12 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, OnR
         if (!(b < hi)) break;
     }
     return false;
+}
+
+/// quartic_roots_in over the whole of [lo, hi].
+template <class T, class OnRoot>
+GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, OnRoot&& on_root) {
+    return quartic_roots_in(q, lo, hi, lo, hi, static_cast<OnRoot&&>(on_root));
 }
 
 }  // namespace gpurt

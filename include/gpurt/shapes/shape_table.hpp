@@ -57,6 +57,19 @@ template <class Type>
 struct ShapeDeferred<Type, std::void_t<decltype(Type::deferred)>> {
     static constexpr bool value = Type::deferred;
 };
+/// Whether a kind has `refine` (the torus: its hit is polished before it is shaded).
+template <class Type, class = void>
+struct ShapeRefines : std::false_type {};
+template <class Type>
+struct ShapeRefines<Type, std::void_t<decltype(&Type::refine)>> : std::true_type {};
+template <class Type>
+GPURT_HD GPURT_INLINE float shape_refine(const Shape& s, const ObjectRay& r, float t) {
+    if constexpr (ShapeRefines<Type>::value) {
+        return Type::refine(s, r, t);
+    } else {
+        return t;
+    }
+}
 }  // namespace detail
 
 /// Nearest crossing t of a primitive (not a CSG object) with t_lo < t < t_hi, in its frame;
@@ -90,6 +103,19 @@ GPURT_HD GPURT_INLINE bool shape_kind_deferred(std::uint32_t kind) {
         GPURT_SHAPE_TABLE(GPURT_SHAPE_DEFERRED)
 #undef GPURT_SHAPE_DEFERRED
         default: return true;  // k_shape_kind_csg
+    }
+}
+
+/// The crossing t that shape_leaf_hit found, made as exact as the kind can (Type::refine where a
+/// kind has it: the torus polishes its float root in double); t itself for the others.
+/// surface_at calls it for the hit it shades, outside every traversal loop.
+GPURT_HD GPURT_INLINE float shape_leaf_refine(const Shape& s, const ObjectRay& r, float t) {
+    switch (s.kind) {
+#define GPURT_SHAPE_REFINE(name, Type) \
+    case k_shape_kind_##name: return detail::shape_refine<Type>(s, r, t);
+        GPURT_SHAPE_TABLE(GPURT_SHAPE_REFINE)
+#undef GPURT_SHAPE_REFINE
+        default: return t;
     }
 }
 

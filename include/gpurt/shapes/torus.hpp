@@ -6,38 +6,40 @@
 #include "gpurt/shape.hpp"
 #include "gpurt/shapes/quartic.hpp"
 
-/// The number type of the torus's quartic: double unless a program defines GPURT_TORUS_REAL as
-/// float before including gpurt (in every translation unit alike: torus_hit is inline). Float
-/// traces a scene of tori 1.4 times as fast on the H100, but its roots move with the rounding of
-/// each step: the GPU's fused multiply-adds against the CPU's separate ones change about 10⁻⁴ of
-/// the hits (a thin or grazed tube), and in random scenes up to 0.8 % of the pixels, which the
-/// GPU = CPU tests refuse; in double the two agree (docs/performance.md, "Primitives, round
-/// three").
-#ifndef GPURT_TORUS_REAL
-#define GPURT_TORUS_REAL double
+/// The number type in which the torus's quartic is set up and its roots isolated: float unless
+/// a program defines GPURT_TORUS_ISOLATION as double before including gpurt (in every
+/// translation unit alike: torus_hit is inline). Float traces tori faster on the GPU, and the
+/// kernel that may call torus_hit keeps the registers of a float test (docs/performance.md,
+/// "Primitives, round four"); the hit that is shaded is polished in double (torus_refine), so
+/// that the GPU and the CPU shade the same point either way.
+#ifndef GPURT_TORUS_ISOLATION
+#define GPURT_TORUS_ISOLATION float
 #endif
 
 namespace gpurt {
 
-using TorusReal = GPURT_TORUS_REAL;
+using TorusIsolation = GPURT_TORUS_ISOLATION;
 
-/// Nearest crossing t in (t_lo, t_hi) of the ray o + t d with the torus of radii R > r about
-/// the y axis; +infinity when there is none.
-/// The quartic is set up in TorusReal, in a frame whose origin is moved along the unit ray
-/// to where it enters the bounding sphere (radius R + r): its coefficients are then of the
-/// torus's own size whatever the distance of the eye, and the roots are isolated by
-/// shapes/quartic.hpp. A grazing ray (double root) hits when the quartic reaches 0 there.
-/// The interval searched is the ray's part inside both the bounding sphere and the slab
-/// |y| ≤ r that holds the tube (a ray passing above or below is rejected before the
-/// quartic), each widened by a hair for the rounding; the roots come in order and the first
-/// whose t lies in (t_lo, t_hi) is the hit (one that rounds onto t_lo lets the next one in).
-GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, const Vec3 o, const Vec3 d,
-                                          const float t_lo, const float t_hi) {
-    using T = TorusReal;
+/// The torus's quartic along a ray, in number type T: q(s) = 0 where the ray, moved to start
+/// where it enters the bounding sphere (radius R + r) and measured in units of its length (s),
+/// meets the surface; t = (s + s_in) · inv_len. [lo, hi] is the ray's part inside both the
+/// sphere and the slab |y| ≤ r that holds the tube, each widened by a hair of T's rounding.
+template <class T>
+struct TorusQuartic {
+    Quartic<T> q;
+    T s_in, inv_len, len, lo, hi;
+};
+
+/// Sets up `out` for the ray o + t d and the torus of radii R > r; false when the ray passes
+/// outside the sphere or the slab (no crossing). Setting it up at the sphere's entry keeps the
+/// coefficients of the torus's own size whatever the distance of the eye.
+template <class T>
+GPURT_HD GPURT_INLINE bool torus_quartic(const float major, const float minor, const Vec3 o, const Vec3 d,
+                                         TorusQuartic<T>& out) {
     const T R = major, rm = minor;
     const T dx = d.x, dy = d.y, dz = d.z;
     const T len = sqrt_any(dx * dx + dy * dy + dz * dz);
-    if (!(len > T(0))) return infinity_f();
+    if (!(len > T(0))) return false;
     const T inv_len = T(1) / len;
     const T ux = dx * inv_len, uy = dy * inv_len, uz = dz * inv_len;
     T ox = o.x, oy = o.y, oz = o.z;
@@ -46,18 +48,19 @@ GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, 
     const T e0 = ox * ux + oy * uy + oz * uz;
     const T offx = ox - e0 * ux, offy = oy - e0 * uy, offz = oz - e0 * uz;
     const T h2 = rb * rb - (offx * offx + offy * offy + offz * offz);
-    if (!(h2 >= T(0))) return infinity_f();
+    if (!(h2 >= T(0))) return false;
     const T h = sqrt_any(h2);
     const T s_in = -e0 - h, s_out = -e0 + h;
     ox += s_in * ux;
     oy += s_in * uy;
     oz += s_in * uz;
-    // the part of the ray inside the sphere, widened by a hair (TorusReal's rounding of the
-    // shift and of the quartic near the sphere, where the outer equator touches it)
-    const T hair = T(sizeof(T) == sizeof(float) ? 1e-5 : 1e-9);
-    T lo = static_cast<T>(t_lo) * len - s_in, hi = static_cast<T>(t_hi) * len - s_in;
-    if (lo < -hair * rb) lo = -hair * rb;
-    if (hi > s_out - s_in + hair * rb) hi = s_out - s_in + hair * rb;
+    // the part of the ray inside the sphere, widened by a hair: the torus touches the sphere
+    // along its outer equator (and the slab along its top and bottom circles), so a ray that
+    // leaves there has its root at the interval's end; the hair moves the end out to where
+    // the quartic is clearly positive. In float 10⁻⁵ was too little: rays from just inside
+    // the tube lost their exit (39 of 3 × 10⁵, tests/unit ShapeTorus.SteppingSeesEachCrossingOnce).
+    const T hair = T(sizeof(T) == sizeof(float) ? 1e-3 : 1e-9);
+    T lo = -hair * rb, hi = s_out - s_in + hair * rb;
     // the slab |y| <= r, widened by a hair so that a ray grazing the top keeps its root
     const T slab = rm * (T(1) + hair);
     if (uy != T(0)) {
@@ -71,23 +74,78 @@ GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, 
         if (lo < y0) lo = y0;
         if (hi > y1) hi = y1;
     } else if (!(oy >= -slab && oy <= slab)) {
-        return infinity_f();
+        return false;
     }
-    if (!(lo <= hi)) return infinity_f();
+    if (!(lo <= hi)) return false;
     const T k = ox * ox + oy * oy + oz * oz + R * R - rm * rm;
     const T e = ox * ux + oy * uy + oz * uz;
     const T a2 = ux * ux + uz * uz, b2 = ox * ux + oz * uz, c2 = ox * ox + oz * oz;
     const T four_r2 = T(4) * R * R;
-    const Quartic<T> q{k * k - four_r2 * c2, T(4) * e * k - T(2) * four_r2 * b2, T(4) * e * e + T(2) * k - four_r2 * a2,
+    out.q = Quartic<T>{k * k - four_r2 * c2, T(4) * e * k - T(2) * four_r2 * b2, T(4) * e * e + T(2) * k - four_r2 * a2,
                        T(4) * e};
+    out.s_in = s_in;
+    out.inv_len = inv_len;
+    out.len = len;
+    out.lo = lo;
+    out.hi = hi;
+    return true;
+}
+
+/// Nearest crossing t in (t_lo, t_hi) of the ray o + t d with the torus of radii R > r about
+/// the y axis; +infinity when there is none.
+/// The roots of the torus's quartic (torus_quartic) are isolated in TorusIsolation by
+/// shapes/quartic.hpp, in order, and the first whose t lies in (t_lo, t_hi) is the hit (one
+/// that rounds onto t_lo lets the next one in). A grazing ray (double root) hits when the
+/// quartic reaches 0 there. The interval searched depends on the ray alone, so each root is
+/// found the same way whatever (t_lo, t_hi) asks (quartic_roots_in's window only saves work):
+/// a query that starts at one of the torus's own crossings, as CSG objects and shadow rays
+/// step through surfaces (csg.hpp), gets that crossing back bit for bit, skips it and finds
+/// the next. The t found is as exact as the isolation's numbers; surface_at (intersect.hpp)
+/// polishes the hit it shades with torus_refine.
+GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, const Vec3 o, const Vec3 d,
+                                          const float t_lo, const float t_hi) {
+    using I = TorusIsolation;
+    TorusQuartic<I> f;
+    if (!torus_quartic(major, minor, o, d, f)) return infinity_f();
+    const I margin = I(sizeof(I) == sizeof(float) ? 1e-5 : 1e-9) * (I(major) + I(minor));
+    const I wlo = static_cast<I>(t_lo) * f.len - f.s_in - margin;
+    const I whi = static_cast<I>(t_hi) * f.len - f.s_in + margin;
     float hit = infinity_f();
-    quartic_roots_in(q, lo, hi, [&](T root) {
-        const float x = static_cast<float>((root + s_in) * inv_len);
-        if (!(x > t_lo)) return false;  // a first root that rounds onto t_lo: the next
+    quartic_roots_in(f.q, f.lo, f.hi, wlo, whi, [&](I root) {
+        const float x = static_cast<float>((root + f.s_in) * f.inv_len);
+        if (!(x > t_lo)) return false;  // a root that rounds onto t_lo: the next
         if (x < t_hi) hit = x;          // else past the ray's end, and so is every later root
         return true;
     });
     return hit;
+}
+
+/// The crossing near t of the ray o + t d with the torus, polished by two Newton steps on the
+/// torus's implicit function (x² + y² + z² + R² − r²)² − 4R²(x² + z²) in double at the point
+/// itself (kept while they stay within 10⁻⁴ (R + r) of it). torus_hit's t carries the rounding
+/// of its isolation, which the GPU's fused multiply-adds and the CPU's separate operations make
+/// differently; the point shaded, and the rays that leave it, should not: after these steps the
+/// two agree to double precision (a glass torus, where the paths inside fan out, showed 0.2 %
+/// of its pixels changed without them).
+GPURT_HD GPURT_INLINE float torus_refine(const float major, const float minor, const Vec3 o, const Vec3 d,
+                                         const float t) {
+    const double R = major, r = minor, dx = d.x, dy = d.y, dz = d.z;
+    const double lift = R * R - r * r, four_r2 = 4.0 * R * R;
+    const double len = sqrt_any(dx * dx + dy * dy + dz * dz);
+    const double bound = 1e-4 * (R + r) / len;
+    double x = t;
+    for (int it = 0; it < 2; ++it) {
+        const double px = o.x + x * dx, py = o.y + x * dy, pz = o.z + x * dz;
+        const double k = px * px + py * py + pz * pz + lift;
+        const double v = k * k - four_r2 * (px * px + pz * pz);
+        // d/dx: 4k (p·d) − 8R² (px dx + pz dz)
+        const double dv = 4.0 * k * (px * dx + py * dy + pz * dz) - 2.0 * four_r2 * (px * dx + pz * dz);
+        if (!(dv != 0.0)) break;
+        const double nx = x - v / dv;
+        if (!((nx > t ? nx - t : t - nx) <= bound)) break;
+        x = nx;
+    }
+    return static_cast<float>(x);
 }
 
 struct TorusShape {
@@ -117,6 +175,10 @@ struct TorusShape {
         if (!(x < infinity_f())) return false;
         t = x;
         return true;
+    }
+    /// torus_refine above: the hit surface_at shades, polished in double.
+    GPURT_HD static float refine(const Shape& s, const ObjectRay& r, float t) {
+        return torus_refine(s.param[0].x, s.param[0].y, r.o, r.d, t);
     }
     /// Gradient of (ρ − R)² + y² − r², ρ = √(x² + z²), halved.
     GPURT_HD static Vec3 normal(const Shape& s, const Vec3& p) {
