@@ -123,10 +123,9 @@ GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, 
 /// The crossing near t of the ray o + t d with the torus, polished by two Newton steps on the
 /// torus's implicit function (x² + y² + z² + R² − r²)² − 4R²(x² + z²) in double at the point
 /// itself (kept while they stay within 10⁻⁴ (R + r) of it). torus_hit's t carries the rounding
-/// of its isolation, which the GPU's fused multiply-adds and the CPU's separate operations make
-/// differently; the point shaded, and the rays that leave it, should not: after these steps the
-/// two agree to double precision (a glass torus, where the paths inside fan out, showed 0.2 %
-/// of its pixels changed without them).
+/// of its float isolation (up to ~10⁻⁵ of the torus's size), which the GPU's fused
+/// multiply-adds and the CPU's separate operations make differently; after these steps the
+/// point shaded, and the rays that leave it, are the crossing rounded to float on both.
 GPURT_HD GPURT_INLINE float torus_refine(const float major, const float minor, const Vec3 o, const Vec3 d,
                                          const float t) {
     const double R = major, r = minor, dx = d.x, dy = d.y, dz = d.z;
@@ -168,7 +167,7 @@ struct TorusShape {
     static bool closed(const Shape&) { return true; }
     /// The circle of radius R grown by the tube's radius r: exact, however the torus is turned.
     static Aabb bounds(const Shape& s, const ShapeFrame& f) { return f.ring(Vec3(0.0f), s.param[0].x, s.param[0].y); }
-    /// torus_hit above (a real call on the GPU, its arguments by value: the quartic's doubles
+    /// torus_hit above (a real call on the GPU, its arguments by value: the quartic's registers
     /// stay out of every shape test that does not meet a torus).
     GPURT_HD static bool hit(const Shape& s, const ObjectRay& r, float t_lo, float t_hi, float& t) {
         const float x = torus_hit(s.param[0].x, s.param[0].y, r.o, r.d, t_lo, t_hi);
