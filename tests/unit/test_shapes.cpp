@@ -297,11 +297,11 @@ TEST(ShapeEdges, CylinderTangentAndRim) {
     EXPECT_NEAR(hit_t(c, ray(Vec3(-2, 3, 0), Vec3(1, -1, 0))), std::sqrt(2.0f), 1e-5);
 }
 
-// From inside each closed kind, the ray leaves through the far surface.
-// The window of quartic_roots_in saves work and changes no root: on random quartics with four
-// real roots, every root reported for a random window (or a window that starts exactly at a
-// root found before, as a ray stepping through a surface asks) is bit for bit the root the
-// whole interval gives, and every root inside the window is reported; in float and double.
+// The window of quartic_roots_in changes no root: on random quartics with four real roots (half
+// of them clustered within 3 × 10⁻³, where the quartic grazes 0), every root reported for a
+// random window (or a window that starts exactly at a root found before, as a ray stepping
+// through a surface asks) is bit for bit the root the whole interval gives, and every root
+// strictly inside the window is reported; in float and double.
 template <class T>
 void check_window_independence(std::uint32_t seed) {
     std::mt19937 rng(seed);
@@ -310,6 +310,9 @@ void check_window_independence(std::uint32_t seed) {
     for (int trial = 0; trial < 2000; ++trial) {
         double z[4];
         for (double& x : z) x = u(rng);
+        if (trial % 2) {  // a cluster: the quartic grazes 0 between close roots
+            for (int k = 1; k < 4; ++k) z[k] = z[0] + 1e-3 * k * u(rng);
+        }
         // (x − z0)(x − z1)(x − z2)(x − z3)
         const double e1 = z[0] + z[1] + z[2] + z[3];
         const double e2 = z[0] * z[1] + z[0] * z[2] + z[0] * z[3] + z[1] * z[2] + z[1] * z[3] + z[2] * z[3];
@@ -335,12 +338,10 @@ void check_window_independence(std::uint32_t seed) {
                                   << "] is not one of the whole interval's";
                 refound += x == wlo;
             }
-            // every root inside the window is reported, but for one within the isolation's rounding
-            // of an end (the window's sign test there can go either way: a root 4e-4 inside a
-            // float window of these quartics was seen left out)
-            const T margin = (hi - lo) * T(sizeof(T) == sizeof(float) ? 1e-3 : 1e-9);
+            // every root strictly inside the window is reported (when the window's part of a
+            // piece decided, float lost roots up to 9e-3 of the interval inside it)
             for (const T y : all) {
-                if (y > wlo + margin && y < whi - margin) {
+                if (y > wlo && y < whi) {
                     EXPECT_NE(std::find(got.begin(), got.end(), y), got.end())
                         << "trial " << trial << ": " << y << " in [" << wlo << ", " << whi << "], roots " << z[0] << " "
                         << z[1] << " " << z[2] << " " << z[3] << ", found " << all.size() << " got " << got.size();
@@ -355,6 +356,16 @@ void check_window_independence(std::uint32_t seed) {
 TEST(Quartic, WindowChangesNoRoot) {
     check_window_independence<double>(11);
     check_window_independence<float>(12);
+    // a window over a piece without a root, where the float quartic near its graze rounds to
+    // the wrong sign at the window's start: no root (it gave the interval's end, 4.4078, when
+    // the window's part of the piece decided)
+    const Quartic<float> q{20.3366394f, -39.5672646f, 28.2335663f, -8.76247501f};
+    std::vector<float> got;
+    quartic_roots_in(q, -0.00945155881f, 4.40777159f, 2.70522428f, 3.1051147f, [&](float x) {
+        got.push_back(x);
+        return false;
+    });
+    EXPECT_TRUE(got.empty()) << got.size() << " roots, the first " << (got.empty() ? 0.0f : got[0]);
 }
 
 // The torus's float root, polished by torus_refine (shape_leaf_refine, which surface_at calls),
@@ -468,6 +479,7 @@ TEST(ShapeTorus, SteppingSeesEachCrossingOnce) {
     EXPECT_EQ(even, 0) << "of " << from_inside << " rays from inside";
 }
 
+// From inside each closed kind, the ray leaves through the far surface.
 TEST(ShapeInside, RaysFromInside) {
     EXPECT_NEAR(hit_t(box(Vec3(-1), Vec3(1)), ray(Vec3(0), Vec3(0, 0, 1))), 1.0f, 1e-6);
     EXPECT_NEAR(hit_t(cylinder(1.0f, 2.0f), ray(Vec3(0, 1, 0), Vec3(1, 0, 0))), 1.0f, 1e-6);

@@ -98,11 +98,12 @@ GPURT_HD GPURT_INLINE bool sign_change(T a, T b) {
 /// whether on_root took one. A double root (the quartic touching 0 at a local extremum) is one
 /// root when the extremum is exactly 0 and none when it stays on one side; a root on a split
 /// point is reported once.
-/// Every root is solved from a bracket that depends on q, lo and hi only, never on the window,
-/// so a query whose window starts at a root found before finds that root again bit for bit
-/// (and its caller can tell it from the next): a ray that steps through a surface's crossings
-/// one at a time (csg.hpp) sees each crossing once, however the rounding goes. The window only
-/// saves work: roots of monotone pieces that end before wlo or start after whi are not solved.
+/// Every root is solved from a bracket that depends on q, lo and hi only, never on the window:
+/// a root the window reports is bit for bit the one the whole interval gives, and the window
+/// only decides which are reported and saves the pieces that end before wlo or start after
+/// whi. So a caller that steps through a surface's crossings one at a time (csg.hpp), asking
+/// from a little before the last one, gets that one back exactly and can tell it from the
+/// next, however the rounding goes.
 template <class T, class OnRoot>
 GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T wlo, T whi, OnRoot&& on_root) {
     if (!(lo <= hi)) return false;
@@ -171,8 +172,6 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T w
 #endif
     for (int piece = 0; piece < 4; ++piece) {
         if (a > whi) break;
-        const T wa = a > wlo ? a : wlo;
-        const T fwa = wa == a ? fa : q.value(wa);
         // the right end b of the quartic's piece: the next root of the cubic, or hi
         T b = hi;
 #if defined(__CUDA_ARCH__)
@@ -186,9 +185,6 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T w
                 gu = gv;
                 continue;
             }
-            // the cubic's root w is past u >= whi: the piece [a, w] reaches past the window,
-            // and no later piece enters it, so unless the window's part changes sign, done
-            if (u >= whi && !sign_change(fwa, q.value(whi))) return false;
             const T w = cubic_root(u, v, gu, gv);
             u = v;
             gu = gv;
@@ -199,10 +195,13 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T w
         }
         if (b > a || (b == hi && b >= a)) {
             const T fb = q.value(b);
-            const T wb = b < whi ? b : whi;
-            if (wa <= wb && sign_change(fwa, wb == b ? fb : q.value(wb))) {
+            // the whole piece's sign change decides, not the window's part: near a graze the
+            // quartic's rounding at a window end can say either, and a piece without a root
+            // would give its end as one (tests/unit Quartic.WindowChangesNoRoot)
+            if (b >= wlo && sign_change(fa, fb)) {
                 const T x = fb == T(0) && fa != T(0) ? b : bracketed_root<T>(quartic, a, b, fa);
-                if (!any || x > last) {
+                if (x > whi) return false;  // and so is every later root
+                if ((!any || x > last) && x >= wlo) {
                     any = true;
                     last = x;
                     if (on_root(x)) return true;

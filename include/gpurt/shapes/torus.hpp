@@ -107,9 +107,13 @@ GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, 
     using I = TorusIsolation;
     TorusQuartic<I> f;
     if (!torus_quartic(major, minor, o, d, f)) return infinity_f();
-    const I margin = I(sizeof(I) == sizeof(float) ? 1e-5 : 1e-9) * (I(major) + I(minor));
-    const I wlo = static_cast<I>(t_lo) * f.len - f.s_in - margin;
-    const I whi = static_cast<I>(t_hi) * f.len - f.s_in + margin;
+    // the window, widened by more than its own rounding (of the torus's size and of t · len), so
+    // that a root at t_lo is reported and then told from the next by the test below
+    const I rel = I(sizeof(I) == sizeof(float) ? 1e-5 : 1e-9);
+    const I lo_t = static_cast<I>(t_lo) * f.len, hi_t = static_cast<I>(t_hi) * f.len;
+    const I margin = rel * (I(major) + I(minor));
+    const I wlo = lo_t - f.s_in - margin - rel * (lo_t < I(0) ? -lo_t : lo_t);
+    const I whi = hi_t - f.s_in + margin + rel * hi_t;
     float hit = infinity_f();
     quartic_roots_in(f.q, f.lo, f.hi, wlo, whi, [&](I root) {
         const float x = static_cast<float>((root + f.s_in) * f.inv_len);
@@ -123,7 +127,7 @@ GPURT_HD GPURT_SHAPE_CALL float torus_hit(const float major, const float minor, 
 /// The crossing near t of the ray o + t d with the torus, polished by two Newton steps on the
 /// torus's implicit function (x² + y² + z² + R² − r²)² − 4R²(x² + z²) in double at the point
 /// itself (kept while they stay within 10⁻⁴ (R + r) of it). torus_hit's t carries the rounding
-/// of its float isolation (up to ~10⁻⁵ of the torus's size), which the GPU's fused
+/// of its float isolation (10⁻⁷ to 10⁻⁵ of the torus's size, more at a graze), which the GPU's fused
 /// multiply-adds and the CPU's separate operations make differently; after these steps the
 /// point shaded, and the rays that leave it, are the crossing rounded to float on both.
 GPURT_HD GPURT_INLINE float torus_refine(const float major, const float minor, const Vec3 o, const Vec3 d,
