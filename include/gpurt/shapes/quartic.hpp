@@ -138,6 +138,8 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T w
     const auto cubic_root = [&](T u, T v, T gu, T gv) {
         return gv == T(0) && gu != T(0) ? v : bracketed_root<T>(cubic, u, v, gu);
     };
+    // the right end of the cubic's monotone piece that starts at u: the next of z, or hi
+    const auto next_split = [&](T u) { return z[0] > u ? z[0] : (z[1] > u ? z[1] : hi); };
     T a = lo;                    // left end of the quartic's current monotone piece
     T u = lo, gu = q.slope(lo);  // left end of the cubic's current monotone piece
     if (wlo > lo) {
@@ -149,7 +151,7 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T w
 #pragma unroll 1
 #endif
         while (u < wlo) {
-            const T v = z[0] > u ? z[0] : (z[1] > u ? z[1] : hi);
+            const T v = next_split(u);
             const T gv = q.slope(v);
             if (sign_change(gu, gv)) {
                 if (v > wlo && !sign_change(gu, q.slope(wlo))) break;  // its root is in the window
@@ -178,7 +180,7 @@ GPURT_HD GPURT_INLINE bool quartic_roots_in(const Quartic<T>& q, T lo, T hi, T w
 #pragma unroll 1
 #endif
         while (u < hi) {
-            const T v = z[0] > u ? z[0] : (z[1] > u ? z[1] : hi);
+            const T v = next_split(u);
             const T gv = q.slope(v);
             if (!sign_change(gu, gv)) {
                 u = v;
