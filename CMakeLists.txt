@@ -58,11 +58,14 @@ find_package(OpenEXR CONFIG REQUIRED)  # io/exr.hpp (.exr output; Debian: libope
 # libtinygltf.so with its JSON parser and stb_image inside; <tiny_gltf.h> then only declares.
 find_package(TinyGLTF CONFIG REQUIRED)
 find_path(GPURT_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
-# libdeflate (Debian: libdeflate-dev) compresses PNG output (io/png.hpp). It has no CMake
+# libdeflate (Debian: libdeflate-dev) computes the PNG output's CRCs and Adler-32 (io/png.hpp). It has no CMake
 # package in Debian 12; the static library is preferred, so that the binaries carried to
 # another machine need no libdeflate there.
 find_path(GPURT_LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
 find_library(GPURT_LIBDEFLATE_LIBRARY NAMES libdeflate.a deflate REQUIRED)
+# zlib (Debian: zlib1g-dev) compresses the PNG's bands in parallel (io/png.hpp); its shared
+# library is on every Linux the binaries go to.
+find_package(ZLIB REQUIRED)
 
 # Sanitized build (docs/robustness.md): every C++ compile and link of this project, any
 # sanitizer report fails the program (no recovery).
@@ -83,7 +86,7 @@ endif()
 # ---- the header-only library -----------------------------------------------------------
 # gpurt::core: the GPURT_HD core (math, geometry, camera, shading, traversal, the pixel
 # path, the scene model), GLM only. gpurt::io: the readers and writers of include/gpurt/io/
-# (tinyobjloader, tinygltf, stb, libdeflate). gpurt::gpurt: both, with the threads of the CPU renderer and the
+# (tinyobjloader, tinygltf, stb, libdeflate, zlib). gpurt::gpurt: both, with the threads of the CPU renderer and the
 # BVH builder (cpu/, render/) and the CUDA layer (cuda/, for nvcc). docs/design.md says
 # which header is in which.
 include(GNUInstallDirs)  # before the targets: their INSTALL_INTERFACE names CMAKE_INSTALL_INCLUDEDIR
@@ -105,7 +108,7 @@ set_target_properties(gpurt_io PROPERTIES EXPORT_NAME io)
 target_include_directories(gpurt_io SYSTEM INTERFACE $<BUILD_INTERFACE:${GPURT_STB_INCLUDE_DIR}>
   $<BUILD_INTERFACE:${GPURT_LIBDEFLATE_INCLUDE_DIR}>)
 target_link_libraries(gpurt_io INTERFACE gpurt_core tinyobjloader::tinyobjloader Threads::Threads TinyGLTF::TinyGLTF
-  $<BUILD_INTERFACE:${GPURT_LIBDEFLATE_LIBRARY}>)
+  ZLIB::ZLIB $<BUILD_INTERFACE:${GPURT_LIBDEFLATE_LIBRARY}>)
 
 add_library(gpurt INTERFACE)
 add_library(gpurt::gpurt ALIAS gpurt)

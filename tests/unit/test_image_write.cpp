@@ -26,6 +26,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -349,7 +350,8 @@ TEST(ImageWrite, PngRoundTripsExactlyThroughAnIndependentDecoder) {
             EXPECT_EQ(w, img.width);
             EXPECT_EQ(h, img.height);
             EXPECT_EQ(n, 3);
-            EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0) << wh[0] << "x" << wh[1] << " smooth " << smooth;
+            EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0)
+                << wh[0] << "x" << wh[1] << " smooth " << smooth;
             stbi_image_free(px);
         }
 }
@@ -387,6 +389,45 @@ TEST(ImageWrite, PngRowsTakeTheCheapestFilter) {
     EXPECT_EQ(filters(noise_rows)[2], 2);
 }
 
+// The rows are compressed in bands of k_png_band_bytes on several threads and joined into
+// one zlib stream (sync flushes between the bands): libdeflate's strict decoder, which checks
+// the Adler-32, reads it back to the filtered rows, stb_image to the image, and the file is
+// the same bytes on 1, 2, 3 or 7 threads. Images of several bands, and rows wider than a band.
+TEST(ImageWrite, PngInBandsIsOneValidStreamOnAnyThreadCount) {
+    const int sizes[][2] = {{700, 450}, {1021, 700}, {90000, 3}};
+    for (const auto& wh : sizes)
+        for (const bool smooth : {false, true}) {
+            const Image img = lcg_image(wh[0], wh[1], 11u + static_cast<std::uint32_t>(wh[1]), smooth);
+            const std::size_t row = static_cast<std::size_t>(img.width) * 3 + 1;
+            const std::size_t band_rows = std::max<std::size_t>(1, k_png_band_bytes / row);
+            ASSERT_GE((static_cast<std::size_t>(img.height) + band_rows - 1) / band_rows, 3u) << "several bands";
+            const std::string png = encode_png(img, k_png_level, 1);
+            for (int threads : {2, 3, 7}) EXPECT_EQ(encode_png(img, k_png_level, threads), png) << threads;
+            const PngChunks chunks = png_chunks(png);
+            ASSERT_GE(chunks.idat.size(), 2u);
+            const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(chunks.idat[i]); };
+            EXPECT_EQ(byte(0), 0x78) << "deflate, 32 KiB window";
+            EXPECT_EQ((byte(0) * 256 + byte(1)) % 31, 0) << "zlib header check bits";
+            std::vector<unsigned char> raw(row * static_cast<std::size_t>(img.height) + 16);
+            libdeflate_decompressor* d = libdeflate_alloc_decompressor();
+            std::size_t got = 0;
+            EXPECT_EQ(
+                libdeflate_zlib_decompress(d, chunks.idat.data(), chunks.idat.size(), raw.data(), raw.size(), &got),
+                LIBDEFLATE_SUCCESS)
+                << wh[0] << "x" << wh[1];
+            libdeflate_free_decompressor(d);
+            EXPECT_EQ(got, row * static_cast<std::size_t>(img.height));
+            int w = 0, h = 0, n = 0;
+            stbi_uc* px = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(png.data()),
+                                                static_cast<int>(png.size()), &w, &h, &n, 3);
+            ASSERT_NE(px, nullptr) << wh[0] << "x" << wh[1];
+            EXPECT_EQ(w, img.width);
+            EXPECT_EQ(h, img.height);
+            EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0) << wh[0] << "x" << wh[1];
+            stbi_image_free(px);
+        }
+}
+
 TEST(ImageWrite, PngOfAnEmptyImageIsAnIoError) {
     EXPECT_THROW(encode_png(Image(0, 5)), IoError);
     EXPECT_THROW(encode_png(Image()), IoError);
@@ -397,7 +438,8 @@ TEST(ImageWrite, PngOfAnEmptyImageIsAnIoError) {
 TEST(ImageWrite, PngIsNoBiggerThanHalfAgainStbsPng) {
     const Image img = lcg_image(320, 200, 5u, true);
     std::string stb;
-    ASSERT_TRUE(stbi_write_png_to_func(detail::stb_append, &stb, img.width, img.height, 3, img.rgb.data(), img.width * 3));
+    ASSERT_TRUE(
+        stbi_write_png_to_func(detail::stb_append, &stb, img.width, img.height, 3, img.rgb.data(), img.width * 3));
     const std::string ours = encode_png(img);
     EXPECT_LE(static_cast<double>(ours.size()), 1.5 * static_cast<double>(stb.size()));
 }

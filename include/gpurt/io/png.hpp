@@ -5,33 +5,49 @@
 /// leaves a partial file nor clobbers an existing one. The writers of every format, from a
 /// float film, are in io/image_write.hpp.
 ///
-/// The encoder is ours, around Debian's libdeflate (libdeflate-dev): a PNG is a signature,
-/// an IHDR chunk, the filtered rows as one zlib stream in an IDAT chunk, and IEND; libdeflate
-/// does the compression and the CRCs. Each row takes the PNG filter (none, sub, up, average,
+/// The encoder is ours: a PNG is a signature, an IHDR chunk, the filtered rows as one zlib
+/// stream in an IDAT chunk, and IEND. Each row takes the PNG filter (none, sub, up, average,
 /// Paeth) whose output has the smallest sum of absolute signed bytes, the heuristic of the
-/// PNG specification and of stb_image_write, which gpurt used before: libdeflate at
-/// k_png_level compresses the same rows about 4× faster than stb's own deflate and to a
-/// smaller file (docs/performance.md, "PNG output"). libspng would do the same through
-/// zlib, which is the slower part.
+/// PNG specification and of stb_image_write, which gpurt used before. The rows are filtered
+/// and compressed in bands of k_png_band_bytes on every core (up to 16): each band is a raw
+/// deflate stream of Debian's zlib (zlib1g-dev) at k_png_level, ended by a sync flush (an
+/// empty stored block, byte-aligned) so that the bands joined in order are one valid deflate
+/// stream, the last ended as usual; the zlib header and the Adler-32 of all the rows go
+/// around it. This is how pigz compresses in parallel. libdeflate (libdeflate-dev), faster
+/// on one core, makes only whole streams, which cannot be joined; it computes the CRCs and
+/// the Adler-32 here. The band size is fixed, not the thread count, so a file is the same
+/// bytes on any number of threads (with the same zlib: another build of it, zlib-ng's for
+/// one, may choose other matches); docs/performance.md, "PNG output". libspng would do the
+/// same through zlib on one core.
 #include "gpurt/error.hpp"
 #include "gpurt/image.hpp"
 #include "gpurt/io/atomic_file.hpp"
 
 #include <libdeflate.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
-#include <memory>
+#include <new>
 #include <string>
-#include <system_error>
+#include <exception>
 #include <thread>
 #include <vector>
 
 namespace gpurt {
 
-/// libdeflate's level for PNG output (1 fastest … 12 smallest).
-constexpr int k_png_level = 1;
+/// zlib's level for PNG output (1 fastest … 9 smallest): 4 is the first with lazy matching,
+/// and on gpurt's scenes as small as libdeflate's level 1 was, at its speed on one core
+/// (docs/performance.md, "PNG output").
+constexpr int k_png_level = 4;
+/// Filtered bytes a compressed band holds at most (whole rows, at least one): each band is
+/// compressed on its own, so its first 32 KiB find no earlier match, which costs well under
+/// 1 % of the file against one stream.
+constexpr std::size_t k_png_band_bytes = std::size_t(1) << 18;
+/// IDAT chunks hold at most this many bytes (a chunk's length is below 2^31).
+constexpr std::size_t k_png_max_chunk = std::size_t(1) << 30;
 
 namespace detail {
 
@@ -107,48 +123,98 @@ inline void png_filter_rows(const std::uint8_t* rgb, std::size_t stride, int y0,
     }
 }
 
-struct DeflateCompressorFree {
-    void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
-};
+/// Compresses `n` bytes at `in` (n < 2^32) as raw deflate (zlib, `level`) into `out`: ended
+/// by a sync flush, so that another band may follow, or as the stream's last (`last`). False
+/// when zlib fails; std::bad_alloc when memory runs out.
+inline bool png_deflate_band(const std::uint8_t* in, std::size_t n, int level, bool last,
+                             std::vector<std::uint8_t>& out) {
+    struct Stream {  // deflateEnd on every way out, an exception's included
+        z_stream zs{};
+        bool open = false;
+        ~Stream() {
+            if (open) deflateEnd(&zs);
+        }
+    } st;
+    if (deflateInit2(&st.zs, level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) return false;
+    st.open = true;
+    // deflateBound covers the stream ended by Z_FINISH; a sync flush adds an empty stored
+    // block (5 bytes) and at most one more of pending bits.
+    out.resize(deflateBound(&st.zs, static_cast<uLong>(n)) + 16);
+    st.zs.next_in = const_cast<Bytef*>(in);
+    st.zs.avail_in = static_cast<uInt>(n);
+    st.zs.next_out = out.data();
+    st.zs.avail_out = static_cast<uInt>(out.size());
+    const int rc = deflate(&st.zs, last ? Z_FINISH : Z_SYNC_FLUSH);
+    const bool ok = (last ? rc == Z_STREAM_END : rc == Z_OK) && st.zs.avail_in == 0 && st.zs.avail_out > 0;
+    out.resize(st.zs.total_out);
+    return ok;
+}
 
 }  // namespace detail
 
-/// Encodes `img` as an 8-bit RGB PNG in memory. Throws IoError for an empty image (PNG has
-/// no 0-pixel images) and when memory runs out.
-inline std::string encode_png(const Image& img, int level = k_png_level) {
+/// Encodes `img` as an 8-bit RGB PNG in memory at zlib's `level` (1 … 9), on `threads`
+/// threads (0: one a core, at most 16; the bytes are the same for any count). Throws
+/// IoError for an empty image (PNG has no 0-pixel images), rows of 4 GiB or more, and when
+/// memory runs out; UsageError for a level outside 1 … 9.
+inline std::string encode_png(const Image& img, int level = k_png_level, int threads = 0) {
+    if (level < 1 || level > 9) GPURT_THROW(UsageError, "PNG compression level must be 1..9");
     if (img.width <= 0 || img.height <= 0 ||
         img.rgb.size() != static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height) * 3)
         GPURT_THROW(IoError, "PNG encoding failed: an image of " + std::to_string(img.width) + "x" +
                                  std::to_string(img.height) + " pixels");
     const std::size_t stride = static_cast<std::size_t>(img.width) * 3;
-    // The filtered image, in bands of rows on up to 8 threads (a row's filter reads only the
-    // image, so the bands are independent and the result is the same on any thread count).
+    if (stride + 1 > 0xFFFFFFFFu)  // a band of one row goes to zlib in one call
+        GPURT_THROW(IoError, "PNG encoding failed: rows of " + std::to_string(img.width) + " pixels");
+    // Bands of whole rows, each filtered and compressed by whichever thread takes it (a row's
+    // filter reads only the image, and a band's deflate only its rows: the bytes are the
+    // same on any thread count).
     std::vector<std::uint8_t> filtered((stride + 1) * static_cast<std::size_t>(img.height));
-    const std::size_t bytes = stride * static_cast<std::size_t>(img.height);
-    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-    const int bands = static_cast<int>(std::min<std::size_t>({hw, 8, std::max<std::size_t>(1, bytes >> 18),
-                                                              static_cast<std::size_t>(img.height)}));
-    std::vector<std::thread> workers;
-    for (int b = 1; b < bands; ++b) {
-        const int y0 = img.height * b / bands, y1 = img.height * (b + 1) / bands;
-        try {
-            workers.emplace_back(detail::png_filter_rows, img.rgb.data(), stride, y0, y1 - y0, filtered.data());
-        } catch (const std::system_error&) {  // no thread to be had: this band on this thread
-            detail::png_filter_rows(img.rgb.data(), stride, y0, y1 - y0, filtered.data());
+    const int band_rows = static_cast<int>(std::max<std::size_t>(1, k_png_band_bytes / (stride + 1)));
+    const int bands = static_cast<int>((static_cast<long long>(img.height) + band_rows - 1) / band_rows);
+    std::vector<std::vector<std::uint8_t>> z(static_cast<std::size_t>(bands));
+    std::atomic<int> next{0};
+    std::atomic<bool> failed{false};
+    const auto work = [&] {
+        for (int b; !failed && (b = next.fetch_add(1)) < bands;) {
+            const int y0 = b * band_rows, rows = std::min(band_rows, img.height - y0);
+            try {
+                detail::png_filter_rows(img.rgb.data(), stride, y0, rows, filtered.data());
+                const std::uint8_t* in = filtered.data() + (stride + 1) * static_cast<std::size_t>(y0);
+                if (!detail::png_deflate_band(in, (stride + 1) * static_cast<std::size_t>(rows), level, b == bands - 1,
+                                              z[static_cast<std::size_t>(b)]))
+                    failed = true;
+            } catch (const std::bad_alloc&) {  // reported once all threads are back
+                failed = true;
+            }
         }
+    };
+    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    const int wanted = std::min(threads > 0 ? threads : static_cast<int>(std::min(hw, 16u)), bands);
+    std::vector<std::thread> workers;
+    try {
+        workers.reserve(static_cast<std::size_t>(wanted - 1));
+        for (int t = 1; t < wanted; ++t) workers.emplace_back(work);
+    } catch (const std::exception&) {  // no thread (or no memory for one) to be had: the others take its bands
     }
-    detail::png_filter_rows(img.rgb.data(), stride, 0, img.height / bands, filtered.data());
+    work();
     for (std::thread& t : workers) t.join();
-    std::unique_ptr<libdeflate_compressor, detail::DeflateCompressorFree> compressor(
-        libdeflate_alloc_compressor(level));
-    if (!compressor) GPURT_THROW(IoError, "PNG encoding failed: no memory for the compressor");
-    std::vector<std::uint8_t> z(libdeflate_zlib_compress_bound(compressor.get(), filtered.size()));
-    const std::size_t zsize =
-        libdeflate_zlib_compress(compressor.get(), filtered.data(), filtered.size(), z.data(), z.size());
-    if (zsize == 0) GPURT_THROW(IoError, "PNG encoding failed: compression");
+    if (failed) GPURT_THROW(IoError, "PNG encoding failed: compression (out of memory?)");
+    std::size_t zsize = 2 + 4;  // zlib header, Adler-32
+    for (const auto& band : z) zsize += band.size();
+    std::vector<std::uint8_t> zlib;
+    zlib.reserve(zsize);
+    // CMF: deflate, 32 KiB window. FLG: the level's class (informative), no dictionary, and
+    // the check bits that make CMF·256 + FLG a multiple of 31.
+    const int flevel = level <= 1 ? 0 : level <= 5 ? 1 : level == 6 ? 2 : 3;
+    const int flg = flevel << 6;
+    zlib.push_back(0x78);
+    zlib.push_back(static_cast<std::uint8_t>(flg + (31 - (0x78 * 256 + flg) % 31) % 31));
+    for (const auto& band : z) zlib.insert(zlib.end(), band.begin(), band.end());
+    const std::uint32_t adler = libdeflate_adler32(1, filtered.data(), filtered.size());
+    for (int k = 0; k < 4; ++k) zlib.push_back(static_cast<std::uint8_t>(adler >> (24 - 8 * k)));
 
     std::string png("\x89PNG\r\n\x1a\n", 8);
-    png.reserve(png.size() + zsize + 64);
+    png.reserve(png.size() + zlib.size() + 64);
     std::uint8_t ihdr[13] = {};
     const auto be = [&](int at, std::uint32_t v) {
         for (int k = 0; k < 4; ++k) ihdr[at + k] = static_cast<std::uint8_t>(v >> (24 - 8 * k));
@@ -161,7 +227,8 @@ inline std::string encode_png(const Image& img, int level = k_png_level) {
     ihdr[11] = 0;  // adaptive filters
     ihdr[12] = 0;  // no interlace
     detail::png_chunk(png, "IHDR", ihdr, sizeof ihdr);
-    detail::png_chunk(png, "IDAT", z.data(), zsize);
+    for (std::size_t at = 0; at < zlib.size(); at += k_png_max_chunk)
+        detail::png_chunk(png, "IDAT", zlib.data() + at, std::min(k_png_max_chunk, zlib.size() - at));
     detail::png_chunk(png, "IEND", nullptr, 0);
     return png;
 }
