@@ -45,6 +45,9 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+/// When the program started, as near as C++ can tell: the static initialisation of this file
+/// (after the loader, before main). --stats's `wall` counts from here.
+const Clock::time_point g_program_start = Clock::now();
 
 /// Fails fast, before any rendering, when OUT cannot be written: an unknown extension or an
 /// option that does not apply to its format (UsageError), a device, FIFO or socket
@@ -69,7 +72,9 @@ OutputFlags output_flags(const RenderOptions& opt) {
 }
 
 /// The output options of OUT's format (resolve_output_options over output_flags).
-OutputOptions output_options(const RenderOptions& opt) { return resolve_output_options(output_flags(opt), opt.output_path); }
+OutputOptions output_options(const RenderOptions& opt) {
+    return resolve_output_options(output_flags(opt), opt.output_path);
+}
 
 /// Writes the render to OUT in its format, atomically: the bytes the GPU converted, or the
 /// film; a SIGINT/SIGTERM that has arrived by the time the data is on disk abandons the write
@@ -169,7 +174,7 @@ bool is_obj_path(const std::string& path) {
 
 void print_stats(const RenderOptions& opt, const Scene& scene, const Camera& cam, const RenderSettings& settings,
                  const RenderOutput& r, bool device_bvh, double read_ms, double accel_ms, double render_ms,
-                 double write_ms) {
+                 double write_ms, double wall_ms) {
     const std::string& device_text = r.description;
     const RayCounts& counts = r.counts;
     // With -o - the image is on stdout: the statistics go to stderr.
@@ -198,6 +203,7 @@ void print_stats(const RenderOptions& opt, const Scene& scene, const Camera& cam
     }
     print("render      %10.3f ms\n", render_ms);
     print("write       %10.3f ms\n", write_ms);
+    print("wall        %10.3f ms (from the program's start to the file closed)\n", wall_ms);
     print("rays        primary     %14llu\n", static_cast<unsigned long long>(counts.primary));
     print("            shadow      %14llu\n", static_cast<unsigned long long>(counts.shadow));
     print("            reflection  %14llu\n", static_cast<unsigned long long>(counts.reflection));
@@ -222,7 +228,7 @@ struct Prepared {
     Camera camera;            ///< the scene's, --size applied
     RenderSettings settings;  ///< the scene's, --depth applied
     Device device = Device::cpu;
-    bool device_bvh = false;  ///< the GPU builds the BVH (--build); the scene then has none
+    bool device_bvh = false;   ///< the GPU builds the BVH (--build); the scene then has none
     std::string note;          ///< choose_device's note, for print_note
     std::vector<int> devices;  ///< --devices resolved; empty: the default device (0)
     double read_ms = 0.0;
@@ -330,8 +336,9 @@ int prepare(const RenderOptions& opt, bool speaks, bool alone, Prepared& p) {
     // --build: the GPU builds its own tree after the upload (cuda/bvh_build.cuh), where it
     // renders alone (not under mpirun) and the scene has no format 1.3 shapes.
     if (opt.build == "gpu" && !scene.shapes.empty())
-        GPURT_THROW(UsageError, "--build gpu: the GPU builder takes spheres and triangles only; this scene has "
-                                "format 1.3 shapes (--build cpu)");
+        GPURT_THROW(UsageError,
+                    "--build gpu: the GPU builder takes spheres and triangles only; this scene has "
+                    "format 1.3 shapes (--build cpu)");
     p.device_bvh = opt.accel == "bvh" && opt.build != "cpu" && p.device == Device::gpu && alone && scene.shapes.empty();
     if (opt.accel == "bvh" && !p.device_bvh) {
         BvhBuildOptions bvh_opt;
@@ -399,8 +406,8 @@ int run_render_ranks(const RenderOptions& opt, Ranks& ranks) {
         if (const int s = write_image(r, opt)) return report_interrupt(s, "no image written");
         const double write_ms = ms_since(t_write);
         if (opt.stats)
-            print_stats(opt, p.scene, p.camera, p.settings, r, p.device_bvh, p.read_ms, p.accel_ms, render_ms,
-                        write_ms);
+            print_stats(opt, p.scene, p.camera, p.settings, r, p.device_bvh, p.read_ms, p.accel_ms, render_ms, write_ms,
+                        ms_since(g_program_start));
         if (const int s = interrupt_signal())
             return report_interrupt(s, ("the image was written to " + opt.output_path).c_str());
         print_note(opt, p.note);
@@ -446,9 +453,11 @@ int run_render(const RenderOptions& opt) {
     const Clock::time_point t_write = Clock::now();
     if (const int sig = write_image(r, opt)) return report_interrupt(sig, "no image written");
     const double write_ms = ms_since(t_write);
+    const double wall_ms = ms_since(g_program_start);
 
     if (opt.stats)
-        print_stats(opt, p.scene, p.camera, p.settings, r, p.device_bvh, p.read_ms, p.accel_ms, render_ms, write_ms);
+        print_stats(opt, p.scene, p.camera, p.settings, r, p.device_bvh, p.read_ms, p.accel_ms, render_ms, write_ms,
+                    wall_ms);
     // A signal after the final rename: the image is complete and in place.
     if (const int sig = interrupt_signal()) {
         return report_interrupt(sig, ("the image was written to " + opt.output_path).c_str());

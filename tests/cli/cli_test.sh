@@ -322,6 +322,9 @@ test_help_texts() {
     expect_rc 0
     grep -Eq '^scene .*: 1 sphere, 1 triangle, 1 light; 8x8' stdout.txt || fail "stats line: $(head -n 1 stdout.txt)"
     grep -Eq '\b1 (spheres|triangles|lights)\b' stdout.txt && fail "stats say '1 ...s': $(head -n 1 stdout.txt)"
+    # wall: from the program's start to the file closed, so at least its stages together.
+    awk '$1 == "read" || $1 == "accel" || $1 == "render" || $1 == "write" {s += $2} $1 == "wall" {t = $2; n++}
+         END {exit !(n == 1 && t >= s && s > 0)}' stdout.txt || fail "stats' wall is not >= its stages: $(cat stdout.txt)"
     true
 }
 

@@ -68,29 +68,39 @@ namespace detail {
 
 inline RenderOutput backend_render_frame(const SceneView& scene, const Camera& cam, const RenderSettings& settings,
                                          const RenderRequest& request) {
-    const auto t0 = std::chrono::steady_clock::now();
-    RenderOutput out;
+    using Clock = std::chrono::steady_clock;
+    const auto ms = [](Clock::time_point a, Clock::time_point b) {
+        return std::chrono::duration<double, std::milli>(b - a).count();
+    };
     const std::string name = device_name_of(0);
-    DeviceScene d_scene(scene);
-    if (request.device_bvh && scene.bvh.node_count == 0 && !has_shapes(scene)) {
-        GpuBvhBuildTimes bt;
-        d_scene.adopt_bvh(DeviceBvhBuilder().build(d_scene.view(), &bt));
-        out.device_bvh_ms = bt.total_ms;
-        out.device_bvh_nodes = d_scene.view().bvh.node_count;
-    }
-    FrameRenderer renderer;
+    const Clock::time_point t0 = Clock::now();
+    RenderOutput out;
     FrameTiming t;
-    if (request.bytes) {
-        t = renderer.render(d_scene.view(), cam, settings, out.image, out.counts, request.transform);
-        out.has_image = true;
-    } else {
-        t = renderer.render(d_scene.view(), cam, settings, out.film, out.counts);
-    }
+    Clock::time_point t_uploaded, t_done;
+    {
+        DeviceScene d_scene(scene);
+        t_uploaded = Clock::now();
+        if (request.device_bvh && scene.bvh.node_count == 0 && !has_shapes(scene)) {
+            GpuBvhBuildTimes bt;
+            d_scene.adopt_bvh(DeviceBvhBuilder().build(d_scene.view(), &bt));
+            out.device_bvh_ms = bt.total_ms;
+            out.device_bvh_nodes = d_scene.view().bvh.node_count;
+        }
+        FrameRenderer renderer;
+        if (request.bytes) {
+            t = renderer.render(d_scene.view(), cam, settings, out.image, out.counts, request.transform);
+            out.has_image = true;
+        } else {
+            t = renderer.render(d_scene.view(), cam, settings, out.film, out.counts);
+        }
+        t_done = Clock::now();
+    }  // the scene's and the frame's device memory freed here
+    const Clock::time_point t_freed = Clock::now();
     out.kernel_ms = t.kernel_ms;
-    const double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    char text[256];
-    std::snprintf(text, sizeof text, "gpu %s (kernels %.3f ms, with upload and copy back %.3f ms)", name.c_str(),
-                  t.kernel_ms, total_ms);
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "gpu %s (upload %.1f ms, kernels %.3f ms, with upload and copy back %.3f ms, freeing %.1f ms)",
+                  name.c_str(), ms(t0, t_uploaded), t.kernel_ms, ms(t0, t_done), ms(t_done, t_freed));
     out.description = text;
     if (request.progress) request.progress(1, 1);
     return out;
