@@ -4,7 +4,8 @@
 // on all cores), SAH cost and node memory of both trees, and the mesh-rays workload of
 // shared/bench/PEERS.md (primary, shadow, reflection rays) traced on the GPU through each tree.
 //
-//   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--wide-leaf 3] [--threads N]
+//   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--traversal-cost 1] [--wide-leaf 3] [--threads N]
+// --max-leaf and --traversal-cost set the GPU tree's collapse (PlocOptions); the host tree keeps its defaults.
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/cpu/cwbvh_builder.hpp"
 #include "gpurt/cuda/bvh_build.cuh"
@@ -93,7 +94,9 @@ double trace_wide_ms(const CwbvhView& bvh, const std::vector<Ray>& rays, bool sh
 int main(int argc, char** argv) try {
     if (argc < 2) {
         std::fprintf(
-            stderr, "usage: gpu_build MESH.obj [--runs N] [--radius R] [--max-leaf N] [--wide-leaf N] [--threads N]\n");
+            stderr,
+            "usage: gpu_build MESH.obj [--runs N] [--radius R] [--max-leaf N] [--traversal-cost C] [--wide-leaf N] "
+            "[--threads N]\n");
         return 2;
     }
     const std::string mesh_path = argv[1];
@@ -105,6 +108,7 @@ int main(int argc, char** argv) try {
         if (a == "--runs") runs = std::atoi(next().c_str());
         else if (a == "--radius") popt.radius = std::atoi(next().c_str());
         else if (a == "--max-leaf") popt.max_leaf_size = std::atoi(next().c_str());
+        else if (a == "--traversal-cost") popt.traversal_cost = static_cast<float>(std::atof(next().c_str()));
         else if (a == "--wide-leaf") wide_leaf = std::atoi(next().c_str());
         else if (a == "--threads") threads = std::atoi(next().c_str());
         else {
@@ -213,9 +217,10 @@ int main(int argc, char** argv) try {
     std::printf("host binned SAH: build %.1f ms (median of 5), SAH cost %.2f, %zu nodes (%.1f MB), depth %d\n",
                 host_build_ms, sah_host, scene.bvh.nodes.size(), node_mb_host, scene.bvh.depth);
     std::printf(
-        "GPU PLOC r=%d, leaves <= %d: build %.3f ms (events, median of %d; wall %.3f ms; first build with scratch %.1f "
-        "ms), %d rounds\n",
-        popt.radius, popt.max_leaf_size, median(total), runs, median(wall), first_ms, tm.rounds);
+        "GPU PLOC r=%d, leaves <= %d, traversal cost %g: build %.3f ms (events, median of %d; wall %.3f ms; first "
+        "build with scratch %.1f ms), %d rounds\n",
+        popt.radius, popt.max_leaf_size, static_cast<double>(popt.traversal_cost), median(total), runs, median(wall),
+        first_ms, tm.rounds);
     std::printf(
         "  stages: codes %.3f, sort %.3f, clustering %.3f, layout %.3f ms; %d of the rounds in the one-block tail\n",
         median(codes), median(sort), median(cluster), median(layout), tm.tail_rounds);

@@ -2,6 +2,8 @@
 // rays per second over every kind of ray) and checks the frame against the CPU renderer.
 //
 //   render_scene SCENE.txt [--runs 10] [--accel bvh|none] [--size WxH] [--png OUT.png] [--no-cpu] [--sweep]
+//                [--film] [--spp N] [--per-launch K]
+// --per-launch K: at most K samples a launch (KernelOptions::samples_per_launch; default all).
 // --sweep (depth 3 or 4, with a BVH): also times the BVH kernel under each register cap,
 // __launch_bounds__(128, 1 / 5 / 6 / 8) (the library takes 6 for a BVH larger than the L2,
 // else none), and with the L1/shared carveout at its largest L1; each frame is compared byte
@@ -33,7 +35,7 @@ namespace {
 template <int Capacity, int MinBlocks>
 double time_variant(const SceneView& view, const Camera& cam, const RenderSettings& settings, int runs, int carveout,
                     const Image& reference, cudaFuncAttributes& attr, std::size_t& differing) {
-    const auto kernel = cuda::detail::render_kernel_persistent<Capacity, MinBlocks, true>;
+    const auto kernel = cuda::detail::render_kernel_persistent<Capacity, MinBlocks, true, false, false>;
     GPURT_CUDA_CHECK(cudaFuncSetAttribute(kernel, cudaFuncAttributePreferredSharedMemoryCarveout, carveout));
     GPURT_CUDA_CHECK(cudaFuncGetAttributes(&attr, kernel));
     const std::size_t bytes = static_cast<std::size_t>(cam.width) * cam.height * 3;
@@ -97,7 +99,7 @@ void sweep_variants(const SceneView& view, const Camera& cam, const RenderSettin
             r.name, attr.numRegs, static_cast<std::size_t>(attr.localSizeBytes), ms, rays / (ms * 1e-3), differing);
     }
     // The carveout stays with the kernel: give the library's default back its driver choice.
-    GPURT_CUDA_CHECK(cudaFuncSetAttribute(cuda::detail::render_kernel_persistent<Capacity, 6, true>,
+    GPURT_CUDA_CHECK(cudaFuncSetAttribute(cuda::detail::render_kernel_persistent<Capacity, 6, true, false, false>,
                                           cudaFuncAttributePreferredSharedMemoryCarveout, -1));
 }
 
@@ -107,7 +109,7 @@ int main(int argc, char** argv) try {
     if (argc < 2) {
         std::fprintf(stderr,
                      "usage: render_scene SCENE.txt [--runs N] [--accel bvh|none] [--size WxH] [--png OUT] [--no-cpu] "
-                     "[--sweep] [--film] [--spp N]\n");
+                     "[--sweep] [--film] [--spp N] [--per-launch K]\n");
         return 2;
     }
     const std::string path = argv[1];
@@ -115,6 +117,7 @@ int main(int argc, char** argv) try {
     std::string accel = "bvh", png;
     bool cpu = true, sweep = false, film = false;
     int spp = 0;
+    cuda::KernelOptions opt;
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -125,6 +128,7 @@ int main(int argc, char** argv) try {
         else if (a == "--sweep") sweep = true;
         else if (a == "--film") film = true;  // also time the float film (4x the copy back)
         else if (a == "--spp") spp = std::atoi(next().c_str());
+        else if (a == "--per-launch") opt.samples_per_launch = std::atoi(next().c_str());
         else if (a == "--size") {
             const std::string s = next();
             width = std::atoi(s.c_str());
@@ -162,10 +166,10 @@ int main(int argc, char** argv) try {
     RayCounts counts{};
     if (spp > 0) scene.settings.samples = spp;
     const RenderSettings& settings = scene.settings;
-    for (int i = 0; i < 2; ++i) renderer.render(dscene.view(), scene.camera, settings, gpu_image, counts);
+    for (int i = 0; i < 2; ++i) renderer.render(dscene.view(), scene.camera, settings, gpu_image, counts, {}, opt);
     std::vector<double> kernel, total;
     for (int i = 0; i < runs; ++i) {
-        const cuda::FrameTiming t = renderer.render(dscene.view(), scene.camera, settings, gpu_image, counts);
+        const cuda::FrameTiming t = renderer.render(dscene.view(), scene.camera, settings, gpu_image, counts, {}, opt);
         kernel.push_back(t.kernel_ms);
         total.push_back(t.total_ms);
     }
@@ -188,7 +192,7 @@ int main(int argc, char** argv) try {
         RayCounts fc{};
         std::vector<double> fk, ft;
         for (int i = 0; i < runs + 2; ++i) {
-            const cuda::FrameTiming t = renderer.render(dscene.view(), scene.camera, settings, f, fc);
+            const cuda::FrameTiming t = renderer.render(dscene.view(), scene.camera, settings, f, fc, opt);
             if (i >= 2) {
                 fk.push_back(t.kernel_ms);
                 ft.push_back(t.total_ms);

@@ -19,8 +19,10 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ "${1:-}" = stage-old ]; then  # an older build's primitive and GPU-build benchmarks, run beside this build's
     old=${2:?old build dir}
     for b in gpurt_primitive_rays gpurt_gpu_build; do
-        cp "$old/bench/$b" "$ROOT/.carry/gpu/bin/old_$b" && strip "$ROOT/.carry/gpu/bin/old_$b"
+        [ -f "$old/bench/$b" ] && cp "$old/bench/$b" "$ROOT/.carry/gpu/bin/old_$b" && strip "$ROOT/.carry/gpu/bin/old_$b"
     done
+    # The older CLI for the e2e part's side by side.
+    [ -f "$old/cli/gpurt" ] && cp "$old/cli/gpurt" "$ROOT/.carry/gpu/bin/gpurt_old" && strip "$ROOT/.carry/gpu/bin/gpurt_old"
     exit 0
 fi
 if [ "${1:-}" = pack ]; then
@@ -74,17 +76,26 @@ cp /tmp/gpu-suite/summary.txt "$OUT/suite-summary.txt" 2>/dev/null
 e2e() {  # the dragon from the command to the closed PNG, three times each way (the first reads a cold file)
     cd "$ROOT/.carry/cmp" || return 1
     [ -f dragon_vrip.obj ] || gunzip -k dragon_vrip.obj.gz
-    local i s e rc build
+    local i s e rc build bin
+    # With an older CLI staged as .carry/gpu/bin/gpurt_old (gpu-batch.sh stage-old), the two
+    # alternate, run for run ("old" lines), so that a change is measured side by side.
+    local bins=gpurt
+    [ -x "$ROOT/.carry/gpu/bin/gpurt_old" ] && bins="gpurt gpurt_old"
     for build in gpu cpu; do
-        for i in 1 2 3; do
-            s=$(date +%s%N)
-            LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib" "$ROOT/.carry/gpu/bin/gpurt" render dragon.txt -o /tmp/e2e.png --stats \
-                --build $build >/tmp/e2e-stats-$build.txt 2>&1
-            rc=$?
-            e=$(date +%s%N)
-            echo "e2e --build $build run $i: $(((e - s) / 1000000)) ms wall, rc $rc"
+        for i in 1 2 3 4 5; do
+            for bin in $bins; do
+                [ "$build" = cpu ] && [ "$bin" = gpurt_old ] && continue
+                s=$(date +%s%N)
+                LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib" "$ROOT/.carry/gpu/bin/$bin" render dragon.txt -o /tmp/e2e.png --stats \
+                    --build $build >/tmp/e2e-stats-$build-$bin.txt 2>&1
+                rc=$?
+                e=$(date +%s%N)
+                echo "e2e $bin --build $build run $i: $(((e - s) / 1000000)) ms wall, rc $rc, $(stat -c %s /tmp/e2e.png) bytes"
+            done
         done
-        cat /tmp/e2e-stats-$build.txt
+        for bin in $bins; do
+            [ -f /tmp/e2e-stats-$build-$bin.txt ] && { echo "-- $bin --build $build:"; cat /tmp/e2e-stats-$build-$bin.txt; }
+        done
     done
     # The bare model (quick look): the command a user types first.
     for i in 1 2; do
@@ -157,6 +168,16 @@ gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bu
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --radius 8
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --max-leaf 1
+    # The search radius and the collapse (issue 16: PLOC trees at >= 0.95 of the host tree's
+    # speed): the radius about 8.
+    local v m
+    for m in "$ROOT/scenes/meshes/stanford-bunny.obj" "$ROOT/.carry/cmp/dragon_vrip.obj"; do
+        for v in "--radius 4" "--radius 6" "--radius 8" "--radius 12"; do
+            echo "== $(basename "$m") $v"
+            # shellcheck disable=SC2086
+            "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$m" --runs 10 $v | grep -E "GPU PLOC|SAH cost|^primary|^shadow|^reflection"
+        done
+    done
 }
 [ "${7:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_gpu_build" ] && part gbuild "$7" gbuild
 echo "==== suite summary"; cat "$OUT/suite-summary.txt"

@@ -38,6 +38,16 @@ one() {  # tag, scene, args...
 for r in $(seq 1 "$rounds"); do
     one dragon-1spp dragon.txt --accel bvh
     one dragon-16spp dragon.txt --accel bvh --spp 16
+    # The same frame with a launch per sample and per four samples (KernelOptions::
+    # samples_per_launch), and the older build beside it where staged (gpu-compare.sh pack).
+    one dragon-16spp-pl1 dragon.txt --accel bvh --spp 16 --per-launch 1
+    one dragon-16spp-pl4 dragon.txt --accel bvh --spp 16 --per-launch 4
+    if [ -x ./render_scene_old ]; then
+        bin=./render_scene_old
+        one old-dragon-1spp dragon.txt --accel bvh
+        one old-dragon-16spp dragon.txt --accel bvh --spp 16
+        bin=./render_scene_new
+    fi
     one dragon-v11 dragon.txt --accel bvh
     one dragon-v12 dragon12.txt --accel bvh
     one area-none area0.txt --accel bvh

@@ -3,7 +3,8 @@
 /// The one pixel path: the linear color of pixel (i, j) from the scene, the camera and the
 /// render settings. Every backend (CPU threads, CPU tiles, GPU frames and tiles, several
 /// GPUs, MPI ranks) computes a pixel through render_sample and nothing else — the CPU by
-/// render_pixel, the GPU one sample a launch, summed in render_pixel's order — so they agree
+/// render_pixel, the GPU each thread its pixel's samples into the frame, summed in
+/// render_pixel's order — so they agree
 /// by construction; what happens to the color afterwards (a float film, or bytes through
 /// color.hpp) is the output step's.
 #include "gpurt/camera.hpp"
@@ -59,9 +60,9 @@ GPURT_HD GPURT_INLINE int sample_count(const RenderSettings& settings) {
 /// unclamped (SPEC §8.1) — sample 0, plus sample 1, plus … in that order, divided by the
 /// count (one sample: itself). Every backend makes these operations in this order (nvcc
 /// contracts multiply-adds inside the trace into FMAs, g++ does not): the CPU calls
-/// this; the GPU, to keep its kernels at the one-sample register count, runs one launch per
-/// sample and adds each sample into a frame-sized sum in the same order, dividing after the
-/// last (cuda/render.cuh). Rays traced are added to `counts`.
+/// this; the GPU, to keep its kernels at the one-sample register count, adds each sample into
+/// the frame's float buffer in the same order instead of a register, dividing after the last
+/// (cuda/render.cuh). Rays traced are added to `counts`.
 template <int Capacity = k_max_depth + 1>
 GPURT_HD GPURT_INLINE Vec3 render_pixel(const SceneView& scene, const Camera& cam, const RenderSettings& settings,
                                         int i, int j, RayCounts& counts) {

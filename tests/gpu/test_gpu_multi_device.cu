@@ -98,7 +98,7 @@ TEST(GpuMultiDevice, TiledFrameOnListedDevicesEqualsTheWholeFrame) {
 
 TEST(GpuMultiDevice, SeveralSamplesOnTilesEqualTheWholeFrame) {
     GPURT_REQUIRE_GPU();
-    // Tiles that share a device's frame and scratch buffers, one launch per sample over each
+    // Tiles that share a device's frame buffer, one launch for all samples over each
     // rectangle, the mean resolved per rectangle: the whole-frame film, value for value.
     for (int samples : {4, 9}) {
         Scene s = small_scene("many.txt", 301, 173, true);

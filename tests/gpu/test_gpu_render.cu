@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -341,6 +342,21 @@ TEST(GpuRender, FloatFilmAndSamplesMatchTheCpu) {
             const ImageDiff diff = compare(to_image(cpu), to_image(gpu));
             report("film-s" + std::to_string(samples) + (jitter ? "-jitter" : ""), diff, rc.counts, gc, 0.0f);
             EXPECT_GE(diff.fraction_within1(), 0.999) << samples << " samples, jitter " << jitter;
+            // One launch for all samples (the default) or a launch per 1 or 4 of them: each
+            // thread adds its pixel's samples into the frame in sample order, so the film is the
+            // same value for value, and so are the ray counts.
+            for (int per_launch : {1, 4}) {
+                if (per_launch >= samples) continue;
+                cuda::KernelOptions k;
+                k.samples_per_launch = per_launch;
+                Film split;
+                RayCounts sc{};
+                renderer.render(d.view(), s.camera, rs, split, sc, k);
+                ASSERT_EQ(split.rgb.size(), gpu.rgb.size());
+                EXPECT_EQ(std::memcmp(split.rgb.data(), gpu.rgb.data(), gpu.rgb.size() * sizeof(float)), 0)
+                    << samples << " samples, " << per_launch << " a launch: not the same bits";
+                EXPECT_EQ(sc.total(), gc.total()) << samples << " samples, " << per_launch << " a launch";
+            }
             // The fused 8-bit path is the film's conversion, on the device.
             Image bytes;
             RayCounts bc{};

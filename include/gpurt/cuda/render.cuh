@@ -3,7 +3,7 @@
 /// The CUDA renderer: one thread per pixel runs the core's render_pixel (pixel.hpp) with its
 /// pending-ray stack in registers/local memory, sized depth + 1 by a template parameter; no
 /// per-pixel ray-tree storage in global memory (the thesis's §5.5 layout is not used).
-/// Rays are counted per thread, summed per warp (__reduce_add_sync) and per block (shared
+/// Rays are counted per thread, summed per warp (shuffles, 64-bit) and per block (shared
 /// memory), then added to four global counters with one atomic each per block.
 /// Header-only and ODR-safe: the kernels are templates, host functions are inline.
 /// Needs nvcc (it launches kernels); include from a .cu file.
@@ -65,26 +65,38 @@ struct KernelOptions {
     /// Take the BVH kernel built for BVHs larger than the L2 (6 blocks an SM) whatever the
     /// BVH's size: for tests and measurements (min_blocks 0 only).
     bool large_bvh_kernel = false;
+    /// Samples a launch traces: 0 (the default) all of a frame's in one launch, each thread
+    /// its pixel's in order; k > 0 at most k a launch, the launches in sample order (the
+    /// image is the same bit for bit: for tests and measurements).
+    int samples_per_launch = 0;
 };
 
-/// Where a render launch puts its pixels: one sample's linear color per pixel, as floats,
-/// in a frame-sized buffer. POD: passed by value.
+/// Where a render launch puts its pixels: the linear color of each pixel, as floats, in a
+/// frame-sized buffer. POD: passed by value.
 ///
-/// The render kernels do nothing but trace and store: several samples a pixel take one
-/// launch each (adding the launch's buffer into the first with accumulate_kernel), and the
-/// division by the count and the output conversion to bytes are resolve_kernel's — so the
-/// kernels keep the registers of the one-sample thesis renderer, and the device makes the
-/// additions and the division of pixel.hpp's render_pixel in its order.
+/// A launch traces samples [sample, sample + samples) of every pixel, each thread its own
+/// pixel's in that order: sample 0 is stored, every later one added to what the buffer holds
+/// (pixel.hpp's render_pixel: `sum = sum + sample`). Several launches of consecutive ranges
+/// thus make the same sum as one; the division by the count and the output conversion to
+/// bytes are resolve_kernel's. So the render kernels keep the one-sample renderer's registers
+/// (the running sum lives in the frame, not in a register), and a warp traces all the samples
+/// of its 8 × 4 tile one after the other, the nodes they share still in its SM's cache.
 struct FrameOut {
     float* rgbf = nullptr;  ///< width·height·3 linear floats (row pitch `pitch` pixels)
     int pitch = 0;          ///< pixels per row (the frame's width)
-    int sample = 0;         ///< the sample this launch traces, 0 .. sample_count(settings) − 1
+    int sample = 0;         ///< the first sample this launch traces, 0 .. sample_count(settings) − 1
+    int samples = 1;        ///< how many it traces, ≥ 1, sample + samples ≤ sample_count(settings)
 };
 
 namespace detail {
 
-/// Sum of `v` over the 32 lanes of a warp; every lane must call it (full mask).
-__device__ __forceinline__ unsigned warp_sum(unsigned v) { return __reduce_add_sync(0xFFFFFFFFu, v); }
+/// Sum of `v` over the 32 lanes of a warp, in 64 bits (a persistent warp's counts over all its
+/// tiles and samples can pass 2^32); every lane must call it (full mask).
+__device__ __forceinline__ unsigned long long warp_sum(unsigned long long v) {
+#pragma unroll
+    for (int d = 16; d > 0; d /= 2) v += __shfl_xor_sync(0xFFFFFFFFu, v, d);
+    return v;
+}
 
 /// The view a kernel traces: for UseBvh == false a copy whose bvh.node_count is the constant
 /// 0, so that (everything being inlined) the compiler drops the BVH traversal from the
@@ -96,34 +108,40 @@ __device__ __forceinline__ SceneView kernel_view(const SceneView& scene) {
     return v;
 }
 
-/// Renders sample out.sample of pixel (x, y) if it lies in the image (pixel.hpp's
-/// render_sample) and stores it in `out`.
-template <int Capacity, bool UseBvh, bool Shapes>
+/// Renders samples [out.sample, out.sample + out.samples) of pixel (x, y) if it lies in the
+/// image (pixel.hpp's render_sample), in order: sample 0 stored in `out`, each later one
+/// added to it (render_pixel's sum). `SampleLoop` false compiles sample 0 alone, stored (out
+/// must be sample 0 of 1): the loop and the addition cost the one-sample kernel 3 % of its
+/// speed (the dragon at 80 registers, docs/performance.md), so a frame of one sample a pixel
+/// takes a kernel without them.
+template <int Capacity, bool UseBvh, bool Shapes, bool SampleLoop>
 __device__ __forceinline__ void shade_pixel(const SceneView& scene_in, const Camera& cam,
                                             const RenderSettings& settings, const FrameOut& out, int x, int y,
                                             RayCounts& counts) {
     if (x >= cam.width || y >= cam.height) return;
     const SceneView scene = kernel_view<UseBvh, Shapes>(scene_in);
-    const Vec3 c = render_sample<Capacity>(scene, cam, settings, x, y, out.sample, counts);
-    float* p = out.rgbf + (static_cast<std::size_t>(y) * out.pitch + x) * 3;
-    p[0] = c.x;
-    p[1] = c.y;
-    p[2] = c.z;
-}
-
-/// Pixels [x0, x1) × [y0, y1) of a frame of row pitch `pitch`: sum += add (render_pixel's
-/// `sum = sum + sample`). One thread a pixel. A template (of nothing) so that a header can
-/// define it: every .cu file that includes this one gets the same, mergeable kernel.
-template <int Unused = 0>
-__global__ void accumulate_kernel(float* __restrict__ sum, const float* __restrict__ add, int pitch, int x0, int y0,
-                                  int x1, int y1) {
-    const int x = x0 + static_cast<int>(blockIdx.x * blockDim.x + threadIdx.x);
-    const int y = y0 + static_cast<int>(blockIdx.y);
-    if (x >= x1 || y >= y1) return;
-    const std::size_t at = (static_cast<std::size_t>(y) * pitch + x) * 3;
-    sum[at] = sum[at] + add[at];
-    sum[at + 1] = sum[at + 1] + add[at + 1];
-    sum[at + 2] = sum[at + 2] + add[at + 2];
+    if (!SampleLoop) {
+        const Vec3 c = render_sample<Capacity>(scene, cam, settings, x, y, 0, counts);
+        float* p = out.rgbf + (static_cast<std::size_t>(y) * out.pitch + x) * 3;
+        p[0] = c.x;
+        p[1] = c.y;
+        p[2] = c.z;
+        return;
+    }
+    const int end = out.sample + out.samples;
+    for (int s = out.sample; s < end; ++s) {
+        const Vec3 c = render_sample<Capacity>(scene, cam, settings, x, y, s, counts);
+        float* p = out.rgbf + (static_cast<std::size_t>(y) * out.pitch + x) * 3;
+        if (s == 0) {
+            p[0] = c.x;
+            p[1] = c.y;
+            p[2] = c.z;
+        } else {
+            p[0] = p[0] + c.x;
+            p[1] = p[1] + c.y;
+            p[2] = p[2] + c.z;
+        }
+    }
 }
 
 /// Pixels [x0, x1) × [y0, y1): the mean of `samples` (sum / samples, or the sum itself for
@@ -149,19 +167,16 @@ __global__ void resolve_kernel(const float* sum, int samples, int pitch, int x0,
     }
 }
 
-/// Adds the block's ray counts to d_counts[0..3]: warp sums (__reduce_add_sync), then the
+/// Adds the block's ray counts to d_counts[0..3]: warp sums (warp_sum), then the
 /// block's warps through shared memory, then one atomic per counter. `tid` is the thread's
 /// index in the block; every thread of the block must call it.
 __device__ __forceinline__ void add_block_counts(const RayCounts& counts, int tid, unsigned long long* d_counts) {
-    // A thread traces < 2^32 rays of each kind in any image gpurt accepts, as does a warp.
-    const unsigned v[k_counter_count] = {static_cast<unsigned>(counts.primary), static_cast<unsigned>(counts.shadow),
-                                         static_cast<unsigned>(counts.reflection),
-                                         static_cast<unsigned>(counts.refraction)};
+    const unsigned long long v[k_counter_count] = {counts.primary, counts.shadow, counts.reflection, counts.refraction};
     __shared__ unsigned long long s_counts[k_block_threads / 32][k_counter_count];
     const int warp = tid / 32, lane = tid % 32;
 #pragma unroll
     for (int k = 0; k < k_counter_count; ++k) {
-        const unsigned s = warp_sum(v[k]);
+        const unsigned long long s = warp_sum(v[k]);
         if (lane == 0) s_counts[warp][k] = s;
     }
     __syncthreads();
@@ -180,6 +195,7 @@ __device__ __forceinline__ void add_block_counts(const RayCounts& counts, int ti
 /// overflows). `MinBlocks` > 1 asks ptxas for that many resident blocks per SM. `UseBvh`:
 /// the scene has a BVH (scene.bvh.node_count > 0); false compiles brute force only. `Shapes`:
 /// the scene has format 1.3 shapes (scene.shape_count > 0); false compiles them out.
+/// This kernel (a measurement and test variant) always has the sample loop.
 template <int Capacity, int MinBlocks = 1, bool UseBvh = false, bool Shapes = false>
 __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     render_kernel(const SceneView scene, const Camera cam, const RenderSettings settings, const FrameOut out,
@@ -187,7 +203,8 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     const int x = static_cast<int>(blockIdx.x) * k_block_x + static_cast<int>(threadIdx.x);
     const int y = static_cast<int>(blockIdx.y) * k_block_y + static_cast<int>(threadIdx.y);
     RayCounts counts{0, 0, 0, 0};
-    shade_pixel<Capacity, UseBvh, Shapes>(scene, cam, settings, out, x, y, counts);  // no early return: all join the sums
+    shade_pixel<Capacity, UseBvh, Shapes, true>(scene, cam, settings, out, x, y,
+                                                counts);  // no early return: all join the sums
     add_block_counts(counts, static_cast<int>(threadIdx.y) * k_block_x + static_cast<int>(threadIdx.x), d_counts);
 }
 
@@ -196,8 +213,10 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
 /// k_block_threads; each warp takes the next 8 × 4 sub-tile (row-major) from
 /// d_counts[k_tile_counter] (0 at launch) until all are taken, lane i shading pixel
 /// (i % 8, i / 8) of it, stored at its own place in the frame-sized `out`. Load balance
-/// at warp granularity.
-template <int Capacity, int MinBlocks = 1, bool UseBvh = false, bool Shapes = false>
+/// at warp granularity. `SampleLoop`: any range of samples, each warp tracing all of its
+/// tile's one after the other; false: a launch of sample 0 alone (shade_pixel), as a frame of
+/// one sample a pixel has.
+template <int Capacity, int MinBlocks, bool UseBvh, bool Shapes, bool SampleLoop>
 __global__ void __launch_bounds__(k_block_threads, MinBlocks)
     render_kernel_persistent(const SceneView scene, const Camera cam, const RenderSettings settings, const int x0,
                              const int y0, const int x1, const int y1, const FrameOut out,
@@ -214,29 +233,32 @@ __global__ void __launch_bounds__(k_block_threads, MinBlocks)
         if (tile >= tiles) break;  // the whole warp leaves together
         const int x = x0 + static_cast<int>(tile % tiles_x) * k_tile_x + lane % k_tile_x;
         const int y = y0 + static_cast<int>(tile / tiles_x) * k_tile_y + lane / k_tile_x;
-        if (x < x1 && y < y1) shade_pixel<Capacity, UseBvh, Shapes>(scene, cam, settings, out, x, y, counts);
+        if (x < x1 && y < y1)
+            shade_pixel<Capacity, UseBvh, Shapes, SampleLoop>(scene, cam, settings, out, x, y, counts);
         __syncwarp();
     }
     add_block_counts(counts, tid, d_counts);
 }
 
 /// Launches render_kernel_persistent over [x0, x1) × [y0, y1): as many blocks as fit on the
-/// device at once (occupancy query), never more than the rectangle has sub-tiles for.
+/// device at once (occupancy query), never more than the rectangle has sub-tiles for; the
+/// one-sample kernel for sample 0 alone, else the kernel with the sample loop.
 template <int Capacity, int MinBlocks, bool UseBvh, bool Shapes = false>
 inline void launch_persistent(const SceneView& scene, const Camera& cam, const RenderSettings& settings, int x0, int y0,
                               int x1, int y1, const FrameOut& out, unsigned long long* d_counts, cudaStream_t stream) {
+    const auto kernel = out.sample == 0 && out.samples == 1
+                            ? render_kernel_persistent<Capacity, MinBlocks, UseBvh, Shapes, false>
+                            : render_kernel_persistent<Capacity, MinBlocks, UseBvh, Shapes, true>;
     int device = 0, sms = 0, per_sm = 0;
     GPURT_CUDA_CHECK(cudaGetDevice(&device));
     GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
-    GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
-        &per_sm, render_kernel_persistent<Capacity, MinBlocks, UseBvh, Shapes>, k_block_threads, 0));
+    GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, kernel, k_block_threads, 0));
     const long long tiles =
         static_cast<long long>((x1 - x0 + k_tile_x - 1) / k_tile_x) * ((y1 - y0 + k_tile_y - 1) / k_tile_y);
     const long long needed = (tiles + k_block_threads / 32 - 1) / (k_block_threads / 32);
     const long long full = static_cast<long long>(sms) * (per_sm > 0 ? per_sm : 1);
     const int grid = static_cast<int>(full < needed ? full : needed);
-    render_kernel_persistent<Capacity, MinBlocks, UseBvh, Shapes>
-        <<<grid, k_block_threads, 0, stream>>>(scene, cam, settings, x0, y0, x1, y1, out, d_counts);
+    kernel<<<grid, k_block_threads, 0, stream>>>(scene, cam, settings, x0, y0, x1, y1, out, d_counts);
     GPURT_CUDA_CHECK_LAUNCH("render_kernel_persistent<<<...>>>");
 }
 
@@ -354,7 +376,8 @@ struct AttributeReader {
     bool persistent;
     template <int C, int M, bool B, bool S = false>
     void operator()() const {
-        if (persistent) GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel_persistent<C, M, B, S>));
+        // The one-sample kernel's: a frame of several samples takes the loop's (SampleLoop).
+        if (persistent) GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel_persistent<C, M, B, S, false>));
         else GPURT_CUDA_CHECK(cudaFuncGetAttributes(attr, render_kernel<C, M, B, S>));
     }
 };
@@ -369,28 +392,23 @@ inline void check_launch(const RenderSettings& settings, const FrameOut& out) {
     if (sample_grid_side(settings.samples) == 0)
         GPURT_THROW(UsageError, "samples per pixel must be a square in 1..1024");
     if (out.rgbf == nullptr) GPURT_THROW(UsageError, "FrameOut: no buffer");
-    if (out.sample < 0 || out.sample >= sample_count(settings))
-        GPURT_THROW(UsageError, "FrameOut: sample out of range for the settings");
-}
-
-/// Launches accumulate_kernel (sum += add) over [x0, x1) × [y0, y1) on `stream`.
-inline void launch_accumulate(float* sum, const float* add, int pitch, int x0, int y0, int x1, int y1,
-                              cudaStream_t stream) {
-    const dim3 block(128), grid(static_cast<unsigned>((x1 - x0 + 127) / 128), static_cast<unsigned>(y1 - y0));
-    detail::accumulate_kernel<0><<<grid, block, 0, stream>>>(sum, add, pitch, x0, y0, x1, y1);
-    GPURT_CUDA_CHECK_LAUNCH("accumulate_kernel<<<...>>>");
+    if (out.sample < 0 || out.samples < 1 || out.samples > sample_count(settings) - out.sample)
+        GPURT_THROW(UsageError, "FrameOut: samples out of range for the settings");
 }
 
 /// Launches resolve_kernel over [x0, x1) × [y0, y1) on `stream` (exactly one of rgb8, rgbf).
-inline void launch_resolve(const float* sum, int samples, int pitch, int x0, int y0, int x1, int y1,
-                           std::uint8_t* rgb8, float* rgbf, const OutputTransform& transform, cudaStream_t stream) {
+inline void launch_resolve(const float* sum, int samples, int pitch, int x0, int y0, int x1, int y1, std::uint8_t* rgb8,
+                           float* rgbf, const OutputTransform& transform, cudaStream_t stream) {
     const dim3 block(128), grid(static_cast<unsigned>((x1 - x0 + 127) / 128), static_cast<unsigned>(y1 - y0));
     detail::resolve_kernel<0><<<grid, block, 0, stream>>>(sum, samples, pitch, x0, y0, x1, y1, rgb8, rgbf, transform);
     GPURT_CUDA_CHECK_LAUNCH("resolve_kernel<<<...>>>");
 }
 
-/// Launches the renderer for sample out.sample over all of `cam`'s pixels on `stream`
-/// (asynchronous), storing it in `out` (frame-sized, out.pitch = cam.width). `d_counts` holds k_device_counter_count
+/// Launches the renderer for samples [out.sample, out.sample + out.samples) over all of
+/// `cam`'s pixels on `stream` (asynchronous) into `out` (frame-sized, out.pitch = cam.width):
+/// sample 0 stored, later ones added, so for out.sample > 0 the buffer must hold the sum of
+/// the samples before it (FrameOut). opt.samples_per_launch is render_samples's (FrameRenderer),
+/// not this function's. `d_counts` holds k_device_counter_count
 /// counters: the kernel adds the rays of each kind to [0..3] and uses [4], which must be 0,
 /// to hand out tiles. `scene` must be a view of device arrays (DeviceScene::view()). Throws
 /// CudaError if the launch is refused, UsageError for bad settings (check_launch), size or
@@ -409,7 +427,7 @@ inline void launch_render(const SceneView& scene, const Camera& cam, const Rende
 /// card older than the build's architecture); no launch.
 inline cudaError_t probe_render_kernel() {
     cudaFuncAttributes attr{};
-    return cudaFuncGetAttributes(&attr, detail::render_kernel_persistent<1>);
+    return cudaFuncGetAttributes(&attr, detail::render_kernel_persistent<1, 1, false, false, false>);
 }
 
 /// Resource use (registers, local bytes per thread) of the kernel that `depth`, the scene's
@@ -425,29 +443,28 @@ inline cudaFuncAttributes render_kernel_attributes(int depth, const BvhView& bvh
 
 /// Times of one frame, from CUDA events.
 struct FrameTiming {
-    float kernel_ms = 0.0f;  ///< counter reset, the render kernels (one a sample), accumulate and resolve
+    float kernel_ms = 0.0f;  ///< counter reset, the render kernel(s) and resolve
     float total_ms = 0.0f;   ///< the same + copy of the frame and counters back to the host (thesis §6.2)
 };
 
 /// Renders every sample of `settings` over pixels [x0, x1) × [y0, y1) of `cam`'s frame into
-/// the frame-sized float buffer `d_sum` (sample 0 there, each further one into `d_scratch` and
-/// added), in sample order; the mean is resolve_kernel's. `d_scratch` may be null for one
-/// sample. d_counts[0..3] gain the rays; [k_tile_counter] must be 0 and is reset before
+/// the frame-sized float buffer `d_sum` (their sum, in sample order; the mean is
+/// resolve_kernel's): one launch for all of them, or launches of at most `per_launch` (> 0)
+/// samples each. d_counts[0..3] gain the rays; [k_tile_counter] must be 0 and is reset before
 /// every further launch.
 template <class LaunchOne>
-inline void render_samples(const RenderSettings& settings, int pitch, int x0, int y0, int x1, int y1, float* d_sum,
-                           float* d_scratch, unsigned long long* d_counts, cudaStream_t stream,
-                           LaunchOne&& launch_one) {
+inline void render_samples(const RenderSettings& settings, int pitch, float* d_sum, unsigned long long* d_counts,
+                           cudaStream_t stream, int per_launch, LaunchOne&& launch_one) {
     const int n = sample_count(settings);
-    if (n > 1 && !d_scratch) GPURT_THROW(UsageError, "render_samples: several samples need a scratch buffer");
-    for (int s = 0; s < n; ++s) {
+    const int step = per_launch > 0 && per_launch < n ? per_launch : n;
+    for (int s = 0; s < n; s += step) {
         if (s > 0) GPURT_CUDA_CHECK(cudaMemsetAsync(d_counts + k_tile_counter, 0, sizeof(unsigned long long), stream));
         FrameOut out;
-        out.rgbf = s == 0 ? d_sum : d_scratch;
+        out.rgbf = d_sum;
         out.pitch = pitch;
         out.sample = s;
+        out.samples = n - s < step ? n - s : step;
         launch_one(out);
-        if (s > 0) launch_accumulate(d_sum, d_scratch, pitch, x0, y0, x1, y1, stream);
     }
 }
 
@@ -481,7 +498,7 @@ public:
     FrameTiming render(const SceneView& scene, const Camera& cam, const RenderSettings& settings, Image& out,
                        RayCounts& counts, const OutputTransform& transform = {}, const KernelOptions& opt = {}) {
         const std::size_t values = static_cast<std::size_t>(cam.width) * cam.height * 3;
-        reserve(values, settings, values, true);
+        reserve(values, values, true);
         const FrameTiming t = run(scene, cam, settings, counts, opt, transform, true, values);
         out = Image(cam.width, cam.height);
         std::memcpy(out.rgb.data(), h_frame_, values);
@@ -492,7 +509,7 @@ public:
     FrameTiming render(const SceneView& scene, const Camera& cam, const RenderSettings& settings, Film& out,
                        RayCounts& counts, const KernelOptions& opt = {}) {
         const std::size_t values = static_cast<std::size_t>(cam.width) * cam.height * 3;
-        reserve(values, settings, values * sizeof(float), false);
+        reserve(values, values * sizeof(float), false);
         const FrameTiming t = run(scene, cam, settings, counts, opt, {}, false, values * sizeof(float));
         out = Film(cam.width, cam.height);
         std::memcpy(out.rgb.data(), h_frame_, values * sizeof(float));
@@ -500,9 +517,7 @@ public:
     }
 
     /// Device bytes this renderer holds (frame buffers and counters), scene not included.
-    std::size_t device_bytes() const {
-        return d_sum_.bytes() + d_scratch_.bytes() + d_bytes_.bytes() + d_counts_.bytes();
-    }
+    std::size_t device_bytes() const { return d_sum_.bytes() + d_bytes_.bytes() + d_counts_.bytes(); }
 
 private:
     FrameTiming run(const SceneView& scene, const Camera& cam, const RenderSettings& settings, RayCounts& counts,
@@ -511,10 +526,9 @@ private:
         const int n = sample_count(settings);
         GPURT_CUDA_CHECK(cudaEventRecord(start_, stream_));
         GPURT_CUDA_CHECK(cudaMemsetAsync(d_counts_.data(), 0, d_counts_.bytes(), stream_));
-        render_samples(settings, cam.width, 0, 0, cam.width, cam.height, d_sum_.data(), d_scratch_.data(),
-                       d_counts_.data(), stream_, [&](const FrameOut& out) {
-                           launch_render(scene, cam, settings, out, d_counts_.data(), stream_, opt);
-                       });
+        render_samples(
+            settings, cam.width, d_sum_.data(), d_counts_.data(), stream_, opt.samples_per_launch,
+            [&](const FrameOut& out) { launch_render(scene, cam, settings, out, d_counts_.data(), stream_, opt); });
         // Bytes, or the mean of several samples: one pass over the frame. One sample into a
         // float film needs none: the render kernel wrote the film itself.
         if (bytes || n > 1)
@@ -538,11 +552,9 @@ private:
         return t;
     }
 
-    /// Device buffers for `values` floats (and bytes, a scratch frame for several samples),
-    /// pinned staging of `staging` bytes.
-    void reserve(std::size_t values, const RenderSettings& settings, std::size_t staging, bool bytes) {
+    /// Device buffers for `values` floats (and bytes), pinned staging of `staging` bytes.
+    void reserve(std::size_t values, std::size_t staging, bool bytes) {
         if (d_sum_.size() < values) d_sum_.allocate(values);
-        if (sample_count(settings) > 1 && d_scratch_.size() < values) d_scratch_.allocate(values);
         if (bytes && d_bytes_.size() < values) d_bytes_.allocate(values);
         if (!h_counts_) {
             void* p = nullptr;
@@ -563,8 +575,7 @@ private:
 
     cudaStream_t stream_ = nullptr;
     cudaEvent_t start_ = nullptr, kernel_done_ = nullptr, copied_ = nullptr;
-    DeviceBuffer<float> d_sum_;          ///< sample 0, then the running sum; the film itself for one sample
-    DeviceBuffer<float> d_scratch_;      ///< each further sample, before it is added
+    DeviceBuffer<float> d_sum_;           ///< the sum of the samples; the film itself for one sample
     DeviceBuffer<std::uint8_t> d_bytes_;  ///< the resolved 8-bit frame
     DeviceBuffer<unsigned long long> d_counts_;
     std::uint8_t* h_frame_ = nullptr;

@@ -86,18 +86,15 @@ public:
     /// device) and copies them, compact, to host memory `rgb` (rect.values()); blocks until
     /// they are there. Call from one host thread at a time. Throws CudaError, a kernel fault
     /// included.
-    /// With several samples a pixel, `d_scratch` is a frame-sized float buffer on this device
-    /// (workers of one device share it and `d_frame`: their rectangles never overlap); else
-    /// null.
+    /// Workers of one device share `d_frame`: their rectangles never overlap.
     void render(const SceneView& scene, const Camera& cam, const RenderSettings& settings, const TileRect& rect,
-                float* d_frame, float* d_scratch, float* rgb) {
+                float* d_frame, float* rgb) {
         if (rect.values() > capacity_) GPURT_THROW(UsageError, "TileRenderer: tile larger than its staging");
         GPURT_CUDA_CHECK(cudaSetDevice(device_));
         GPURT_CUDA_CHECK(cudaMemsetAsync(d_counts_.data() + k_tile_counter, 0, sizeof(unsigned long long), stream_));
-        render_samples(settings, cam.width, rect.x0, rect.y0, rect.x1, rect.y1, d_frame, d_scratch, d_counts_.data(),
-                       stream_, [&](const FrameOut& out) {
-                           launch_render_rect(scene, cam, settings, rect, out, d_counts_.data(), stream_);
-                       });
+        render_samples(settings, cam.width, d_frame, d_counts_.data(), stream_, 0, [&](const FrameOut& out) {
+            launch_render_rect(scene, cam, settings, rect, out, d_counts_.data(), stream_);
+        });
         const int n = sample_count(settings);
         if (n > 1)  // the mean, in place
             launch_resolve(d_frame, n, cam.width, rect.x0, rect.y0, rect.x1, rect.y1, nullptr, d_frame, {}, stream_);
@@ -157,7 +154,6 @@ public:
                     bvh_build_ms_ = std::max(bvh_build_ms_, static_cast<double>(bt.total_ms));
                 }
                 dev->frame.allocate(frame_values);
-                if (sample_count(settings) > 1) dev->scratch.allocate(frame_values);
                 distinct_.push_back(std::move(dev));
             }
             for (int w = 0; w < workers_per_entry; ++w) {
@@ -185,7 +181,7 @@ public:
     void render(int w, const TileRect& rect, float* rgb) {
         Worker& wk = workers_[static_cast<std::size_t>(w)];
         PerDevice& dev = *distinct_[wk.slot];
-        wk.renderer->render(dev.scene.view(), cam_, settings_, rect, dev.frame.data(), dev.scratch.data(), rgb);
+        wk.renderer->render(dev.scene.view(), cam_, settings_, rect, dev.frame.data(), rgb);
     }
     /// Rays traced by all workers; call after they have finished.
     RayCounts counts() const {
@@ -199,7 +195,6 @@ private:
         int device = 0;
         DeviceScene scene;
         DeviceBuffer<float> frame;
-        DeviceBuffer<float> scratch;  ///< several samples a pixel only
     };
     struct Worker {
         std::size_t slot;
