@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -370,6 +372,64 @@ TEST(ObjParallel, ErrorsStillNameTheirLine) {
         EXPECT_NE(std::string(e.what()).find("bad.obj:2004"), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
     }
+}
+
+// Smooth shading's records are made on every core (place_obj_mesh): a grid of 2 × 150 × 150
+// triangles (several bands of the parallel loop) without vn gets one record per triangle, in
+// triangle order (triangle i's index i + 1), each corner's normal the normalized sum of its
+// faces' cross products, summed here in double in face order as the one-thread code does.
+TEST(ObjParallel, SmoothRecordsOnEveryCoreAreTheOneThreadRecords) {
+    TempFolder dir;
+    const int n = 150;
+    std::string text;
+    std::vector<Vec3> v;
+    for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+            const float x = i * 0.1f, y = j * 0.1f, z = std::sin(x) * std::cos(y);
+            v.emplace_back(x, y, z);
+            text += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+        }
+    std::vector<std::array<int, 3>> faces;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+            faces.push_back({a, b, d});
+            faces.push_back({a, d, c});
+        }
+    for (const auto& f : faces)
+        text +=
+            "f " + std::to_string(f[0] + 1) + " " + std::to_string(f[1] + 1) + " " + std::to_string(f[2] + 1) + "\n";
+    dir.file("grid.obj", text);
+    ObjLoadOptions opt;
+    opt.smooth = true;
+    std::vector<TriangleShading> shading;  // to go after 3 records of the scene's (shading_base)
+    const std::vector<Triangle> tris = load_obj(dir.path + "/grid.obj", opt, &shading, 3);
+    ASSERT_EQ(tris.size(), faces.size());
+    ASSERT_EQ(shading.size(), faces.size());
+    // Vertex positions as read (the file's decimal text), to sum the cross products from.
+    std::vector<double> sums(3 * v.size(), 0.0);
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+        const Vec3 c = glm::cross(tris[t].b - tris[t].a, tris[t].c - tris[t].a);
+        for (int k = 0; k < 3; ++k)
+            for (int a = 0; a < 3; ++a) sums[3 * static_cast<std::size_t>(faces[t][k]) + a] += c[a];
+    }
+    std::size_t wrong = 0;
+    for (std::size_t t = 0; t < tris.size(); ++t) {
+        if (tris[t].shading != 3 + t + 1) {
+            ++wrong;
+            continue;
+        }
+        const TriangleShading& s = shading[t];
+        const Vec3* got[3] = {&s.na, &s.nb, &s.nc};
+        for (int k = 0; k < 3; ++k) {
+            const double* p = &sums[3 * static_cast<std::size_t>(faces[t][k])];
+            const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+            const Vec3 want(static_cast<float>(p[0] / len), static_cast<float>(p[1] / len),
+                            static_cast<float>(p[2] / len));
+            wrong += !(*got[k] == want) || !(s.flags & k_shade_normals);
+        }
+    }
+    EXPECT_EQ(wrong, 0u);
 }
 
 TEST(ObjParallel, EveryMeshOfTheSharedFolderMatchesTinyobjloader) {

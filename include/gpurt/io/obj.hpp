@@ -10,6 +10,7 @@
 #include "gpurt/area_light.hpp"
 #include "gpurt/error.hpp"
 #include "gpurt/io/obj_parallel.hpp"
+#include "gpurt/io/parallel_for.hpp"
 #include "gpurt/io/read_file.hpp"
 #include "gpurt/material.hpp"
 #include "gpurt/triangle.hpp"
@@ -786,8 +787,8 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
             }
         }
     }
-    for (std::size_t i = 0; i < out.size(); ++i) {
-        if ((i & 0xFFFFF) == 0xFFFFF) opt.control.check();
+    // Triangle i's record: its corner normals (smooth) and texture coordinates.
+    const auto record = [&](std::size_t i) {
         const ObjMesh::Face& f = *kept[i];
         TriangleShading s{};
         s.texture = k_no_texture;
@@ -824,6 +825,27 @@ inline std::vector<Triangle> place_obj_mesh(const ObjMesh& mesh, const ObjLoadOp
             s.flags |= k_shade_uv;
             s.texture = texture;
         }
+        return s;
+    };
+    if (opt.smooth) {
+        // Every triangle gets a record (k_shade_normals), in triangle order: the records are
+        // made on every core (io/parallel_for.hpp; the first error in triangle order is the
+        // one reported), each at its own place, the same as one thread makes them.
+        opt.control.check();
+        const std::size_t first = shading->size();
+        shading->resize(first + out.size());
+        detail::parallel_for(out.size(), std::size_t(1) << 14, [&](std::size_t, std::size_t begin, std::size_t end) {
+            for (std::size_t i = begin; i < end; ++i) {
+                (*shading)[first + i] = record(i);
+                out[i].shading = static_cast<std::uint32_t>(shading_base + first + i + 1);
+            }
+        });
+        opt.control.check();
+        return out;
+    }
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        if ((i & 0xFFFFF) == 0xFFFFF) opt.control.check();
+        const TriangleShading s = record(i);
         if (s.flags == 0) continue;
         shading->push_back(s);
         out[i].shading = static_cast<std::uint32_t>(shading_base + shading->size());
