@@ -331,6 +331,19 @@ Image lcg_image(int w, int h, std::uint32_t seed, bool smooth) {
             }
     return img;
 }
+/// Decodes `png` with stb_image (an independent decoder) and expects exactly `img` back;
+/// `what` names the case in a failure.
+void expect_decodes_to(const std::string& png, const Image& img, const std::string& what) {
+    int w = 0, h = 0, n = 0;
+    stbi_uc* px = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(png.data()), static_cast<int>(png.size()), &w,
+                                        &h, &n, 3);
+    ASSERT_NE(px, nullptr) << what;
+    EXPECT_EQ(w, img.width) << what;
+    EXPECT_EQ(h, img.height) << what;
+    EXPECT_EQ(n, 3) << what;
+    if (w == img.width && h == img.height) EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0) << what;
+    stbi_image_free(px);
+}
 }  // namespace
 
 // gpurt's PNG encoder (io/png.hpp) read back by stb_image, for shapes that exercise the row
@@ -343,16 +356,8 @@ TEST(ImageWrite, PngRoundTripsExactlyThroughAnIndependentDecoder) {
             const std::string png = encode_png(img);
             const PngChunks chunks = png_chunks(png);
             EXPECT_EQ(chunks.types, (std::vector<std::string>{"IHDR", "IDAT", "IEND"}));
-            int w = 0, h = 0, n = 0;
-            stbi_uc* px = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(png.data()),
-                                                static_cast<int>(png.size()), &w, &h, &n, 3);
-            ASSERT_NE(px, nullptr) << wh[0] << "x" << wh[1];
-            EXPECT_EQ(w, img.width);
-            EXPECT_EQ(h, img.height);
-            EXPECT_EQ(n, 3);
-            EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0)
-                << wh[0] << "x" << wh[1] << " smooth " << smooth;
-            stbi_image_free(px);
+            expect_decodes_to(png, img, std::to_string(wh[0]) + "x" + std::to_string(wh[1]) + " smooth " +
+                                            (smooth ? "yes" : "no"));
         }
 }
 
@@ -417,14 +422,7 @@ TEST(ImageWrite, PngInBandsIsOneValidStreamOnAnyThreadCount) {
                 << wh[0] << "x" << wh[1];
             libdeflate_free_decompressor(d);
             EXPECT_EQ(got, row * static_cast<std::size_t>(img.height));
-            int w = 0, h = 0, n = 0;
-            stbi_uc* px = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(png.data()),
-                                                static_cast<int>(png.size()), &w, &h, &n, 3);
-            ASSERT_NE(px, nullptr) << wh[0] << "x" << wh[1];
-            EXPECT_EQ(w, img.width);
-            EXPECT_EQ(h, img.height);
-            EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0) << wh[0] << "x" << wh[1];
-            stbi_image_free(px);
+            expect_decodes_to(png, img, std::to_string(wh[0]) + "x" + std::to_string(wh[1]));
         }
 }
 
