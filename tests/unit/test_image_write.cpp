@@ -341,7 +341,9 @@ void expect_decodes_to(const std::string& png, const Image& img, const std::stri
     EXPECT_EQ(w, img.width) << what;
     EXPECT_EQ(h, img.height) << what;
     EXPECT_EQ(n, 3) << what;
-    if (w == img.width && h == img.height) EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0) << what;
+    if (w == img.width && h == img.height) {
+        EXPECT_EQ(std::memcmp(px, img.rgb.data(), img.rgb.size()), 0) << what;
+    }
     stbi_image_free(px);
 }
 }  // namespace

@@ -1,7 +1,8 @@
 #pragma once
 /// \file io/parallel_for.hpp
 /// A loop over [0, count) cut into bands, each band on its own thread (at most 16, one per
-/// hardware thread), for the readers' placement work (io/gltf.hpp). Host-only. The job must
+/// hardware thread), for the readers' placement work (io/gltf.hpp, io/obj.hpp) and the PNG
+/// encoder's bands (io/png.hpp). Host-only. The job must
 /// not call the cancel hook (ReadControl is asked from the calling thread only: ask it before
 /// and after). An exception thrown in a band is rethrown here once every band has stopped,
 /// that of the lowest band first, so the error the caller sees is the one the serial loop

@@ -22,18 +22,16 @@
 #include "gpurt/error.hpp"
 #include "gpurt/image.hpp"
 #include "gpurt/io/atomic_file.hpp"
+#include "gpurt/io/parallel_for.hpp"
 
 #include <libdeflate.h>
 #include <zlib.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <string>
-#include <exception>
-#include <thread>
 #include <vector>
 
 namespace gpurt {
@@ -172,33 +170,24 @@ inline std::string encode_png(const Image& img, int level = k_png_level, int thr
     const int band_rows = static_cast<int>(std::max<std::size_t>(1, k_png_band_bytes / (stride + 1)));
     const int bands = static_cast<int>((static_cast<long long>(img.height) + band_rows - 1) / band_rows);
     std::vector<std::vector<std::uint8_t>> z(static_cast<std::size_t>(bands));
-    std::atomic<int> next{0};
-    std::atomic<bool> failed{false};
-    const auto work = [&] {
-        for (int b; !failed && (b = next.fetch_add(1)) < bands;) {
-            const int y0 = b * band_rows, rows = std::min(band_rows, img.height - y0);
+    // Consecutive bands per thread (io/parallel_for.hpp: the lowest band's error is the one
+    // reported; one thread under an address-space limit).
+    const auto nb = static_cast<std::size_t>(bands);
+    const std::size_t parts =
+        threads > 0 ? std::min(static_cast<std::size_t>(threads), nb) : detail::parallel_bands(nb, 1);
+    detail::parallel_for_bands(nb, parts, [&](std::size_t, std::size_t begin, std::size_t end) {
+        for (std::size_t b = begin; b < end; ++b) {
+            const int y0 = static_cast<int>(b) * band_rows, rows = std::min(band_rows, img.height - y0);
+            bool ok = false;
             try {
                 detail::png_filter_rows(img.rgb.data(), stride, y0, rows, filtered.data());
                 const std::uint8_t* in = filtered.data() + (stride + 1) * static_cast<std::size_t>(y0);
-                if (!detail::png_deflate_band(in, (stride + 1) * static_cast<std::size_t>(rows), level, b == bands - 1,
-                                              z[static_cast<std::size_t>(b)]))
-                    failed = true;
-            } catch (const std::bad_alloc&) {  // reported once all threads are back
-                failed = true;
-            }
+                ok = detail::png_deflate_band(in, (stride + 1) * static_cast<std::size_t>(rows), level, b + 1 == nb,
+                                              z[b]);
+            } catch (const std::bad_alloc&) {}
+            if (!ok) GPURT_THROW(IoError, "PNG encoding failed: compression (out of memory?)");
         }
-    };
-    const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-    const int wanted = std::min(threads > 0 ? threads : static_cast<int>(std::min(hw, 16u)), bands);
-    std::vector<std::thread> workers;
-    try {
-        workers.reserve(static_cast<std::size_t>(wanted - 1));
-        for (int t = 1; t < wanted; ++t) workers.emplace_back(work);
-    } catch (const std::exception&) {  // no thread (or no memory for one) to be had: the others take its bands
-    }
-    work();
-    for (std::thread& t : workers) t.join();
-    if (failed) GPURT_THROW(IoError, "PNG encoding failed: compression (out of memory?)");
+    });
     std::size_t zsize = 2 + 4;  // zlib header, Adler-32
     for (const auto& band : z) zsize += band.size();
     std::vector<std::uint8_t> zlib;
