@@ -35,6 +35,9 @@ if(GPURT_HAS_CUDA)
   # issue 16: the BVH built on the GPU (PLOC) against the host's binned-SAH build
   add_executable(gpurt_gpu_build gpu_build.cu)
   target_link_libraries(gpurt_gpu_build PRIVATE gpurt::gpurt gpurt_warnings)
+  # issue 16, part 2: the compressed wide BVH against the binary tree, per ray kind
+  add_executable(gpurt_wide_rays wide_rays.cu)
+  target_link_libraries(gpurt_wide_rays PRIVATE gpurt::gpurt gpurt_warnings)
 endif()
 add_executable(gpurt_primitive_rays_cpu primitive_rays_cpu.cpp)
 target_link_libraries(gpurt_primitive_rays_cpu PRIVATE gpurt::gpurt gpurt_warnings)

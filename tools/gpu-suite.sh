@@ -28,7 +28,8 @@ build() {
     local bdir="$ROOT/build-gpu"
     cmake -S . -B "$bdir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CUDA_ARCHITECTURES=90 -DGPURT_ENABLE_CUDA=ON \
         -DGPURT_ENABLE_MPI=OFF >/dev/null  # the device machine has no mpirun; MPI is tested in CI
-    cmake --build "$bdir" -j2 --target gpurt_cli gpurt_gpu_tests gpurt_primitive_rays gpurt_gpu_build
+    cmake --build "$bdir" -j2 --target gpurt_cli gpurt_gpu_tests gpurt_primitive_rays gpurt_gpu_build gpurt_wide_rays \
+        gpurt_render_scene
     cmake --install "$bdir" --prefix "$bdir/install" >/dev/null
     cmake -S examples -B "$bdir/examples" -G Ninja -DCMAKE_PREFIX_PATH="$bdir/install" >/dev/null
     cmake --build "$bdir/examples"
@@ -38,8 +39,8 @@ build() {
     rm -rf "$STAGE"
     mkdir -p "$STAGE/bin" "$STAGE/lib"
     cp "$bdir/cli/gpurt" "$bdir/tests/gpu/gpurt_gpu_tests" "$bdir/examples/depth_image" "$STAGE/bin/"
-    # The benchmarks tools/gpu-batch.sh runs (issue 15's primitives, issue 16's GPU build).
-    cp "$bdir/bench/gpurt_primitive_rays" "$bdir/bench/gpurt_gpu_build" "$STAGE/bin/"
+    # The benchmarks tools/gpu-batch.sh runs (issue 15's primitives, issue 16's GPU build and wide nodes).
+    cp "$bdir/bench/gpurt_primitive_rays" "$bdir/bench/gpurt_gpu_build" "$bdir/bench/gpurt_wide_rays" "$STAGE/bin/"
     cp "$bdir/ptxas.txt" "$STAGE/"
     strip "$STAGE"/bin/*
     # Shared libraries beyond glibc/libstdc++/libgcc travel with the binaries.

@@ -74,62 +74,98 @@ struct HostTraversal {
     float (*transmittance)(const HostTraversal& self, const SceneView& scene, const Ray& ray);
 };
 
+/// Share of a warp's lanes (in percent) that must hold a postponed leaf before the lanes stop
+/// walking inner nodes and test their leaves together (traverse_bvh). On the H200 the
+/// mesh-rays workload of the dragon ran fastest at 40–50 % (bench/wide_rays.cu, 2026-12-25:
+/// 20 % 1.08 / 1.16 / 1.07, 50 % 1.12 / 1.23 / 1.09, 100 % 1.12 / 1.14 / 1.01 of the previous
+/// walk on primary / shadow / reflection rays; docs/performance.md).
+constexpr int k_bvh_postpone_percent = 50;
+
+/// True when the lanes should test their postponed leaves now. On the GPU: when at least
+/// `percent` of the warp's lanes still walking hold one (`has_leaf`); on the host, which walks
+/// one ray at a time, as soon as this ray holds one.
+GPURT_HD GPURT_INLINE bool bvh_test_leaves_now(bool has_leaf, int percent) {
+#if GPURT_DEVICE_CODE
+    const unsigned active = __activemask();
+    return __popc(__ballot_sync(active, has_leaf)) * 100 >= percent * __popc(active);
+#else
+    (void)percent;
+    return has_leaf;
+#endif
+}
+
+/// traverse_bvh's pop: the top entry into (node, count), or have = false on an empty stack.
+GPURT_HD GPURT_INLINE void bvh_pop(const std::uint64_t* stack, int& top, std::uint32_t& node, std::uint32_t& count,
+                                   bool& have) {
+    if (top == 0) {
+        have = false;
+        return;
+    }
+    const std::uint64_t e = stack[--top];
+    node = static_cast<std::uint32_t>(e);
+    count = static_cast<std::uint32_t>(e >> 32);
+}
+
 /// Walks `bvh` front to back (nearer child first) for `ray`. For every leaf the ray's box
 /// test reaches, calls `leaf(first, count, t_max)` where t_max is the current upper bound;
 /// the callback returns the new upper bound (smaller when it found a nearer hit) or a
 /// negative value to stop at once (any-hit queries). Boxes entered beyond the bound are
-/// skipped. Returns false only if the traversal stack overflowed (impossible for trees from
-/// cpu/bvh_builder.hpp, whose depth is at most k_bvh_max_depth).
-template <class LeafFn>
+/// skipped; each leaf is passed at most once (a one-primitive root's leaf, which it holds
+/// twice, twice). Returns false only if the traversal stack overflowed (impossible for trees
+/// from cpu/bvh_builder.hpp, whose depth is at most k_bvh_max_depth).
+///
+/// The walk is Aila and Laine's "while-while" with postponed leaves (HPG 2009): a lane that
+/// reaches a leaf keeps it aside and goes on through inner nodes until enough lanes of its
+/// warp hold one (bvh_test_leaves_now), then they test their leaves together, so that a warp
+/// spends fewer steps with most lanes idle. A second leaf met while one waits goes on the
+/// stack like a node. Stack entries are (count << 32) | index, count 0 an inner node.
+/// `PostponePercent` is there for the benchmark's sweep (bench/wide_rays.cu).
+template <int PostponePercent = k_bvh_postpone_percent, class LeafFn>
 GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, LeafFn&& leaf) {
     const RayInv inv = make_ray_inv(ray);
     float t_max = ray.t_max;
-    std::int32_t stack[k_bvh_max_depth];
+    std::uint64_t stack[k_bvh_max_depth];
     int top = 0;
-    std::int32_t node = 0;
+    std::uint32_t node = 0, node_count = 0;  // the reference in hand (count 0: an inner node)
+    bool have = true;                        // false: nothing left to walk
+    std::uint32_t leaf_first = 0, leaf_count = 0;  // the postponed leaf (count 0: none)
     for (;;) {
-        const BvhNode n = load_readonly(bvh.nodes + node);
-        float t0, t1;
-        bool hit0 = intersect_aabb(inv, n.lo0, n.hi0, ray.t_min, t_max, t0);
-        bool hit1 = intersect_aabb(inv, n.lo1, n.hi1, ray.t_min, t_max, t1);
-        // Leaves are intersected at once, the nearer first; inner children go on as nodes.
-        bool leaf0 = hit0 && n.count0 > 0;
-        bool leaf1 = hit1 && n.count1 > 0;
-        if (leaf0 && leaf1 && t1 < t0) {
-            t_max = leaf(static_cast<std::uint32_t>(n.index1), n.count1, t_max);
+        while (have && node_count == 0) {
+            const BvhNode n = load_readonly(bvh.nodes + node);
+            float t0, t1;
+            const bool hit0 = intersect_aabb(inv, n.lo0, n.hi0, ray.t_min, t_max, t0);
+            const bool hit1 = intersect_aabb(inv, n.lo1, n.hi1, ray.t_min, t_max, t1);
+            if (hit0 && hit1) {
+                const bool first0 = t0 <= t1;
+                if (top >= k_bvh_max_depth) return false;
+                stack[top++] = first0 ? (static_cast<std::uint64_t>(n.count1) << 32) | static_cast<std::uint32_t>(n.index1)
+                                      : (static_cast<std::uint64_t>(n.count0) << 32) | static_cast<std::uint32_t>(n.index0);
+                node = static_cast<std::uint32_t>(first0 ? n.index0 : n.index1);
+                node_count = first0 ? n.count0 : n.count1;
+            } else if (hit0 || hit1) {
+                node = static_cast<std::uint32_t>(hit0 ? n.index0 : n.index1);
+                node_count = hit0 ? n.count0 : n.count1;
+            } else {
+                bvh_pop(stack, top, node, node_count, have);
+            }
+            if (have && node_count != 0 && leaf_count == 0) {  // a leaf: postpone it and go on
+                leaf_first = node;
+                leaf_count = node_count;
+                bvh_pop(stack, top, node, node_count, have);
+            }
+            if (bvh_test_leaves_now(leaf_count != 0, PostponePercent)) break;
+        }
+        while (leaf_count != 0) {
+            t_max = leaf(leaf_first, leaf_count, t_max);
             if (t_max < 0.0f) return true;
-            leaf1 = hit1 = false;
-        }
-        if (leaf0) {
-            if (t0 <= t_max) {
-                t_max = leaf(static_cast<std::uint32_t>(n.index0), n.count0, t_max);
-                if (t_max < 0.0f) return true;
+            leaf_count = 0;
+            if (have && node_count != 0) {  // another leaf in hand: test it as well
+                leaf_first = node;
+                leaf_count = node_count;
+                bvh_pop(stack, top, node, node_count, have);
             }
-            hit0 = false;
         }
-        if (leaf1) {
-            if (t1 <= t_max) {
-                t_max = leaf(static_cast<std::uint32_t>(n.index1), n.count1, t_max);
-                if (t_max < 0.0f) return true;
-            }
-            hit1 = false;
-        }
-        // Entries recorded before t_max shrank may now lie beyond it.
-        hit0 = hit0 && t0 <= t_max;
-        hit1 = hit1 && t1 <= t_max;
-        if (hit0 && hit1) {
-            const bool first0 = t0 <= t1;
-            if (top >= k_bvh_max_depth) return false;
-            stack[top++] = first0 ? n.index1 : n.index0;
-            node = first0 ? n.index0 : n.index1;
-        } else if (hit0) {
-            node = n.index0;
-        } else if (hit1) {
-            node = n.index1;
-        } else {
-            if (top == 0) return true;
-            node = stack[--top];
-        }
+        if (!have) return true;
     }
 }
 

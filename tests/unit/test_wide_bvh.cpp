@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -151,7 +152,10 @@ Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, 
         // few roundings nearer: next to a shared edge two triangles meet the ray at t a unit in
         // the last place apart, and which of them the walk meets first decides (the slab test
         // and the triangle test round differently); the binary walk is no more exact there.
-        if (hb.found() != hw.found() || std::fabs(hb.t - hw.t) > 1e-5f * hb.t) {
+        // The triangle test's t is exact to roundings of the coordinates, not of t: for a ray
+        // that starts a hair off a surface (2.5e-5 away in keys.obj's nine coplanar copies)
+        // two copies' t differ by more than 1e-5 of t, hence the term in the scene's size.
+        if (hb.found() != hw.found() || std::fabs(hb.t - hw.t) > 1e-5f * hb.t + 1e-6f * widest) {
             ++a.closest_differ;
             if (a.closest_differ <= 3)
                 ADD_FAILURE() << "ray " << i << ": binary prim " << hb.prim << " t " << hb.t << ", wide prim "
@@ -178,6 +182,20 @@ Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, 
         a.transmit_differ += std::fabs(tb - tw) > 1e-6f;
     }
     return a;
+}
+
+/// True when two triangles of `tris` have the same three corners (keys.obj's copies).
+bool has_coincident_triangles(const std::vector<Triangle>& tris) {
+    std::vector<std::array<float, 9>> keys;
+    for (const Triangle& t : tris) {
+        std::array<Vec3, 3> v{t.a, t.b, t.c};
+        std::sort(v.begin(), v.end(), [](const Vec3& p, const Vec3& q) {
+            return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z < q.z;
+        });
+        keys.push_back({v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z});
+    }
+    std::sort(keys.begin(), keys.end());
+    return std::adjacent_find(keys.begin(), keys.end()) != keys.end();
 }
 
 Aabb scene_box(const Bvh& bvh) {
@@ -271,7 +289,11 @@ TEST(WideBvh, WideClosestHitEqualsTheBinaryOneOnRandomRaysForEveryMeshAndIsa) {
             EXPECT_EQ(a.closest_differ, 0);
             EXPECT_EQ(a.occluded_differ, 0);
             EXPECT_EQ(a.not_own_hit, 0);
-            EXPECT_LE(a.near_ties * 1000, a.rays);
+            // Coincident copies tie on most rays that meet them; which copy's rounding wins
+            // depends on the order of the walk.
+            if (!has_coincident_triangles(s.triangles)) {
+                EXPECT_LE(a.near_ties * 1000, a.rays);
+            }
             EXPECT_EQ(a.transmit_differ, 0);
         }
     }
