@@ -11,9 +11,10 @@
 #           build's primitive and GPU-build benchmarks, run beside this build's)
 #           tools/gpu-batch.sh pack CPU_BUILD_DIR   (after gpu-suite.sh build and gpu-compare.sh pack:
 #           stages .carry/cpu and gzips the big binaries so that all fits the 64 MiB carry)
-#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S GBUILD_S]
-#           (COMPARE_S, CPU_S, PRIMS_S or GBUILD_S 0 or absent: that part left out; PRIMS_S runs
-#           .carry/gpu/bin/gpurt_primitive_rays, GBUILD_S .carry/gpu/bin/gpurt_gpu_build where staged)
+#   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S GBUILD_S WIDE_S]
+#           (COMPARE_S, CPU_S, PRIMS_S, GBUILD_S or WIDE_S 0 or absent: that part left out; PRIMS_S runs
+#           .carry/gpu/bin/gpurt_primitive_rays, GBUILD_S .carry/gpu/bin/gpurt_gpu_build, WIDE_S
+#           .carry/gpu/bin/gpurt_wide_rays where staged)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ "${1:-}" = stage-old ]; then  # an older build's primitive and GPU-build benchmarks, run beside this build's
@@ -180,6 +181,20 @@ gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bu
     done
 }
 [ "${7:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_gpu_build" ] && part gbuild "$7" gbuild
+wide() {  # issue 16, part 2: the binary walks and the wide tree per ray kind (bench/wide_rays.cu)
+    [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
+    export LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib"
+    "$ROOT/.carry/gpu/bin/gpurt_wide_rays" "$ROOT/scenes/meshes/stanford-bunny.obj" --runs 20
+    "$ROOT/.carry/gpu/bin/gpurt_wide_rays" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
+    # Nsight Compute on the dragon's reflection rays: the walk before (its 4th launch) and the
+    # library's kernel (the next launches).
+    ncu --clock-control none -k regex:'binary_kernel|closest_hit_kernel' --launch-skip 3 --launch-count 2 \
+        --section LaunchStats --section Occupancy --section WarpStateStats --section SchedulerStats \
+        --metrics smsp__inst_executed.sum,gpu__time_duration.sum \
+        "$ROOT/.carry/gpu/bin/gpurt_wide_rays" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 1 --quick --kind reflection 2>&1 |
+        grep -E "binary_kernel|closest_hit_kernel|Registers Per|Achieved Occupancy|Warp Cycles Per Issued|Issued Warp|Active Threads Per Warp|inst_executed.sum|gpu__time_duration"
+}
+[ "${8:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_wide_rays" ] && part wide "$8" wide
 echo "==== suite summary"; cat "$OUT/suite-summary.txt"
 echo "==== features"; tail -12 "$OUT/features.log"
 echo "==== e2e"; cat "$OUT/e2e.log"
@@ -187,4 +202,5 @@ echo "==== compare"; tail -12 "$OUT/compare.log"
 echo "==== cpu"; grep -v "^\s*$" "$OUT/cpu.log" 2>/dev/null | tail -40
 echo "==== prims"; grep -E "^==|ratio|ns/ray|Registers|Occupancy|Warp Cycles|thread_inst|inst_executed.sum|Issued" "$OUT/prims.log" 2>/dev/null
 echo "==== gpu build"; cat "$OUT/gbuild.log" 2>/dev/null
+echo "==== wide"; cat "$OUT/wide.log" 2>/dev/null
 echo "==== parts"; cat "$OUT/parts.txt"
