@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The GPU suite (issue 3): one script for both sides.
 #
-#   tools/gpu-suite.sh build            here (nvcc 13, GLM, gtest): Release build for sm_90 into
+#   [SKIP_PTXAS=1] tools/gpu-suite.sh build
+#                                       here (nvcc 13, GLM, gtest): Release build for sm_90 into
 #                                       build-gpu/, the embedding example against an installed
 #                                       gpurt, and the binaries staged into .carry/gpu/ (checked
 #                                       with ldd; non-system libraries are staged beside them)
@@ -33,9 +34,12 @@ build() {
     cmake --install "$bdir" --prefix "$bdir/install" >/dev/null
     cmake -S examples -B "$bdir/examples" -G Ninja -DCMAKE_PREFIX_PATH="$bdir/install" >/dev/null
     cmake --build "$bdir/examples"
-    # Resource use of the render kernels as ptxas reports it (docs/gpu.md).
-    nvcc -std=c++17 -O3 -arch=sm_90 -Iinclude -Icli --expt-relaxed-constexpr -diag-suppress=20012 \
-        -Xptxas -v -c cli/gpu_backend.cu -o "$bdir/ptxas-probe.o" 2>"$bdir/ptxas.txt"
+    # Resource use of the render kernels as ptxas reports it (docs/gpu.md); SKIP_PTXAS=1 keeps
+    # the last one (the probe compiles gpu_backend.cu once more: about 10 minutes on 2 cores).
+    if [ "${SKIP_PTXAS:-0}" != 1 ] || [ ! -f "$bdir/ptxas.txt" ]; then
+        nvcc -std=c++17 -O3 -arch=sm_90 -Iinclude -Icli --expt-relaxed-constexpr -diag-suppress=20012 \
+            -Xptxas -v -c cli/gpu_backend.cu -o "$bdir/ptxas-probe.o" 2>"$bdir/ptxas.txt"
+    fi
     rm -rf "$STAGE"
     mkdir -p "$STAGE/bin" "$STAGE/lib"
     cp "$bdir/cli/gpurt" "$bdir/tests/gpu/gpurt_gpu_tests" "$bdir/examples/depth_image" "$STAGE/bin/"

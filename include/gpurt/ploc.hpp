@@ -24,9 +24,12 @@
 
 namespace gpurt {
 
-/// Clusters searched on either side of each one; 16 is the paper's choice of quality
-/// against time.
-constexpr int k_ploc_radius = 16;
+/// Clusters searched on either side of each one. The paper's choice is 16; after the
+/// collapse into leaves of up to 8 (PlocOptions) radius 4 made trees of the same SAH cost on
+/// the bunny and the dragon (1.096 and 1.109 of the host's binned-SAH tree, against 1.113 and
+/// 1.110 at 16) that traced as fast, built in 0.68 of the time (docs/performance.md, "The GPU
+/// build's search radius").
+constexpr int k_ploc_radius = 4;
 
 /// a·b and a + b rounded on their own (never contracted into a fused multiply-add).
 GPURT_HD GPURT_INLINE float ploc_mul(float a, float b) {
