@@ -167,13 +167,15 @@ gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bu
         echo "== this build"
     fi
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
-    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --radius 8
+    if [ -x "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" ]; then  # old and new at the old default radius
+        echo "== old build, radius 16"; "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 --radius 16 | head -5
+        echo "== this build, radius 16"; "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 --radius 16 | head -5
+    fi
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --max-leaf 1
-    # The search radius and the collapse (issue 16: PLOC trees at >= 0.95 of the host tree's
-    # speed): the radius about 8.
+    # The search radius (issue 16: PLOC trees at >= 0.95 of the host tree's speed).
     local v m
     for m in "$ROOT/scenes/meshes/stanford-bunny.obj" "$ROOT/.carry/cmp/dragon_vrip.obj"; do
-        for v in "--radius 4" "--radius 6" "--radius 8" "--radius 12"; do
+        for v in "--radius 4" "--radius 8" "--radius 16"; do
             echo "== $(basename "$m") $v"
             # shellcheck disable=SC2086
             "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$m" --runs 10 $v | grep -E "GPU PLOC|SAH cost|^primary|^shadow|^reflection"

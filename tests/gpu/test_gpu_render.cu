@@ -247,7 +247,7 @@ TEST(GpuRender, EveryKernelVariantGivesTheSameImage) {
                                       "depth " + std::to_string(depth));
 
         // The BVH kernels: this BVH is small, so the default has no register cap; against it the
-        // kernel for BVHs beyond the L2 (6 blocks an SM) at every depth, both launch shapes,
+        // kernel for BVHs beyond the L2 (8 blocks an SM) at every depth, both launch shapes,
         // and at depth 4 the explicit caps 1, 6 and 8.
         Scene sb = s;
         build_scene_bvh(sb);

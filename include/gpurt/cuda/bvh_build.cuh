@@ -3,9 +3,7 @@
 /// The BVH built on the GPU (issue 16, part 1): PLOC (ploc.hpp) over the spheres and
 /// triangles of a scene already on the device. Boxes and Morton codes, CUB's radix sort, then
 /// rounds of nearest-neighbour search and merge (one CUB prefix sum a round) until one
-/// cluster is left, then the collapse into leaves (bottom-up in one launch: at each node the
-/// second child's thread to arrive goes on) and the node layout of bvh.hpp that the traversal
-/// reads, queued behind the rounds without the host waiting for them. The cluster
+/// cluster is left, then the node layout of bvh.hpp that the traversal reads. The cluster
 /// count lives on the device (PlocRoundState): the host queues the rounds without waiting
 /// for each one's count (it reads the counts back behind the GPU, only to shrink the next
 /// launches), and the last rounds, once few clusters are left, run in one kernel of one block
@@ -118,7 +116,7 @@ __global__ void ploc_flags_kernel(const PlocRoundState* st, std::uint32_t bound,
 }
 
 /// The end of a round: the next count and the nodes made, from the scan's total.
-__device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total) {
+__device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total, std::uint32_t* round_start) {
     const std::uint32_t next = static_cast<std::uint32_t>(total & 0xffffffffu);
     if (next >= s.count) {  // merged nothing: stop, the host reports it
         s.error = 1;
@@ -128,6 +126,7 @@ __device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total) {
     s.count = next;
     s.made += static_cast<std::uint32_t>(total >> 32);
     ++s.rounds;
+    round_start[s.rounds] = s.made;
 }
 
 /// The merge of a round that reads state `st` and leaves the next one in `next` (the other of
@@ -136,12 +135,12 @@ __device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total) {
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void ploc_merge_kernel(const PlocRoundState* st, PlocRoundState* next, const std::uint32_t* nearest,
                                   const std::uint64_t* scan, const std::uint64_t* total, const PlocClusters c,
-                                  const PlocNodes nodes, std::uint32_t leaf_count) {
+                                  const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start) {
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
     const PlocRoundState s = *st;
     if (i == 0) {
         PlocRoundState after = s;
-        if (s.count > 1) ploc_advance(after, *total);
+        if (s.count > 1) ploc_advance(after, *total, round_start);
         *next = after;
     }
     if (s.count <= 1 || i >= s.count) return;
@@ -158,7 +157,7 @@ constexpr int k_tail_block = 1024;
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_tail_block)
     ploc_tail_kernel(PlocRoundState* st, const PlocClusters c, int radius, std::uint32_t* nearest, std::uint64_t* scan,
-                     const PlocNodes nodes, std::uint32_t leaf_count) {
+                     const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start) {
     using BlockScan = cub::BlockScan<std::uint64_t, k_tail_block>;
     __shared__ typename BlockScan::TempStorage scan_temp;
     __shared__ PlocRoundState s;
@@ -190,74 +189,65 @@ __global__ void __launch_bounds__(k_tail_block)
             ploc_merge(i, nearest, scan, c.ids[from], c.boxes[from], c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes,
                        leaf_count, s.made);
         __syncthreads();
-        if (tid == 0) ploc_advance(s, total);
+        if (tid == 0) ploc_advance(s, total, round_start);
         __syncthreads();
     }
     if (tid == 0) *st = s;
 }
 
-/// True when the rounds ended with one cluster and every inner node made (`made` n − 1); the
-/// kernels after the rounds do nothing otherwise (the host then reports the error), so that no
-/// walk follows a parent that was never written.
-__device__ inline bool ploc_rounds_done(const PlocRoundState* st, std::uint32_t leaf_count) {
-    return st->error == 0 && st->count == 1 && st->made == leaf_count - 1;
+/// The collapse of the inner nodes one round made, [begin, end): their children are older.
+template <int = 0>  // a template, so that every .cu file may include this header
+__global__ void ploc_collapse_kernel(std::uint32_t begin, std::uint32_t end, std::uint32_t leaf_count,
+                                     const PlocNodes nodes, const Aabb* leaf_box, PlocSubtree* sub,
+                                     const PlocOptions opt) {
+    const std::uint32_t q = begin + blockIdx.x * blockDim.x + threadIdx.x;
+    if (q >= end) return;
+    auto subtree = [&](std::uint32_t id) {
+        return id < leaf_count ? ploc_leaf_subtree(leaf_box[id]) : sub[id - leaf_count];
+    };
+    sub[q] = ploc_collapse(nodes.box[q], subtree(nodes.left[q]), subtree(nodes.right[q]), opt, q == leaf_count - 2);
 }
 
-/// The collapse, bottom-up in one launch: a thread a leaf walks up; at each inner node the
-/// first child's thread to arrive stops and the second goes on, computing the node's
-/// PlocSubtree from both children's (so each node's is computed once, after its children's,
-/// in any order of arrival). The children's records are read past L1 (__ldcg: another SM may
-/// have written them), each write is fenced before the arrival that publishes it.
+/// The collapse of rounds [first, last) of `round_start` (device) in one block, round after
+/// round: for the last rounds, each of a few nodes.
 template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_collapse_up_kernel(const PlocRoundState* st, std::uint32_t leaf_count, const PlocNodes nodes,
-                                        const Aabb* leaf_box, PlocSubtree* sub, std::uint32_t* arrivals,
-                                        const PlocOptions opt) {
-    const std::uint32_t leaf = blockIdx.x * blockDim.x + threadIdx.x;
-    if (leaf >= leaf_count || !ploc_rounds_done(st, leaf_count)) return;
+__global__ void __launch_bounds__(k_tail_block)
+    ploc_collapse_tail_kernel(const std::uint32_t* round_start, std::uint32_t first, std::uint32_t last,
+                              std::uint32_t leaf_count, const PlocNodes nodes, const Aabb* leaf_box, PlocSubtree* sub,
+                              const PlocOptions opt) {
     auto subtree = [&](std::uint32_t id) {
-        if (id < leaf_count) return ploc_leaf_subtree(leaf_box[id]);
-        const std::uint32_t* w = reinterpret_cast<const std::uint32_t*>(sub + (id - leaf_count));
-        PlocSubtree t;
-        t.prims = __ldcg(w);
-        t.kept = __ldcg(w + 1);
-        t.cost = __uint_as_float(__ldcg(w + 2));
-        return t;
+        return id < leaf_count ? ploc_leaf_subtree(leaf_box[id]) : sub[id - leaf_count];
     };
-    static_assert(sizeof(PlocSubtree) == 12, "three words");
-    const std::uint32_t root = 2u * leaf_count - 2u;
-    std::uint32_t id = leaf;
-    while (id != root) {
-        const std::uint32_t q = __ldcg(nodes.parent + id) - leaf_count;
-        __threadfence();  // this thread's last record before the arrival that publishes it
-        if (atomicAdd(arrivals + q, 1u) == 0u) return;  // the sibling's thread will go on
-        __threadfence();
-        sub[q] = ploc_collapse(nodes.box[q], subtree(nodes.left[q]), subtree(nodes.right[q]), opt, q == leaf_count - 2);
-        id = leaf_count + q;
+    for (std::uint32_t r = first; r < last; ++r) {
+        const std::uint32_t b = round_start[r], e = round_start[r + 1];
+        for (std::uint32_t q = b + threadIdx.x; q < e; q += k_tail_block)
+            sub[q] =
+                ploc_collapse(nodes.box[q], subtree(nodes.left[q]), subtree(nodes.right[q]), opt, q == leaf_count - 2);
+        __syncthreads();
     }
 }
 
 template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_place_kernel(const PlocRoundState* st, std::uint32_t leaf_count, const PlocNodes nodes,
-                                  const PlocSubtree* sub, PlocPlace* place) {
+__global__ void ploc_place_kernel(std::uint32_t leaf_count, const PlocNodes nodes, const PlocSubtree* sub,
+                                  PlocPlace* place) {
     const std::uint32_t x = blockIdx.x * blockDim.x + threadIdx.x;
-    if (x >= 2 * leaf_count - 1 || !ploc_rounds_done(st, leaf_count)) return;
+    if (x >= 2 * leaf_count - 1) return;
     place[x] = ploc_place(x, leaf_count, nodes, sub);
 }
 
 template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_layout_kernel(const PlocRoundState* st, std::uint32_t leaf_count, const PlocNodes nodes,
-                                   const PlocSubtree* sub, const PlocPlace* place, const Aabb* leaf_box, BvhNode* out) {
+__global__ void ploc_layout_kernel(std::uint32_t leaf_count, const PlocNodes nodes, const PlocSubtree* sub,
+                                   const PlocPlace* place, const Aabb* leaf_box, BvhNode* out) {
     const std::uint32_t q = blockIdx.x * blockDim.x + threadIdx.x;
-    if (q >= leaf_count - 1 || !ploc_rounds_done(st, leaf_count) || !place[leaf_count + q].kept) return;
+    if (q >= leaf_count - 1 || !place[leaf_count + q].kept) return;
     out[place[leaf_count + q].index] = ploc_layout_node(q, leaf_count, nodes, sub, place, leaf_box);
 }
 
 template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_slots_kernel(const PlocRoundState* st, const SceneView scene, std::uint32_t leaf_count,
-                                  const std::uint32_t* sorted, const PlocPlace* place, std::uint32_t* prim_order,
-                                  LeafPrim* leaf_prims, int* depth) {
+__global__ void ploc_slots_kernel(const SceneView scene, std::uint32_t leaf_count, const std::uint32_t* sorted,
+                                  const PlocPlace* place, std::uint32_t* prim_order, LeafPrim* leaf_prims, int* depth) {
     const std::uint32_t s = blockIdx.x * blockDim.x + threadIdx.x;
-    if (s >= leaf_count || !ploc_rounds_done(st, leaf_count)) return;
+    if (s >= leaf_count) return;
     const PlocPlace p = place[s];
     prim_order[p.first] = sorted[s];
     leaf_prims[p.first] = sphere_triangle_leaf(scene, sorted[s]);
@@ -341,6 +331,7 @@ public:
         const detail::PlocClusters clusters{{boxes_a_.data(), boxes_b_.data()}, {ids_a_.data(), ids_b_.data()}};
         const detail::PlocRoundState start{n, 0u, 0u, 0u};
         GPURT_CUDA_CHECK(cudaMemcpyAsync(state_.data(), &start, sizeof start, cudaMemcpyHostToDevice));  // slot 0
+        GPURT_CUDA_CHECK(cudaMemsetAsync(round_start_d_.data(), 0, sizeof(std::uint32_t)));
         // Rounds across the GPU while many clusters are left: four launches each, queued without
         // waiting. Round q reads state slot q % 2 and writes the other. `bound` is the last count
         // the host has seen (the launches' size; the kernels read the true count): every
@@ -360,7 +351,8 @@ public:
             GPURT_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp_.data(), tb, flags_.data(), scan_.data(),
                                                            static_cast<int>(bound + 1)));
             detail::ploc_merge_kernel<><<<gb, detail::k_build_block>>>(st, next, nearest_.data(), scan_.data(),
-                                                                       scan_.data() + bound, clusters, nodes, n);
+                                                                       scan_.data() + bound, clusters, nodes, n,
+                                                                       round_start_d_.data());
             GPURT_CUDA_CHECK_LAUNCH("PLOC round");
             ++queued;
             if (queued % k_every == 0) {
@@ -384,37 +376,46 @@ public:
         detail::PlocRoundState* const last = state_.data() + (queued & 1);
         // The last rounds in one block.
         detail::ploc_tail_kernel<><<<1, detail::k_tail_block>>>(last, clusters, opt_.radius, nearest_.data(),
-                                                                scan_.data(), nodes, n);
+                                                                scan_.data(), nodes, n, round_start_d_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_tail_kernel");
-        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[3]));
-
-        // Queued behind the rounds without waiting for them (every kernel below checks on the
-        // device that the rounds ended well, and the host after the last): the collapse
-        // bottom-up in one launch; every id's place; the layout the traversal reads; the
-        // leaves at their slots, and the depth.
-        GPURT_CUDA_CHECK(cudaMemsetAsync(arrivals_.data(), 0, (n - 1) * sizeof(std::uint32_t)));
-        detail::ploc_collapse_up_kernel<><<<g, detail::k_build_block>>>(last, n, nodes, leaf_box_.data(), sub_.data(),
-                                                                        arrivals_.data(), opt_);
-        GPURT_CUDA_CHECK_LAUNCH("ploc_collapse_up_kernel");
-        detail::ploc_place_kernel<>
-            <<<detail::build_grid(2 * n - 1), detail::k_build_block>>>(last, n, nodes, sub_.data(), place_.data());
-        GPURT_CUDA_CHECK_LAUNCH("ploc_place_kernel");
-        detail::ploc_layout_kernel<><<<detail::build_grid(n - 1), detail::k_build_block>>>(
-            last, n, nodes, sub_.data(), place_.data(), leaf_box_.data(), out.nodes.data());
-        GPURT_CUDA_CHECK_LAUNCH("ploc_layout_kernel");
-        GPURT_CUDA_CHECK(cudaMemsetAsync(depth_.data(), 0, sizeof(int)));
-        detail::ploc_slots_kernel<><<<g, detail::k_build_block>>>(last, scene, n, sorted_.data(), place_.data(),
-                                                                  out.prim_order.data(), out.leaf_prims.data(),
-                                                                  depth_.data());
-        GPURT_CUDA_CHECK_LAUNCH("ploc_slots_kernel");
-        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
         detail::PlocRoundState end{};
         GPURT_CUDA_CHECK(cudaMemcpy(&end, last, sizeof end, cudaMemcpyDeviceToHost));
         if (end.error != 0 || end.count != 1 || end.made != n - 1)
             GPURT_THROW(Error, "PLOC round merged nothing (" + std::to_string(n) + " primitives, " +
                                    std::to_string(end.rounds) + " rounds)");
         const int rounds = static_cast<int>(end.rounds);
+        round_start_.resize(end.rounds + 1u);
+        GPURT_CUDA_CHECK(cudaMemcpy(round_start_.data(), round_start_d_.data(),
+                                    round_start_.size() * sizeof(std::uint32_t), cudaMemcpyDeviceToHost));
         const int tail_rounds = rounds - std::min(rounds, queued);  // the rounds after those the host queued
+        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[3]));
+
+        // The collapse, round by round (children first): a launch for each round of many nodes,
+        // then one block for all the rounds after; every id's place; the layout the traversal
+        // reads; the leaves at their slots, and the depth.
+        std::size_t r = 0;
+        for (; r + 1 < round_start_.size(); ++r) {
+            const std::uint32_t b = round_start_[r], e = round_start_[r + 1];
+            if (e - b < static_cast<std::uint32_t>(detail::k_tail_block)) break;
+            detail::ploc_collapse_kernel<><<<detail::build_grid(e - b), detail::k_build_block>>>(
+                b, e, n, nodes, leaf_box_.data(), sub_.data(), opt_);
+        }
+        if (r + 1 < round_start_.size())
+            detail::ploc_collapse_tail_kernel<><<<1, detail::k_tail_block>>>(
+                round_start_d_.data(), static_cast<std::uint32_t>(r),
+                static_cast<std::uint32_t>(round_start_.size() - 1), n, nodes, leaf_box_.data(), sub_.data(), opt_);
+        GPURT_CUDA_CHECK_LAUNCH("ploc_collapse_kernel");
+        detail::ploc_place_kernel<>
+            <<<detail::build_grid(2 * n - 1), detail::k_build_block>>>(n, nodes, sub_.data(), place_.data());
+        GPURT_CUDA_CHECK_LAUNCH("ploc_place_kernel");
+        detail::ploc_layout_kernel<><<<detail::build_grid(n - 1), detail::k_build_block>>>(
+            n, nodes, sub_.data(), place_.data(), leaf_box_.data(), out.nodes.data());
+        GPURT_CUDA_CHECK_LAUNCH("ploc_layout_kernel");
+        GPURT_CUDA_CHECK(cudaMemsetAsync(depth_.data(), 0, sizeof(int)));
+        detail::ploc_slots_kernel<><<<g, detail::k_build_block>>>(
+            scene, n, sorted_.data(), place_.data(), out.prim_order.data(), out.leaf_prims.data(), depth_.data());
+        GPURT_CUDA_CHECK_LAUNCH("ploc_slots_kernel");
+        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
         PlocSubtree root{};
         GPURT_CUDA_CHECK(cudaMemcpy(&root, sub_.data() + (n - 2), sizeof root, cudaMemcpyDeviceToHost));
         GPURT_CUDA_CHECK(cudaMemcpy(&out.depth, depth_.data(), sizeof(int), cudaMemcpyDeviceToHost));
@@ -471,9 +472,9 @@ private:
         sub_.allocate(n - 1);
         place_.allocate(2 * n - 1);
         depth_.allocate(1);
-        arrivals_.allocate(n - 1);
         state_.allocate(2);
         seen_.allocate(8);
+        round_start_d_.allocate(n);  // at most n − 1 rounds (each merges once or more), and the 0 before
         // CUB's scratch: the largest of the three calls' needs.
         std::size_t a = 0, b = 0, c = 0;
         GPURT_CUDA_CHECK(cub::DeviceReduce::Reduce(nullptr, a, boxes_b_.data(), centres_.data(), static_cast<int>(n),
@@ -505,6 +506,7 @@ private:
     std::uint32_t tail_clusters_ = k_default_tail_clusters;
     std::uint32_t capacity_ = 0;
     DeviceBuffer<detail::PlocRoundState> state_;
+    DeviceBuffer<std::uint32_t> round_start_d_;
     PinnedStates seen_;
     DeviceBuffer<Aabb> prim_box_, leaf_box_, boxes_a_, boxes_b_, centres_, node_box_;
     DeviceBuffer<std::uint32_t> code_, code_sorted_, index_, ids_a_, ids_b_, nearest_, left_, right_, parent_;
@@ -512,7 +514,7 @@ private:
     DeviceBuffer<std::uint32_t> sorted_;
     DeviceBuffer<PlocSubtree> sub_;
     DeviceBuffer<PlocPlace> place_;
-    DeviceBuffer<std::uint32_t> arrivals_;  ///< the collapse's arrivals, one an inner node
+    std::vector<std::uint32_t> round_start_;
     DeviceBuffer<int> depth_;
     DeviceBuffer<std::uint8_t> temp_;
 };

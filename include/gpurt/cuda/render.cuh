@@ -296,11 +296,12 @@ inline std::size_t bvh_bytes(const BvhView& bvh) {
 
 /// Whether the BVH kernel should trade registers for warps on the current device: true when
 /// the BVH (`bytes`, see bvh_bytes) is larger than the device's L2. Then rays wait on DRAM and
-/// more warps in flight hide it: the 72 MB dragon BVH on the H100 (50 MB L2) renders 13 %
-/// faster capped at 80 registers (6 blocks of 128 threads an SM, 37.5 % occupancy instead of
-/// 25 %). A BVH that stays in L2 needs the registers more: the small generated scenes lose 3–13 %
-/// under the cap, the 5.7 MB bunny 1 % (docs/gpu.md). The brute-force kernel never takes the
-/// cap: its long dependent chains need their registers (4–7 % slower capped).
+/// more warps in flight hide it: the 72 MB dragon BVH on the H100 (50 MB L2), with the walk of
+/// postponed leaves, renders in 2.21 ms capped at 64 registers (8 blocks of 128 threads an SM,
+/// 50 % occupancy), 2.47 ms at 80 (6 blocks) and 3.13 ms uncapped (153 registers; 2026-12-25,
+/// docs/performance.md). A BVH that stays in L2 needs the registers more: the small generated
+/// scenes lost 3–13 % under the cap, the 5.7 MB bunny 1 % (docs/gpu.md). The brute-force kernel
+/// never takes the cap: its long dependent chains need their registers (4–7 % slower capped).
 inline bool bvh_wants_occupancy(std::size_t bytes) {
     if (bytes == 0) return false;
     int device = 0, l2 = 0;
@@ -312,8 +313,10 @@ inline bool bvh_wants_occupancy(std::size_t bytes) {
 namespace detail {
 
 /// Resident blocks per SM of the BVH kernel for a BVH larger than the L2 (the default when
-/// bvh_wants_occupancy says so).
-constexpr int k_large_bvh_min_blocks = 6;
+/// bvh_wants_occupancy says so). 6 until 2026-12-25, when 8 gained 4 % more on the dragon and
+/// spilled more; with the walk of postponed leaves 8 is 11 % faster than 6 there (H100). No
+/// scene whose BVH only just exceeds the L2 has been measured, where the spills weigh most.
+constexpr int k_large_bvh_min_blocks = 8;
 
 /// `Default` is the MinBlocks used when opt.min_blocks is 0.
 template <bool UseBvh, int Default, class F>
