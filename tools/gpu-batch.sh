@@ -189,7 +189,7 @@ wide() {  # issue 16, part 2: the binary walks and the wide tree per ray kind (b
     "$ROOT/.carry/gpu/bin/gpurt_wide_rays" "$ROOT/scenes/meshes/stanford-bunny.obj" --runs 20
     "$ROOT/.carry/gpu/bin/gpurt_wide_rays" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
     # Nsight Compute on the dragon's reflection rays: the walk before (its 4th launch) and the
-    # library's kernel (the next launches).
+    # library's kernel (its first, a warm-up launch: the same work).
     ncu --clock-control none -k regex:'binary_kernel|closest_hit_kernel' --launch-skip 3 --launch-count 2 \
         --section LaunchStats --section Occupancy --section WarpStateStats --section SchedulerStats \
         --metrics smsp__inst_executed.sum,gpu__time_duration.sum \

@@ -74,11 +74,11 @@ struct HostTraversal {
     float (*transmittance)(const HostTraversal& self, const SceneView& scene, const Ray& ray);
 };
 
-/// Share of a warp's lanes (in percent) that must hold a postponed leaf before the lanes stop
-/// walking inner nodes and test their leaves together (traverse_bvh). On the H200 the
-/// mesh-rays workload of the dragon ran fastest at 40–50 % (bench/wide_rays.cu, 2026-12-25:
-/// 20 % 1.08 / 1.16 / 1.07, 50 % 1.12 / 1.23 / 1.09, 100 % 1.12 / 1.14 / 1.01 of the previous
-/// walk on primary / shadow / reflection rays; docs/performance.md).
+/// Share of the warp's lanes still walking (in percent) that must hold a postponed leaf before
+/// the lanes stop walking inner nodes and test their leaves together (traverse_bvh). On the
+/// H200 the mesh-rays workload of the dragon ran fastest at 40–50 % (bench/wide_rays.cu, run 36
+/// of docs/performance.md: 0 % 1.05 / 1.07 / 1.03, 30 % 1.16 / 1.19 / 1.13, 50 % 1.18 / 1.21 /
+/// 1.14, 100 % 1.12 / 1.10 / 1.02 of the previous walk on primary / shadow / reflection rays).
 constexpr int k_bvh_postpone_percent = 50;
 
 /// True when the lanes should test their postponed leaves now. On the GPU: when at least
@@ -110,15 +110,16 @@ GPURT_HD GPURT_INLINE void bvh_pop(const std::uint64_t* stack, int& top, std::ui
 /// test reaches, calls `leaf(first, count, t_max)` where t_max is the current upper bound;
 /// the callback returns the new upper bound (smaller when it found a nearer hit) or a
 /// negative value to stop at once (any-hit queries). Boxes entered beyond the bound are
-/// skipped; each leaf is passed at most once (a one-primitive root's leaf, which it holds
-/// twice, twice). Returns false only if the traversal stack overflowed (impossible for trees
-/// from cpu/bvh_builder.hpp, whose depth is at most k_bvh_max_depth).
+/// skipped; each leaf is passed at most once (also a one-primitive root's, which it holds
+/// twice). Returns false only if the traversal stack overflowed (impossible for trees from
+/// cpu/bvh_builder.hpp, whose depth is at most k_bvh_max_depth).
 ///
 /// The walk is Aila and Laine's "while-while" with postponed leaves (HPG 2009): a lane that
 /// reaches a leaf keeps it aside and goes on through inner nodes until enough lanes of its
 /// warp hold one (bvh_test_leaves_now), then they test their leaves together, so that a warp
-/// spends fewer steps with most lanes idle. A second leaf met while one waits goes on the
-/// stack like a node. Stack entries are (count << 32) | index, count 0 an inner node.
+/// spends fewer steps with most lanes idle. A second leaf reached while one waits ends that
+/// lane's inner walk, and both are tested; the farther child of a node, leaf or inner node,
+/// goes on the stack. Stack entries are (count << 32) | index, count 0 an inner node.
 /// `PostponePercent` is there for the benchmark's sweep (bench/wide_rays.cu).
 template <int PostponePercent = k_bvh_postpone_percent, class LeafFn>
 GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, LeafFn&& leaf) {
@@ -135,7 +136,9 @@ GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, Leaf
             float t0, t1;
             const bool hit0 = intersect_aabb(inv, n.lo0, n.hi0, ray.t_min, t_max, t0);
             const bool hit1 = intersect_aabb(inv, n.lo1, n.hi1, ray.t_min, t_max, t1);
-            if (hit0 && hit1) {
+            // A one-primitive root holds its leaf twice: walk it once (transmittance would
+            // count its crossings twice).
+            if (hit0 && hit1 && !(n.count0 != 0 && n.index0 == n.index1)) {
                 const bool first0 = t0 <= t1;
                 if (top >= k_bvh_max_depth) return false;
                 stack[top++] = first0 ? (static_cast<std::uint64_t>(n.count1) << 32) | static_cast<std::uint32_t>(n.index1)

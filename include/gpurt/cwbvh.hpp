@@ -139,8 +139,11 @@ GPURT_HD GPURT_INLINE float cwbvh_byte(std::uint32_t w, int j) {
 /// size rather than the distance, so the box test widens every box by `slack`, a bound on
 /// that rounding (the node's offsets and 256 grid steps, times 2⁻²¹: twice the worst case of
 /// the three roundings and the reciprocal's), which keeps the test conservative: no box that
-/// the ray meets is missed, as with intersect_aabb's factor. The clamps keep every product
-/// finite (no 0 · ∞), which matters only for scenes beyond 10³⁰ of a ray's reciprocals.
+/// the ray meets is missed, as with intersect_aabb's factor. It tests the exact grid box,
+/// which holds the child because cpu/cwbvh_builder.hpp's quantize_axis rounds its bytes
+/// outwards exactly (floor and ceil in double). The clamps keep every product finite (no
+/// 0 · ∞); they are not exact together where a direction component is about 0 (reciprocal
+/// 1e30) and a node is wider than about 2.5 · 10⁶: there such a ray may miss a box.
 struct CwbvhNodeRay {
     float scale[3];
     float offset[3];

@@ -3,6 +3,7 @@
 // filtered shadow through glass, a texel lookup at a corner, the checker's parity, Beer–Lambert
 // through a sphere, interpolated vertex normals.
 #include "gpurt/camera.hpp"
+#include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/pixel.hpp"
 #include "gpurt/scene.hpp"
 #include "gpurt/trace.hpp"
@@ -171,6 +172,36 @@ TEST(Features12, FilteredShadowThroughGlassSphere) {
     EXPECT_NEAR(transmittance(v, Ray{Vec3(0.25f, 0, 0), 0.0f, Vec3(0, 1, 0), 10.0f}), 0.25f, 1e-7);
     EXPECT_NEAR(transmittance(v, Ray{Vec3(0.25f, 5, 0), 0.0f, Vec3(0, 1, 0), 10.0f}), 0.5f, 1e-7);
     EXPECT_NEAR(transmittance(v, Ray{Vec3(0.25f, 0, 0), 0.0f, Vec3(0, 1, 0), 4.0f}), 1.0f, 1e-7);
+}
+
+// A BVH over one primitive: its root holds the one leaf twice (bvh.hpp), and each walk (the
+// binary one, the host's wide one) must still count the primitive's crossings once, as the
+// brute force does (they counted τ⁴ for the sphere and τ² for the triangle before 2026-12-25:
+// a glass sphere over a format 1.3 plane, whose BVH holds the sphere alone, cast that shadow).
+TEST(Features12, FilteredShadowThroughTheOnlyPrimitiveOfABvh) {
+    Scene sphere = penumbra_scene(0.5f);
+    Scene triangle;
+    Triangle t{};
+    t.a = Vec3(-1, 5, -1);
+    t.b = Vec3(1, 5, -1);
+    t.c = Vec3(0, 5, 1);
+    t.color = Vec3(1.0f);
+    triangle.triangles.push_back(t);
+    triangle.materials.push_back(Material{1.0f, 0.0f, 0.0f, 1.0f, 0.5f});
+    const Ray up{Vec3(0.25f, 0, 0), 0.0f, Vec3(0, 1, 0), 10.0f};
+    for (Scene* s : {&sphere, &triangle}) {
+        const float brute = transmittance(make_view(*s), up);
+        EXPECT_NEAR(brute, s == &sphere ? 0.25f : 0.5f, 1e-7);
+        for (const bool wide : {false, true}) {
+            BvhBuildOptions opt;
+            opt.host_wide = wide;
+            build_scene_bvh(*s, opt);
+            ASSERT_GT(s->bvh.nodes.size(), 0u);
+            EXPECT_FLOAT_EQ(transmittance(make_view(*s), up), brute) << (wide ? "wide walk" : "binary walk");
+            EXPECT_EQ(closest_hit(make_view(*s), up).prim, 0u);
+            EXPECT_TRUE(occluded(make_view(*s), up));
+        }
+    }
 }
 
 // SPEC §8.5 bilinear lookup with wrap on a 2 × 2 texture (row 0 at the top: A B / C D).

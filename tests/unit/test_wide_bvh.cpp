@@ -128,6 +128,18 @@ struct Agreement {
     int not_own_hit = 0;  ///< wide hits that the scalar test of their primitive does not give
 };
 
+/// True when two leaf records are triangles with the same three corners, in any order.
+bool same_corners(const LeafPrim& p, const LeafPrim& q) {
+    if (p.radius != 0.0f || q.radius != 0.0f) return false;
+    std::array<Vec3, 3> u{p.a, p.b, p.c}, v{q.a, q.b, q.c};
+    const auto less = [](const Vec3& x, const Vec3& y) {
+        return x.x != y.x ? x.x < y.x : x.y != y.y ? x.y < y.y : x.z < y.z;
+    };
+    std::sort(u.begin(), u.end(), less);
+    std::sort(v.begin(), v.end(), less);
+    return u == v;
+}
+
 Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, int count, std::uint32_t seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -161,7 +173,11 @@ Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, 
                 ADD_FAILURE() << "ray " << i << ": binary prim " << hb.prim << " t " << hb.t << ", wide prim "
                               << hw.prim << " t " << hw.t;
         } else if (hb.t != hw.t) {
-            ++a.near_ties;
+            // Two copies of one triangle (keys.obj's nine) tie on every ray that meets them, and
+            // which copy's rounding wins depends on the order of the walk: not counted.
+            const LeafPrim& pb = bin.bvh.leaf_prims[slot_of[hb.prim]];
+            const LeafPrim& pw = bin.bvh.leaf_prims[slot_of[hw.prim]];
+            if (!same_corners(pb, pw)) ++a.near_ties;
         }
         if (hw.found()) {  // the wide hit is that primitive's own scalar hit
             float t = -1.0f;
@@ -182,20 +198,6 @@ Agreement compare(const SceneView& bin, const SceneView& wide, const Aabb& box, 
         a.transmit_differ += std::fabs(tb - tw) > 1e-6f;
     }
     return a;
-}
-
-/// True when two triangles of `tris` have the same three corners (keys.obj's copies).
-bool has_coincident_triangles(const std::vector<Triangle>& tris) {
-    std::vector<std::array<float, 9>> keys;
-    for (const Triangle& t : tris) {
-        std::array<Vec3, 3> v{t.a, t.b, t.c};
-        std::sort(v.begin(), v.end(), [](const Vec3& p, const Vec3& q) {
-            return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z < q.z;
-        });
-        keys.push_back({v[0].x, v[0].y, v[0].z, v[1].x, v[1].y, v[1].z, v[2].x, v[2].y, v[2].z});
-    }
-    std::sort(keys.begin(), keys.end());
-    return std::adjacent_find(keys.begin(), keys.end()) != keys.end();
 }
 
 Aabb scene_box(const Bvh& bvh) {
@@ -289,11 +291,7 @@ TEST(WideBvh, WideClosestHitEqualsTheBinaryOneOnRandomRaysForEveryMeshAndIsa) {
             EXPECT_EQ(a.closest_differ, 0);
             EXPECT_EQ(a.occluded_differ, 0);
             EXPECT_EQ(a.not_own_hit, 0);
-            // Coincident copies tie on most rays that meet them; which copy's rounding wins
-            // depends on the order of the walk.
-            if (!has_coincident_triangles(s.triangles)) {
-                EXPECT_LE(a.near_ties * 1000, a.rays);
-            }
+            EXPECT_LE(a.near_ties * 1000, a.rays);
             EXPECT_EQ(a.transmit_differ, 0);
         }
     }

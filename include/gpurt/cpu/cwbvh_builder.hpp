@@ -55,7 +55,9 @@ inline Aabb leaf_prim_box(const LeafPrim& p, const Aabb& leaf_box) {
 }
 
 /// Quantizes axis k of `boxes` (m of them) within [lo, hi] to bytes; returns the exponent
-/// byte. Each decoded box holds its box (checked with cwbvh_decode itself).
+/// byte. The exact grid box (lo + q · 2^e, floor and ceil in double) holds each box, which
+/// traverse_cwbvh's multiply-add test relies on; so does the decoded float box (checked with
+/// cwbvh_decode itself).
 inline std::uint8_t quantize_axis(const Aabb* boxes, int m, int k, float lo, float hi, std::uint8_t* qlo,
                                   std::uint8_t* qhi) {
     const double ext = static_cast<double>(hi) - static_cast<double>(lo);
