@@ -138,7 +138,7 @@ GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, Leaf
             const bool hit1 = intersect_aabb(inv, n.lo1, n.hi1, ray.t_min, t_max, t1);
             // A one-primitive root holds its leaf twice: walk it once (transmittance would
             // count its crossings twice).
-            if (hit0 && hit1 && !(n.count0 != 0 && n.index0 == n.index1)) {
+            if (hit0 && hit1 && !(n.count0 != 0 && n.count1 != 0 && n.index0 == n.index1)) {
                 const bool first0 = t0 <= t1;
                 if (top >= k_bvh_max_depth) return false;
                 stack[top++] = first0 ? (static_cast<std::uint64_t>(n.count1) << 32) | static_cast<std::uint32_t>(n.index1)
