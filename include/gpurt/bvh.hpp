@@ -127,8 +127,8 @@ GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, Leaf
     float t_max = ray.t_max;
     std::uint64_t stack[k_bvh_max_depth];
     int top = 0;
-    std::uint32_t node = 0, node_count = 0;  // the reference in hand (count 0: an inner node)
-    bool have = true;                        // false: nothing left to walk
+    std::uint32_t node = 0, node_count = 0;        // the reference in hand (count 0: an inner node)
+    bool have = true;                              // false: nothing left to walk
     std::uint32_t leaf_first = 0, leaf_count = 0;  // the postponed leaf (count 0: none)
     for (;;) {
         while (have && node_count == 0) {
@@ -141,8 +141,9 @@ GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, Leaf
             if (hit0 && hit1 && !(n.count0 != 0 && n.count1 != 0 && n.index0 == n.index1)) {
                 const bool first0 = t0 <= t1;
                 if (top >= k_bvh_max_depth) return false;
-                stack[top++] = first0 ? (static_cast<std::uint64_t>(n.count1) << 32) | static_cast<std::uint32_t>(n.index1)
-                                      : (static_cast<std::uint64_t>(n.count0) << 32) | static_cast<std::uint32_t>(n.index0);
+                stack[top++] =
+                    first0 ? (static_cast<std::uint64_t>(n.count1) << 32) | static_cast<std::uint32_t>(n.index1)
+                           : (static_cast<std::uint64_t>(n.count0) << 32) | static_cast<std::uint32_t>(n.index0);
                 node = static_cast<std::uint32_t>(first0 ? n.index0 : n.index1);
                 node_count = first0 ? n.count0 : n.count1;
             } else if (hit0 || hit1) {
