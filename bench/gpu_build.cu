@@ -83,9 +83,7 @@ double trace_wide_ms(const CwbvhView& bvh, const std::vector<Ray>& rays, bool sh
         gpu_median_ms(runs, [&] { gpurt::cuda::launch_closest_hit_cwbvh(bvh, d_rays.data(), d_hits.data(), n); });
     std::vector<Hit> hits(rays.size());
     d_hits.download(hits.data(), hits.size());
-    for (std::size_t i = 0; i < hits.size(); ++i)
-        mismatch += hits[i].found() != ref_hits[i].found() ||
-                    (hits[i].found() && std::fabs(hits[i].t - ref_hits[i].t) > 1e-5f * ref_hits[i].t);
+    for (std::size_t i = 0; i < hits.size(); ++i) mismatch += hit_differs(hits[i], ref_hits[i]);
     return ms;
 }
 

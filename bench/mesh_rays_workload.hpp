@@ -13,6 +13,12 @@
 
 namespace gpurt::bench {
 
+/// Whether a traced answer differs from the reference one: hit or miss, or t beyond 1e-5 of
+/// the reference's (the benchmarks' `mismatch` columns).
+inline bool hit_differs(const Hit& h, const Hit& ref) {
+    return h.found() != ref.found() || (h.found() && std::fabs(h.t - ref.t) > 1e-5f * ref.t);
+}
+
 struct MeshRaysSetup {
     Aabb box;
     Vec3 eye;

@@ -41,6 +41,23 @@ using namespace gpurt::bench;
 
 namespace {
 
+/// One leaf primitive tested against `r` (the benchmark kernels' leaf callbacks): a hit lowers
+/// r.t_max and is kept in `best`, or, for occlusion (`Shadow`), sets `blocked` and returns -1
+/// to stop the walk; returns the bound.
+template <bool Shadow>
+__device__ float leaf_step(const gpurt::LeafPrim& p, Ray& r, const gpurt::WatertightRay& w, Hit& best, bool& blocked) {
+    float t;
+    if (gpurt::intersect_leaf_prim(p, r, w, t)) {
+        if (Shadow) {
+            blocked = true;
+            return -1.0f;
+        }
+        best = Hit{t, p.prim};
+        r.t_max = t;
+    }
+    return r.t_max;
+}
+
 /// The first traversal of the wide tree (2026-12-22 to 2026-12-25), for the comparison only:
 /// each slot's box decoded to floats and tested by intersect_aabb, leaves in slot order.
 template <class LeafFn>
@@ -165,18 +182,8 @@ __global__ void __launch_bounds__(128)
     bool blocked = false;
     auto leaf = [&](std::uint32_t first, std::uint32_t n, float t_max) {
         r.t_max = t_max;
-        for (std::uint32_t k = first; k < first + n; ++k) {
-            const LeafPrim p = load_readonly(bvh.leaf_prims + k);
-            float t;
-            if (intersect_leaf_prim(p, r, w, t)) {
-                if (Shadow) {
-                    blocked = true;
-                    return -1.0f;
-                }
-                best = Hit{t, p.prim};
-                r.t_max = t;
-            }
-        }
+        for (std::uint32_t k = first; k < first + n; ++k)
+            if (leaf_step<Shadow>(load_readonly(bvh.leaf_prims + k), r, w, best, blocked) < 0.0f) return -1.0f;
         return r.t_max;
     };
     if (Pct < 0) traverse_bvh_v0(bvh, ray, leaf);
@@ -195,17 +202,7 @@ __device__ void trace_one(const CwbvhView& bvh, const Ray& ray, Hit* hit, std::u
     bool blocked = false;
     auto leaf = [&](std::uint32_t i, float t_max) {
         r.t_max = t_max;
-        const LeafPrim p = load_readonly(bvh.prims + i);
-        float t;
-        if (intersect_leaf_prim(p, r, w, t)) {
-            if (Shadow) {
-                blocked = true;
-                return -1.0f;
-            }
-            best = Hit{t, p.prim};
-            r.t_max = t;
-        }
-        return r.t_max;
+        return leaf_step<Shadow>(load_readonly(bvh.prims + i), r, w, best, blocked);
     };
     if (V == 0) traverse_cwbvh_v0(bvh, ray, leaf);
     else traverse_cwbvh(bvh, ray, leaf);
@@ -246,9 +243,7 @@ std::size_t count_mismatch(const RaySet& s, const std::vector<Hit>& hits, const 
     std::size_t m = 0;
     for (std::size_t i = 0; i < s.rays.size(); ++i) {
         if (s.shadow) m += occ[i] != s.ref_occ[i];
-        else
-            m += hits[i].found() != s.ref_hits[i].found() ||
-                 (hits[i].found() && std::fabs(hits[i].t - s.ref_hits[i].t) > 1e-5f * s.ref_hits[i].t);
+        else m += hit_differs(hits[i], s.ref_hits[i]);
     }
     return m;
 }
