@@ -172,6 +172,20 @@ gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bu
         echo "== this build, radius 16"; "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 --radius 16 | head -5
     fi
     "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --max-leaf 1
+    # Each kernel of the dragon's first build timed alone by Nsight Compute, summed by name (the
+    # launches up to the second build's first kernel; 120 cover this build's, 260 the four-launch rounds').
+    local b lc
+    for b in gpurt_gpu_build old_gpurt_gpu_build; do
+        [ -x "$ROOT/.carry/gpu/bin/$b" ] || continue
+        lc=120; [ "$b" = old_gpurt_gpu_build ] && lc=260
+        echo "== ncu, the kernels of one build ($b)"
+        ncu --clock-control none --metrics gpu__time_duration.sum --launch-count $lc \
+            "$ROOT/.carry/gpu/bin/$b" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 1 2>/dev/null | awk '
+            / Context [0-9]+, Stream/ { name = $1; sub(/[<(].*/, "", name); if (name == "ploc_boxes_kernel" && ++builds == 2) exit }
+            /gpu__time_duration.sum/ { v = $NF; u = $(NF-1); if (u == "nsecond") v /= 1000; if (u == "msecond") v *= 1000
+                                       us[name] += v; n[name]++; total += v }
+            END { for (k in us) printf "  %-40s %4d launches %9.1f us\n", k, n[k], us[k]; printf "  total %.1f us (builds seen %d)\n", total, builds }'
+    done
     # The search radius (issue 16: PLOC trees at >= 0.95 of the host tree's speed).
     local v m
     for m in "$ROOT/scenes/meshes/stanford-bunny.obj" "$ROOT/.carry/cmp/dragon_vrip.obj"; do

@@ -97,8 +97,10 @@ GPURT_HD GPURT_INLINE std::uint32_t ploc_morton(const Aabb& box, const Aabb& cen
 /// even, then to the lower one. That orders all pairs by (area, gap, parity, lower position),
 /// a total order, so the least pair of all is mutual and every round merges at least once;
 /// and n copies of one primitive pair up as (0,1), (2,3), ... into a balanced tree (by lower
-/// position alone they made a list, one merge a round).
-GPURT_HD GPURT_INLINE std::uint32_t ploc_nearest(std::uint32_t i, std::uint32_t n, const Aabb* boxes, int radius) {
+/// position alone they made a list, one merge a round). `boxes[j]` is cluster j's box:
+/// an array, or a window of one held in the GPU's shared memory (PlocWindow).
+template <class Boxes>
+GPURT_HD GPURT_INLINE std::uint32_t ploc_nearest(std::uint32_t i, std::uint32_t n, const Boxes& boxes, int radius) {
     const std::uint32_t r = static_cast<std::uint32_t>(radius);
     const std::uint32_t first = i > r ? i - r : 0u;
     const std::uint32_t end = n - i > r ? i + r + 1u : n;
@@ -124,9 +126,20 @@ GPURT_HD GPURT_INLINE std::uint32_t ploc_nearest(std::uint32_t i, std::uint32_t 
     return best_j;
 }
 
+/// Elements [first, first + size) of an array indexed by their positions in the whole (the GPU
+/// builder's round kernel keeps the boxes and neighbours around its clusters in shared memory).
+template <class T>
+struct PlocWindow {
+    const T* data;
+    std::uint32_t first;
+    GPURT_HD GPURT_INLINE const T& operator[](std::uint32_t k) const { return data[k - first]; }
+};
+
 /// Cluster i's part in a round, packed for one prefix sum: bit 0..31 "stays a cluster"
 /// (it is kept, or the new node of its pair is kept in its place), bit 32..63 "makes a node".
-GPURT_HD GPURT_INLINE std::uint64_t ploc_flags(std::uint32_t i, const std::uint32_t* nearest) {
+/// `nearest` as ploc_nearest's results: an array or a PlocWindow.
+template <class Nearest>
+GPURT_HD GPURT_INLINE std::uint64_t ploc_flags(std::uint32_t i, const Nearest& nearest) {
     const std::uint32_t j = nearest[i];
     const bool mutual = j != i && nearest[j] == i;
     const std::uint64_t keep = (mutual && j < i) ? 0u : 1u;  // merged into the lower one
@@ -134,54 +147,27 @@ GPURT_HD GPURT_INLINE std::uint64_t ploc_flags(std::uint32_t i, const std::uint3
     return keep | (make << 32);
 }
 
+/// What the collapse knows of an inner node once both children are done (children first).
+struct PlocSubtree {
+    std::uint32_t prims;  ///< primitives below
+    std::uint32_t kept;   ///< inner nodes below and itself that stay nodes (0: it is a leaf)
+    float cost;           ///< SAH cost of the cheaper of leaf and node, times the node's area
+};
+
 /// The inner nodes as the build makes them (children first): child ids below `leaf_count`
-/// are leaves (sorted position), others inner node id − leaf_count.
+/// are leaves (sorted position), others inner node id − leaf_count; and each one's collapse.
 struct PlocNodes {
     std::uint32_t* left;
     std::uint32_t* right;
     Aabb* box;
-    std::uint32_t* parent;  ///< per id (leaves and inner nodes): the inner node above
+    PlocSubtree* sub;
 };
-
-/// Cluster i's step of a round: writes it (or the node it makes with its neighbour) at its
-/// place in the next round's arrays. `scan` is the exclusive prefix sum of ploc_flags;
-/// `made` the inner nodes of the rounds before.
-GPURT_HD GPURT_INLINE void ploc_merge(std::uint32_t i, const std::uint32_t* nearest, const std::uint64_t* scan,
-                                      const std::uint32_t* ids, const Aabb* boxes, std::uint32_t* next_ids,
-                                      Aabb* next_boxes, const PlocNodes& nodes, std::uint32_t leaf_count,
-                                      std::uint32_t made) {
-    const std::uint64_t f = ploc_flags(i, nearest);
-    if ((f & 1u) == 0) return;
-    const std::uint32_t at = static_cast<std::uint32_t>(scan[i] & 0xffffffffu);
-    if ((f >> 32) != 0) {
-        const std::uint32_t j = nearest[i];
-        const std::uint32_t k = made + static_cast<std::uint32_t>(scan[i] >> 32);
-        const Aabb b = ploc_union(boxes[i], boxes[j]);
-        nodes.left[k] = ids[i];
-        nodes.right[k] = ids[j];
-        nodes.box[k] = b;
-        nodes.parent[ids[i]] = leaf_count + k;
-        nodes.parent[ids[j]] = leaf_count + k;
-        next_ids[at] = leaf_count + k;
-        next_boxes[at] = b;
-    } else {
-        next_ids[at] = ids[i];
-        next_boxes[at] = boxes[i];
-    }
-}
 
 /// Options of a PLOC build (the host reference and the device builder take the same).
 struct PlocOptions {
     int radius = k_ploc_radius;   ///< neighbours searched on either side (1 .. 256)
     int max_leaf_size = 8;        ///< subtrees of up to this many primitives may become one leaf (1 .. 64)
     float traversal_cost = 1.0f;  ///< SAH cost of a node visit against one primitive test
-};
-
-/// What the collapse knows of an inner node once both children are done (children first).
-struct PlocSubtree {
-    std::uint32_t prims;  ///< primitives below
-    std::uint32_t kept;   ///< inner nodes below and itself that stay nodes (0: it is a leaf)
-    float cost;           ///< SAH cost of the cheaper of leaf and node, times the node's area
 };
 
 /// A leaf's part in the collapse: one primitive, no node, the cost of one test.
@@ -203,12 +189,53 @@ GPURT_HD GPURT_INLINE PlocSubtree ploc_collapse(const Aabb& box, const PlocSubtr
     return PlocSubtree{prims, 1u + l.kept + r.kept, as_node};
 }
 
-/// Where id x (a leaf below leaf_count, else an inner node) lands in the layout, found by a
-/// walk to the root: `first`, its first leaf slot (the leaves of every subtree are contiguous,
-/// depth first, left before right); `index`, its node's place in depth-first order among the
-/// nodes that are kept (the root 0); `kept`, whether it is such a node (an inner node with no
-/// collapsed node at or above it); `depth`, the kept nodes above it (for a leaf, the levels of
-/// inner nodes over the leaf that holds it).
+/// Cluster i's step of a round, given its flags `f` (ploc_flags), its neighbour `j` and the
+/// exclusive prefix sum `scan_i` of the flags before it: writes it, or the node it makes with
+/// j, at its place in the next round's arrays. A new node's collapse (ploc_collapse) is
+/// decided here: its children are done, made in earlier rounds. `made` counts the inner nodes
+/// of the rounds before. `boxes` as in ploc_nearest.
+template <class Boxes>
+GPURT_HD GPURT_INLINE void ploc_merge_at(std::uint32_t i, std::uint32_t j, std::uint64_t f, std::uint64_t scan_i,
+                                         const std::uint32_t* ids, const Boxes& boxes, std::uint32_t* next_ids,
+                                         Aabb* next_boxes, const PlocNodes& nodes, std::uint32_t leaf_count,
+                                         std::uint32_t made, const PlocOptions& opt) {
+    if ((f & 1u) == 0) return;
+    const std::uint32_t at = static_cast<std::uint32_t>(scan_i & 0xffffffffu);
+    if ((f >> 32) != 0) {
+        const std::uint32_t k = made + static_cast<std::uint32_t>(scan_i >> 32);
+        const Aabb bi = boxes[i], bj = boxes[j];
+        const Aabb b = ploc_union(bi, bj);
+        const std::uint32_t a = ids[i], c = ids[j];
+        nodes.left[k] = a;
+        nodes.right[k] = c;
+        nodes.box[k] = b;
+        const PlocSubtree sa = a < leaf_count ? ploc_leaf_subtree(bi) : nodes.sub[a - leaf_count];
+        const PlocSubtree sc = c < leaf_count ? ploc_leaf_subtree(bj) : nodes.sub[c - leaf_count];
+        nodes.sub[k] = ploc_collapse(b, sa, sc, opt, k == leaf_count - 2);
+        next_ids[at] = leaf_count + k;
+        next_boxes[at] = b;
+    } else {
+        next_ids[at] = ids[i];
+        next_boxes[at] = boxes[i];
+    }
+}
+
+/// ploc_merge_at with the flags, the neighbour and the prefix sum read from full arrays.
+GPURT_HD GPURT_INLINE void ploc_merge(std::uint32_t i, const std::uint32_t* nearest, const std::uint64_t* scan,
+                                      const std::uint32_t* ids, const Aabb* boxes, std::uint32_t* next_ids,
+                                      Aabb* next_boxes, const PlocNodes& nodes, std::uint32_t leaf_count,
+                                      std::uint32_t made, const PlocOptions& opt) {
+    ploc_merge_at(i, nearest[i], ploc_flags(i, nearest), scan[i], ids, boxes, next_ids, next_boxes, nodes, leaf_count,
+                  made, opt);
+}
+
+/// Where id x (a leaf below leaf_count, else an inner node) lands in the layout: `first`, its
+/// first leaf slot (the leaves of every subtree are contiguous, depth first, left before
+/// right); `index`, its node's place in depth-first order among the nodes that are kept (the
+/// root 0); `kept`, whether it is such a node (an inner node with no collapsed node at or
+/// above it); `depth`, the kept nodes above it (for a leaf, the levels of inner nodes over
+/// the leaf that holds it). Found top-down: the root's is ploc_root_place(), every other id's
+/// comes from its parent's (ploc_emit).
 struct PlocPlace {
     std::uint32_t first;
     std::uint32_t index;
@@ -216,36 +243,27 @@ struct PlocPlace {
     int depth;
 };
 
-GPURT_HD GPURT_INLINE PlocPlace ploc_place(std::uint32_t x, std::uint32_t leaf_count, const PlocNodes& nodes,
-                                           const PlocSubtree* sub) {
-    const std::uint32_t root = 2u * leaf_count - 2u;
-    PlocPlace p{0u, 0u, x >= leaf_count && sub[x - leaf_count].kept > 0, 0};
-    std::uint32_t id = x;
-    while (id != root) {
-        const std::uint32_t up = nodes.parent[id];
-        const std::uint32_t q = up - leaf_count;
-        const PlocSubtree& s = sub[q];
-        if (s.kept == 0) {  // inside a collapsed subtree: what lies below is one leaf
-            p.kept = false;
-            p.depth = 0;
-        } else {
-            ++p.depth;
-        }
-        p.index += 1u;  // the parent comes first
-        if (nodes.right[q] == id) {
-            const std::uint32_t left = nodes.left[q];
-            p.first += left < leaf_count ? 1u : sub[left - leaf_count].prims;
-            p.index += left < leaf_count ? 0u : sub[left - leaf_count].kept;
-        }
-        id = up;
-    }
-    return p;
+GPURT_HD GPURT_INLINE PlocPlace ploc_root_place() { return PlocPlace{0u, 0u, true, 0}; }
+
+/// The places of inner node q's two children, from q's own.
+GPURT_HD GPURT_INLINE void ploc_place_children(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
+                                               PlocPlace* place) {
+    const PlocPlace p = place[leaf_count + q];
+    const std::uint32_t l = nodes.left[q], r = nodes.right[q];
+    const PlocSubtree* sub = nodes.sub;
+    const bool l_node = l >= leaf_count && sub[l - leaf_count].kept > 0;
+    const bool r_node = r >= leaf_count && sub[r - leaf_count].kept > 0;
+    const std::uint32_t l_prims = l < leaf_count ? 1u : sub[l - leaf_count].prims;
+    const std::uint32_t l_kept = l < leaf_count ? 0u : sub[l - leaf_count].kept;
+    const int depth = p.depth + (p.kept ? 1 : 0);  // below a collapsed node the levels are one leaf
+    place[l] = PlocPlace{p.first, p.index + 1u, p.kept && l_node, depth};  // the parent comes first
+    place[r] = PlocPlace{p.first + l_prims, p.index + 1u + l_kept, p.kept && r_node, depth};
 }
 
 /// The layout node of kept inner node q (bvh.hpp: both children's boxes and references; a
 /// collapsed child is a leaf of its primitives, at its first slot).
 GPURT_HD GPURT_INLINE BvhNode ploc_layout_node(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
-                                               const PlocSubtree* sub, const PlocPlace* place, const Aabb* leaf_boxes) {
+                                               const PlocPlace* place, const Aabb* leaf_boxes) {
     auto child = [&](std::uint32_t id, Vec3& lo, Vec3& hi, std::int32_t& index, std::uint32_t& count) {
         const Aabb b = id < leaf_count ? leaf_boxes[id] : nodes.box[id - leaf_count];
         lo = b.lo;
@@ -253,9 +271,9 @@ GPURT_HD GPURT_INLINE BvhNode ploc_layout_node(std::uint32_t q, std::uint32_t le
         if (id < leaf_count) {
             index = static_cast<std::int32_t>(place[id].first);
             count = 1;
-        } else if (sub[id - leaf_count].kept == 0) {
+        } else if (nodes.sub[id - leaf_count].kept == 0) {
             index = static_cast<std::int32_t>(place[id].first);
-            count = sub[id - leaf_count].prims;
+            count = nodes.sub[id - leaf_count].prims;
         } else {
             index = static_cast<std::int32_t>(place[id].index);
             count = 0;
@@ -265,6 +283,35 @@ GPURT_HD GPURT_INLINE BvhNode ploc_layout_node(std::uint32_t q, std::uint32_t le
     child(nodes.left[q], n.lo0, n.hi0, n.index0, n.count0);
     child(nodes.right[q], n.lo1, n.hi1, n.index1, n.count1);
     return n;
+}
+
+/// Where the layout goes: bvh.hpp's nodes, and per leaf slot the primitive and its record.
+struct PlocLayout {
+    BvhNode* nodes;
+    std::uint32_t* prim_order;
+    LeafPrim* leaf_prims;
+};
+
+/// Inner node q's step of the layout, once its own place is known (parents before children:
+/// the reverse of the order the rounds made the nodes in): its children's places, its layout
+/// node if it is kept, and its leaf children at their slots (`sorted`: the primitive at each
+/// sorted position). Returns the deepest of those leaves' depths (0 if none).
+GPURT_HD GPURT_INLINE int ploc_emit(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes, PlocPlace* place,
+                                    const Aabb* leaf_boxes, const std::uint32_t* sorted, const SceneView& scene,
+                                    const PlocLayout& out) {
+    ploc_place_children(q, leaf_count, nodes, place);
+    const PlocPlace p = place[leaf_count + q];
+    if (p.kept) out.nodes[p.index] = ploc_layout_node(q, leaf_count, nodes, place, leaf_boxes);
+    int depth = 0;
+    const std::uint32_t kids[2] = {nodes.left[q], nodes.right[q]};
+    for (const std::uint32_t id : kids) {
+        if (id >= leaf_count) continue;
+        const PlocPlace c = place[id];
+        out.prim_order[c.first] = sorted[id];
+        out.leaf_prims[c.first] = sphere_triangle_leaf(scene, sorted[id]);
+        depth = c.depth > depth ? c.depth : depth;
+    }
+    return depth;
 }
 
 }  // namespace gpurt

@@ -62,11 +62,13 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
         return bvh;
     }
 
-    // Rounds of nearest neighbours and merges until one cluster is left.
+    // Rounds of nearest neighbours and merges until one cluster is left; each new node's
+    // collapse is decided as it is made.
     const std::uint32_t inner = n - 1;
-    std::vector<std::uint32_t> left(inner), right(inner), parent(2 * n - 1);
+    std::vector<std::uint32_t> left(inner), right(inner);
     std::vector<Aabb> node_box(inner);
-    const PlocNodes nodes{left.data(), right.data(), node_box.data(), parent.data()};
+    std::vector<PlocSubtree> sub(inner);
+    const PlocNodes nodes{left.data(), right.data(), node_box.data(), sub.data()};
     std::vector<std::uint32_t> ids(n), next_ids(n), nearest(n);
     std::iota(ids.begin(), ids.end(), 0u);
     std::vector<Aabb> boxes = leaf_box, next_boxes(n);
@@ -81,7 +83,7 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
         }
         for (std::uint32_t i = 0; i < count; ++i)
             ploc_merge(i, nearest.data(), scan.data(), ids.data(), boxes.data(), next_ids.data(), next_boxes.data(),
-                       nodes, n, made);
+                       nodes, n, made, opt);
         const auto next = static_cast<std::uint32_t>(sum & 0xffffffffu);
         if (next >= count) GPURT_THROW(Error, "PLOC round merged nothing (" + std::to_string(count) + " clusters)");
         count = next;
@@ -90,23 +92,15 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
         boxes.swap(next_boxes);
     }
 
-    // The collapse, children first (the order the rounds made the nodes in).
-    std::vector<PlocSubtree> sub(inner);
-    auto subtree = [&](std::uint32_t id) { return id < n ? ploc_leaf_subtree(leaf_box[id]) : sub[id - n]; };
-    for (std::uint32_t q = 0; q < inner; ++q)
-        sub[q] = ploc_collapse(node_box[q], subtree(left[q]), subtree(right[q]), opt, q == inner - 1);
-    // Places, then the layout and the leaves at their slots.
+    // The layout, parents first (the reverse of the order the rounds made the nodes in): every
+    // node's children's places from its own, the kept nodes, the leaves at their slots.
     std::vector<PlocPlace> place(2 * n - 1);
-    for (std::uint32_t x = 0; x < 2 * n - 1; ++x) place[x] = ploc_place(x, n, nodes, sub.data());
+    place[2 * n - 2] = ploc_root_place();
     bvh.nodes.resize(sub[inner - 1].kept);
-    for (std::uint32_t q = 0; q < inner; ++q)
-        if (place[n + q].kept)
-            bvh.nodes[place[n + q].index] = ploc_layout_node(q, n, nodes, sub.data(), place.data(), leaf_box.data());
-    for (std::uint32_t s = 0; s < n; ++s) {
-        bvh.prim_order[place[s].first] = sorted[s];
-        bvh.leaf_prims[place[s].first] = sphere_triangle_leaf(scene, sorted[s]);
-        bvh.depth = std::max(bvh.depth, place[s].depth);
-    }
+    const PlocLayout out{bvh.nodes.data(), bvh.prim_order.data(), bvh.leaf_prims.data()};
+    for (std::uint32_t q = inner; q-- > 0;)
+        bvh.depth =
+            std::max(bvh.depth, ploc_emit(q, n, nodes, place.data(), leaf_box.data(), sorted.data(), scene, out));
     if (bvh.depth > k_bvh_max_depth)
         GPURT_THROW(Error, "PLOC tree of depth " + std::to_string(bvh.depth) + " exceeds the traversal's " +
                                std::to_string(k_bvh_max_depth) + " levels");

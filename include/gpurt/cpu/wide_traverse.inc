@@ -96,8 +96,9 @@ inline std::uint32_t box_test(const WideNode& n, const WideRay& r, float t_max, 
 }
 
 /// The watertight test (triangle.hpp) of a block's triangle lanes against t_min < t < t_max.
-/// Returns the lanes that hit, their t in t_out; `scalar` gets the triangle lanes this test
-/// leaves to the scalar one (an edge function exactly zero: it redoes them in double).
+/// Returns the lanes that hit, their t in t_out (written only where some lane may hit);
+/// `scalar` gets the triangle lanes this test leaves to the scalar one (an edge function
+/// exactly zero: it redoes them in double).
 inline std::uint32_t block_test(const LeafBlock& b, const WideRay& r, float t_max, float* t_out,
                                 std::uint32_t& scalar) {
 #if GPURT_WIDE_ISA == 0
@@ -130,6 +131,11 @@ inline std::uint32_t block_test(const LeafBlock& b, const WideRay& r, float t_ma
     const __m128 on_edge = _mm_or_ps(_mm_or_ps(_mm_cmpeq_ps(u, zero), _mm_cmpeq_ps(v, zero)), _mm_cmpeq_ps(e, zero));
     const __m128 neg = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(u, zero), _mm_cmplt_ps(v, zero)), _mm_cmplt_ps(e, zero));
     const __m128 pos = _mm_or_ps(_mm_or_ps(_mm_cmpgt_ps(u, zero), _mm_cmpgt_ps(v, zero)), _mm_cmpgt_ps(e, zero));
+    // Most blocks a ray reaches miss with every lane: leave before the division.
+    const std::uint32_t edge = static_cast<std::uint32_t>(_mm_movemask_ps(on_edge)) & b.triangle_mask;
+    scalar = edge;
+    const std::uint32_t inside = ~static_cast<std::uint32_t>(_mm_movemask_ps(_mm_and_ps(neg, pos)));
+    if ((inside & b.triangle_mask & ~edge) == 0) return 0;
     const __m128 det = _mm_add_ps(_mm_add_ps(u, v), e);
     const __m128 t_scaled =
         _mm_mul_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(u, az), _mm_mul_ps(v, bz)), _mm_mul_ps(e, cz)), sz);
@@ -137,8 +143,6 @@ inline std::uint32_t block_test(const LeafBlock& b, const WideRay& r, float t_ma
     __m128 ok = _mm_andnot_ps(_mm_and_ps(neg, pos), _mm_cmpneq_ps(det, zero));
     ok = _mm_and_ps(ok, _mm_and_ps(_mm_cmpgt_ps(t, _mm_set1_ps(r.ray.t_min)), _mm_cmplt_ps(t, _mm_set1_ps(t_max))));
     _mm_storeu_ps(t_out, t);
-    const std::uint32_t edge = static_cast<std::uint32_t>(_mm_movemask_ps(on_edge)) & b.triangle_mask;
-    scalar = edge;
     return static_cast<std::uint32_t>(_mm_movemask_ps(ok)) & b.triangle_mask & ~edge;
 #endif
 }

@@ -2,12 +2,13 @@
 /// \file cuda/bvh_build.cuh
 /// The BVH built on the GPU (issue 16, part 1): PLOC (ploc.hpp) over the spheres and
 /// triangles of a scene already on the device. Boxes and Morton codes, CUB's radix sort, then
-/// rounds of nearest-neighbour search and merge (one CUB prefix sum a round) until one
-/// cluster is left, then the node layout of bvh.hpp that the traversal reads. The cluster
-/// count lives on the device (PlocRoundState): the host queues the rounds without waiting
-/// for each one's count (it reads the counts back behind the GPU, only to shrink the next
-/// launches), and the last rounds, once few clusters are left, run in one kernel of one block
-/// (ploc_tail_kernel) instead of four launches each. The steps are
+/// rounds of nearest-neighbour search and merge until one cluster is left, each round one
+/// launch (ploc_round_kernel: neighbours in shared memory and a single-pass prefix sum),
+/// then the node layout of bvh.hpp that the traversal reads, parents first, a launch a round.
+/// The cluster count lives on the device (PlocRoundState): the host queues the rounds without
+/// waiting for each one's count (it reads the counts back behind the GPU, only to shrink the
+/// next launches), and the last rounds, once few clusters are left, run in one kernel of one
+/// block (ploc_tail_kernel; the layout's likewise). The steps are
 /// ploc.hpp's, the very functions the host reference (cpu/ploc_builder.hpp) runs, so the two
 /// trees are equal node for node (tests/gpu/test_gpu_bvh_build.cu). Needs nvcc. It includes
 /// CUB: a file that includes it must not say `using namespace gpurt` at global scope (nvcc's
@@ -18,9 +19,9 @@
 #include "gpurt/ploc.hpp"
 
 #include <cub/block/block_scan.cuh>
+#include <cuda/atomic>
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_reduce.cuh>
-#include <cub/device/device_scan.cuh>
 
 #include <algorithm>
 #include <string>
@@ -95,26 +96,6 @@ struct PlocClusters {
     std::uint32_t* ids[2];
 };
 
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_nearest_kernel(const PlocRoundState* st, const PlocClusters c, int radius,
-                                    std::uint32_t* nearest) {
-    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-    const std::uint32_t count = st->count;
-    if (count <= 1 || i >= count) return;
-    nearest[i] = ploc_nearest(i, count, c.boxes[st->rounds & 1u], radius);
-}
-
-/// flags[0 .. bound]: ploc_flags of the clusters, 0 beyond them (so the scan's entry `bound`
-/// is the total whatever the count below the bound).
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_flags_kernel(const PlocRoundState* st, std::uint32_t bound, const std::uint32_t* nearest,
-                                  std::uint64_t* flags) {
-    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
-    if (i > bound) return;
-    const std::uint32_t count = st->count;
-    flags[i] = count > 1 && i < count ? ploc_flags(i, nearest) : 0u;
-}
-
 /// The end of a round: the next count and the nodes made, from the scan's total.
 __device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total, std::uint32_t* round_start) {
     const std::uint32_t next = static_cast<std::uint32_t>(total & 0xffffffffu);
@@ -129,35 +110,135 @@ __device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total, std:
     round_start[s.rounds] = s.made;
 }
 
-/// The merge of a round that reads state `st` and leaves the next one in `next` (the other of
-/// two slots, so that no thread reads a state another one is writing); `total` is the scan's
-/// entry `bound`. A round queued after the last (one cluster left) copies the state on.
+/// Clusters a block of the round kernel takes (one a thread).
+constexpr int k_round_block = 256;
+
+/// The tiles of a round kernel publish their sums for the tiles after them (a single-pass
+/// prefix sum with decoupled look-back, Merrill and Garland 2016): state 0 nothing yet, 1 the
+/// tile's own sum in `aggregate`, 2 the sum of it and every tile before in `inclusive`. The
+/// states alternate between two arrays by the round's parity: a round clears the other array
+/// for the round after it.
+struct PlocTiles {
+    std::uint32_t* state[2];
+    std::uint64_t* aggregate;
+    std::uint64_t* inclusive;
+};
+
+__device__ inline void ploc_publish(std::uint32_t* state, std::uint64_t* value, std::uint64_t v, std::uint32_t s) {
+    ::cuda::atomic_ref<std::uint64_t, ::cuda::thread_scope_device>(*value).store(v, ::cuda::memory_order_relaxed);
+    ::cuda::atomic_ref<std::uint32_t, ::cuda::thread_scope_device>(*state).store(s, ::cuda::memory_order_release);
+}
+
+/// The sum of the flags of every tile before tile t (t > 0), by the 32 lanes of one warp, each
+/// watching one of the 32 tiles before the window's end; publishes t's own sum first.
+__device__ inline std::uint64_t ploc_look_back(const PlocTiles& tiles, std::uint32_t* state, std::uint32_t t,
+                                               std::uint64_t aggregate) {
+    const unsigned lane = threadIdx.x & 31u;
+    if (lane == 0) ploc_publish(state + t, tiles.aggregate + t, aggregate, 1u);
+    std::uint64_t before = 0;
+    for (std::int64_t end = static_cast<std::int64_t>(t) - 1;; end -= 32) {
+        const std::int64_t u = end - static_cast<std::int64_t>(lane);
+        std::uint32_t s = 2u;  // before tile 0: a sum of nothing, complete
+        std::uint64_t v = 0;
+        if (u >= 0) {
+            ::cuda::atomic_ref<std::uint32_t, ::cuda::thread_scope_device> st(state[u]);
+            while ((s = st.load(::cuda::memory_order_acquire)) == 0u) {}
+            std::uint64_t* from = s == 2u ? tiles.inclusive + u : tiles.aggregate + u;
+            v = ::cuda::atomic_ref<std::uint64_t, ::cuda::thread_scope_device>(*from).load(
+                ::cuda::memory_order_relaxed);
+        }
+        const unsigned complete = __ballot_sync(0xffffffffu, s == 2u);
+        const unsigned stop = complete != 0u ? static_cast<unsigned>(__ffs(static_cast<int>(complete))) - 1u : 31u;
+        std::uint64_t part = lane <= stop ? v : 0u;  // the tiles up to the nearest complete one
+        for (int o = 16; o > 0; o >>= 1) part += __shfl_xor_sync(0xffffffffu, part, o);
+        before += part;
+        if (complete != 0u) break;
+    }
+    if (lane == 0) ploc_publish(state + t, tiles.inclusive + t, before + aggregate, 2u);
+    return before;
+}
+
+/// One whole round across the GPU in one launch (PLOC++'s fused round, Meister and Bittner
+/// 2022): each block holds the boxes of its k_round_block clusters and 2·radius on either side
+/// in shared memory, finds the neighbours of its clusters and radius on either side (those the
+/// mutual test reads), sums the flags over the block and, by the look-back, over the blocks
+/// before, and merges. The block of the last cluster leaves the next state in `next`; a round
+/// queued after the last (one cluster left) copies the state on. `parity`: the round's index
+/// mod 2, for the tile states.
 template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_merge_kernel(const PlocRoundState* st, PlocRoundState* next, const std::uint32_t* nearest,
-                                  const std::uint64_t* scan, const std::uint64_t* total, const PlocClusters c,
-                                  const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start) {
-    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
+__global__ void __launch_bounds__(k_round_block)
+    ploc_round_kernel(const PlocRoundState* st, PlocRoundState* next, const PlocClusters c, int radius,
+                      const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start,
+                      const PlocTiles tiles, std::uint32_t parity, const PlocOptions opt) {
+    using BlockScan = cub::BlockScan<std::uint64_t, k_round_block>;
+    __shared__ typename BlockScan::TempStorage scan_temp;
+    __shared__ std::uint64_t block_before;
+    extern __shared__ unsigned char ploc_shared[];  // the boxes, then the neighbours
+    const std::uint32_t t = blockIdx.x, tid = threadIdx.x;
+    if (tid == 0) tiles.state[parity ^ 1u][t] = 0u;  // for the next round (the last one to read it is done)
     const PlocRoundState s = *st;
-    if (i == 0) {
+    if (s.count <= 1) {
+        if (t == 0 && tid == 0) *next = s;
+        return;
+    }
+    const std::uint32_t count = s.count, b = t * k_round_block;
+    if (b >= count) return;
+    const std::uint32_t r = static_cast<std::uint32_t>(radius);
+    const std::uint32_t box_lo = b > 2u * r ? b - 2u * r : 0u;
+    const std::uint32_t box_hi = count - b > k_round_block + 2u * r ? b + k_round_block + 2u * r : count;
+    const std::uint32_t near_lo = b > r ? b - r : 0u;
+    const std::uint32_t near_hi = count - b > k_round_block + r ? b + k_round_block + r : count;
+    Aabb* box_s = reinterpret_cast<Aabb*>(ploc_shared);
+    std::uint32_t* near_s = reinterpret_cast<std::uint32_t*>(box_s + (k_round_block + 4u * r));
+    const std::uint32_t from = s.rounds & 1u;
+    for (std::uint32_t x = box_lo + tid; x < box_hi; x += k_round_block) box_s[x - box_lo] = c.boxes[from][x];
+    __syncthreads();
+    const PlocWindow<Aabb> boxes{box_s, box_lo};
+    for (std::uint32_t x = near_lo + tid; x < near_hi; x += k_round_block)
+        near_s[x - near_lo] = ploc_nearest(x, count, boxes, radius);
+    __syncthreads();
+    const PlocWindow<std::uint32_t> nearest{near_s, near_lo};
+    const std::uint32_t i = b + tid;
+    const std::uint64_t f = i < count ? ploc_flags(i, nearest) : 0u;
+    std::uint64_t mine = 0, sum = 0;
+    BlockScan(scan_temp).ExclusiveSum(f, mine, sum);
+    if (tid < 32u) {
+        std::uint64_t before = 0;
+        if (t == 0) {
+            if (tid == 0) ploc_publish(tiles.state[parity], tiles.inclusive, sum, 2u);
+        } else {
+            before = ploc_look_back(tiles, tiles.state[parity], t, sum);
+        }
+        if (tid == 0) block_before = before;
+    }
+    __syncthreads();
+    if (i >= count) return;
+    const std::uint64_t scan_i = block_before + mine;
+    ploc_merge_at(i, nearest[i], f, scan_i, c.ids[from], boxes, c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
+                  s.made, opt);
+    if (i == count - 1) {
         PlocRoundState after = s;
-        if (s.count > 1) ploc_advance(after, *total, round_start);
+        ploc_advance(after, scan_i + f, round_start);
         *next = after;
     }
-    if (s.count <= 1 || i >= s.count) return;
-    const std::uint32_t from = s.rounds & 1u;
-    ploc_merge(i, nearest, scan, c.ids[from], c.boxes[from], c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
-               s.made);
+}
+
+/// Shared memory of the round kernel for `radius`.
+inline std::size_t ploc_round_shared(int radius) {
+    const std::size_t r = static_cast<std::size_t>(radius);
+    return (k_round_block + 4 * r) * sizeof(Aabb) + (k_round_block + 2 * r) * sizeof(std::uint32_t);
 }
 
 constexpr int k_tail_block = 1024;
 
 /// The rounds from the current state to one cluster, in one block (for few clusters: each
-/// round is then worth less than the launches of a round across the GPU). The same steps as
-/// the kernels above, with __syncthreads between them and a block-wide scan.
+/// round is then worth less than a launch across the GPU). The same steps as the round kernel,
+/// with __syncthreads between them and a block-wide scan.
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_tail_block)
     ploc_tail_kernel(PlocRoundState* st, const PlocClusters c, int radius, std::uint32_t* nearest, std::uint64_t* scan,
-                     const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start) {
+                     const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start,
+                     const PlocOptions opt) {
     using BlockScan = cub::BlockScan<std::uint64_t, k_tail_block>;
     __shared__ typename BlockScan::TempStorage scan_temp;
     __shared__ PlocRoundState s;
@@ -186,8 +267,8 @@ __global__ void __launch_bounds__(k_tail_block)
         if (tid == 0) total = sum;
         __syncthreads();
         for (std::uint32_t i = tid; i < count; i += k_tail_block)
-            ploc_merge(i, nearest, scan, c.ids[from], c.boxes[from], c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes,
-                       leaf_count, s.made);
+            ploc_merge(i, nearest, scan, c.ids[from], boxes, c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
+                       s.made, opt);
         __syncthreads();
         if (tid == 0) ploc_advance(s, total, round_start);
         __syncthreads();
@@ -195,63 +276,45 @@ __global__ void __launch_bounds__(k_tail_block)
     if (tid == 0) *st = s;
 }
 
-/// The collapse of the inner nodes one round made, [begin, end): their children are older.
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_collapse_kernel(std::uint32_t begin, std::uint32_t end, std::uint32_t leaf_count,
-                                     const PlocNodes nodes, const Aabb* leaf_box, PlocSubtree* sub,
-                                     const PlocOptions opt) {
-    const std::uint32_t q = begin + blockIdx.x * blockDim.x + threadIdx.x;
-    if (q >= end) return;
-    auto subtree = [&](std::uint32_t id) {
-        return id < leaf_count ? ploc_leaf_subtree(leaf_box[id]) : sub[id - leaf_count];
-    };
-    sub[q] = ploc_collapse(nodes.box[q], subtree(nodes.left[q]), subtree(nodes.right[q]), opt, q == leaf_count - 2);
+/// What the layout kernels write: the tree, the places, the depth.
+struct PlocLayoutArgs {
+    SceneView scene;
+    std::uint32_t leaf_count;
+    PlocNodes nodes;
+    PlocPlace* place;
+    const Aabb* leaf_box;
+    const std::uint32_t* sorted;
+    PlocLayout out;
+    int* depth;
+};
+
+/// ploc_emit of node q, q < end, with the deepest leaf of each warp taken to `depth`.
+__device__ inline void ploc_emit_one(const PlocLayoutArgs& a, std::uint32_t q, std::uint32_t end) {
+    const int d = q < end ? ploc_emit(q, a.leaf_count, a.nodes, a.place, a.leaf_box, a.sorted, a.scene, a.out) : 0;
+    int deepest = d;
+    for (int o = 16; o > 0; o >>= 1) deepest = max(deepest, __shfl_xor_sync(0xffffffffu, deepest, o));
+    if ((threadIdx.x & 31u) == 0 && deepest > 0) atomicMax(a.depth, deepest);
 }
 
-/// The collapse of rounds [first, last) of `round_start` (device) in one block, round after
-/// round: for the last rounds, each of a few nodes.
+/// The layout step of the nodes one round made, [begin, end) (their parents are placed).
+template <int = 0>  // a template, so that every .cu file may include this header
+__global__ void ploc_emit_kernel(const PlocLayoutArgs a, std::uint32_t begin, std::uint32_t end) {
+    ploc_emit_one(a, begin + blockIdx.x * blockDim.x + threadIdx.x, end);
+}
+
+/// The layout steps of rounds [first, last) of `round_start` (device), the last first, in one
+/// block, after the root's place: for the last rounds, each of a few nodes.
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_tail_block)
-    ploc_collapse_tail_kernel(const std::uint32_t* round_start, std::uint32_t first, std::uint32_t last,
-                              std::uint32_t leaf_count, const PlocNodes nodes, const Aabb* leaf_box, PlocSubtree* sub,
-                              const PlocOptions opt) {
-    auto subtree = [&](std::uint32_t id) {
-        return id < leaf_count ? ploc_leaf_subtree(leaf_box[id]) : sub[id - leaf_count];
-    };
-    for (std::uint32_t r = first; r < last; ++r) {
+    ploc_emit_tail_kernel(const PlocLayoutArgs a, const std::uint32_t* round_start, std::uint32_t first,
+                          std::uint32_t last) {
+    if (threadIdx.x == 0) a.place[2 * a.leaf_count - 2] = ploc_root_place();
+    __syncthreads();
+    for (std::uint32_t r = last; r-- > first;) {
         const std::uint32_t b = round_start[r], e = round_start[r + 1];
-        for (std::uint32_t q = b + threadIdx.x; q < e; q += k_tail_block)
-            sub[q] =
-                ploc_collapse(nodes.box[q], subtree(nodes.left[q]), subtree(nodes.right[q]), opt, q == leaf_count - 2);
+        for (std::uint32_t q0 = b; q0 < e; q0 += k_tail_block) ploc_emit_one(a, q0 + threadIdx.x, e);
         __syncthreads();
     }
-}
-
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_place_kernel(std::uint32_t leaf_count, const PlocNodes nodes, const PlocSubtree* sub,
-                                  PlocPlace* place) {
-    const std::uint32_t x = blockIdx.x * blockDim.x + threadIdx.x;
-    if (x >= 2 * leaf_count - 1) return;
-    place[x] = ploc_place(x, leaf_count, nodes, sub);
-}
-
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_layout_kernel(std::uint32_t leaf_count, const PlocNodes nodes, const PlocSubtree* sub,
-                                   const PlocPlace* place, const Aabb* leaf_box, BvhNode* out) {
-    const std::uint32_t q = blockIdx.x * blockDim.x + threadIdx.x;
-    if (q >= leaf_count - 1 || !place[leaf_count + q].kept) return;
-    out[place[leaf_count + q].index] = ploc_layout_node(q, leaf_count, nodes, sub, place, leaf_box);
-}
-
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_slots_kernel(const SceneView scene, std::uint32_t leaf_count, const std::uint32_t* sorted,
-                                  const PlocPlace* place, std::uint32_t* prim_order, LeafPrim* leaf_prims, int* depth) {
-    const std::uint32_t s = blockIdx.x * blockDim.x + threadIdx.x;
-    if (s >= leaf_count) return;
-    const PlocPlace p = place[s];
-    prim_order[p.first] = sorted[s];
-    leaf_prims[p.first] = sphere_triangle_leaf(scene, sorted[s]);
-    atomicMax(depth, p.depth);
 }
 
 template <int = 0>  // a template, so that every .cu file may include this header
@@ -327,33 +390,32 @@ public:
         detail::ploc_leaves_kernel<><<<g, detail::k_build_block>>>(n, sorted_.data(), prim_box_.data(),
                                                                    leaf_box_.data(), boxes_a_.data(), ids_a_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_leaves_kernel");
-        const PlocNodes nodes{left_.data(), right_.data(), node_box_.data(), parent_.data()};
+        const PlocNodes nodes{left_.data(), right_.data(), node_box_.data(), sub_.data()};
         const detail::PlocClusters clusters{{boxes_a_.data(), boxes_b_.data()}, {ids_a_.data(), ids_b_.data()}};
+        const detail::PlocTiles tiles{
+            {tile_state_.data(), tile_state_.data() + tiles_}, tile_sum_.data(), tile_sum_.data() + tiles_};
         const detail::PlocRoundState start{n, 0u, 0u, 0u};
         GPURT_CUDA_CHECK(cudaMemcpyAsync(state_.data(), &start, sizeof start, cudaMemcpyHostToDevice));  // slot 0
         GPURT_CUDA_CHECK(cudaMemsetAsync(round_start_d_.data(), 0, sizeof(std::uint32_t)));
-        // Rounds across the GPU while many clusters are left: four launches each, queued without
+        GPURT_CUDA_CHECK(cudaMemsetAsync(tile_state_.data(), 0, tiles_ * sizeof(std::uint32_t)));  // round 0's
+        // Rounds across the GPU while many clusters are left, one launch each, queued without
         // waiting. Round q reads state slot q % 2 and writes the other. `bound` is the last count
         // the host has seen (the launches' size; the kernels read the true count): every
         // k_every-th round's state is read back into pinned memory behind the GPU, and the host
         // waits only when k_ahead of those are still on their way.
         constexpr int k_ring = 8, k_every = 2, k_ahead = 2;
+        const std::size_t shared = detail::ploc_round_shared(opt_.radius);
         std::uint32_t bound = n;
         int queued = 0, asked = 0, seen = 0;
         Events<k_ring> ring;
         while (bound > std::max(tail_clusters_, 1u)) {
-            detail::PlocRoundState* st = state_.data() + (queued & 1);
-            detail::PlocRoundState* next = state_.data() + ((queued + 1) & 1);
-            const unsigned gb = detail::build_grid(bound), gf = detail::build_grid(bound + 1);
-            detail::ploc_nearest_kernel<><<<gb, detail::k_build_block>>>(st, clusters, opt_.radius, nearest_.data());
-            detail::ploc_flags_kernel<><<<gf, detail::k_build_block>>>(st, bound, nearest_.data(), flags_.data());
-            tb = temp_.size();
-            GPURT_CUDA_CHECK(cub::DeviceScan::ExclusiveSum(temp_.data(), tb, flags_.data(), scan_.data(),
-                                                           static_cast<int>(bound + 1)));
-            detail::ploc_merge_kernel<><<<gb, detail::k_build_block>>>(st, next, nearest_.data(), scan_.data(),
-                                                                       scan_.data() + bound, clusters, nodes, n,
-                                                                       round_start_d_.data());
-            GPURT_CUDA_CHECK_LAUNCH("PLOC round");
+            const unsigned parity = static_cast<unsigned>(queued) & 1u;
+            detail::PlocRoundState* st = state_.data() + parity;
+            detail::PlocRoundState* next = state_.data() + (parity ^ 1u);
+            const unsigned grid = (bound + detail::k_round_block - 1) / detail::k_round_block;
+            detail::ploc_round_kernel<><<<grid, detail::k_round_block, shared>>>(
+                st, next, clusters, opt_.radius, nodes, n, round_start_d_.data(), tiles, parity, opt_);
+            GPURT_CUDA_CHECK_LAUNCH("ploc_round_kernel");
             ++queued;
             if (queued % k_every == 0) {
                 GPURT_CUDA_CHECK(cudaMemcpyAsync(seen_.get() + asked % k_ring, next, sizeof(detail::PlocRoundState),
@@ -376,7 +438,7 @@ public:
         detail::PlocRoundState* const last = state_.data() + (queued & 1);
         // The last rounds in one block.
         detail::ploc_tail_kernel<><<<1, detail::k_tail_block>>>(last, clusters, opt_.radius, nearest_.data(),
-                                                                scan_.data(), nodes, n, round_start_d_.data());
+                                                                scan_.data(), nodes, n, round_start_d_.data(), opt_);
         GPURT_CUDA_CHECK_LAUNCH("ploc_tail_kernel");
         detail::PlocRoundState end{};
         GPURT_CUDA_CHECK(cudaMemcpy(&end, last, sizeof end, cudaMemcpyDeviceToHost));
@@ -387,37 +449,37 @@ public:
         round_start_.resize(end.rounds + 1u);
         GPURT_CUDA_CHECK(cudaMemcpy(round_start_.data(), round_start_d_.data(),
                                     round_start_.size() * sizeof(std::uint32_t), cudaMemcpyDeviceToHost));
+        PlocSubtree root{};  // the root's collapse says how many nodes the layout keeps
+        GPURT_CUDA_CHECK(cudaMemcpy(&root, sub_.data() + (n - 2), sizeof root, cudaMemcpyDeviceToHost));
         const int tail_rounds = rounds - std::min(rounds, queued);  // the rounds after those the host queued
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[3]));
 
-        // The collapse, round by round (children first): a launch for each round of many nodes,
-        // then one block for all the rounds after; every id's place; the layout the traversal
-        // reads; the leaves at their slots, and the depth.
-        std::size_t r = 0;
-        for (; r + 1 < round_start_.size(); ++r) {
-            const std::uint32_t b = round_start_[r], e = round_start_[r + 1];
-            if (e - b < static_cast<std::uint32_t>(detail::k_tail_block)) break;
-            detail::ploc_collapse_kernel<><<<detail::build_grid(e - b), detail::k_build_block>>>(
-                b, e, n, nodes, leaf_box_.data(), sub_.data(), opt_);
-        }
-        if (r + 1 < round_start_.size())
-            detail::ploc_collapse_tail_kernel<><<<1, detail::k_tail_block>>>(
-                round_start_d_.data(), static_cast<std::uint32_t>(r),
-                static_cast<std::uint32_t>(round_start_.size() - 1), n, nodes, leaf_box_.data(), sub_.data(), opt_);
-        GPURT_CUDA_CHECK_LAUNCH("ploc_collapse_kernel");
-        detail::ploc_place_kernel<>
-            <<<detail::build_grid(2 * n - 1), detail::k_build_block>>>(n, nodes, sub_.data(), place_.data());
-        GPURT_CUDA_CHECK_LAUNCH("ploc_place_kernel");
-        detail::ploc_layout_kernel<><<<detail::build_grid(n - 1), detail::k_build_block>>>(
-            n, nodes, sub_.data(), place_.data(), leaf_box_.data(), out.nodes.data());
-        GPURT_CUDA_CHECK_LAUNCH("ploc_layout_kernel");
+        // The layout, parents first: the last rounds (few nodes each) in one block, after the
+        // root's place, then a launch for each round of many nodes, the latest first; each node
+        // places its children, writes itself if kept and its leaf children at their slots.
+        const detail::PlocLayoutArgs la{scene,
+                                        n,
+                                        nodes,
+                                        place_.data(),
+                                        leaf_box_.data(),
+                                        sorted_.data(),
+                                        {out.nodes.data(), out.prim_order.data(), out.leaf_prims.data()},
+                                        depth_.data()};
+        std::size_t first = round_start_.size() - 1;  // rounds [first, end) go to the block
+        while (first > 0 &&
+               round_start_[first] - round_start_[first - 1] < static_cast<std::uint32_t>(detail::k_tail_block))
+            --first;
         GPURT_CUDA_CHECK(cudaMemsetAsync(depth_.data(), 0, sizeof(int)));
-        detail::ploc_slots_kernel<><<<g, detail::k_build_block>>>(
-            scene, n, sorted_.data(), place_.data(), out.prim_order.data(), out.leaf_prims.data(), depth_.data());
-        GPURT_CUDA_CHECK_LAUNCH("ploc_slots_kernel");
+        detail::ploc_emit_tail_kernel<>
+            <<<1, detail::k_tail_block>>>(la, round_start_d_.data(), static_cast<std::uint32_t>(first),
+                                          static_cast<std::uint32_t>(round_start_.size() - 1));
+        GPURT_CUDA_CHECK_LAUNCH("ploc_emit_tail_kernel");
+        for (std::size_t r = first; r-- > 0;) {
+            const std::uint32_t b = round_start_[r], e = round_start_[r + 1];
+            detail::ploc_emit_kernel<><<<detail::build_grid(e - b), detail::k_build_block>>>(la, b, e);
+        }
+        GPURT_CUDA_CHECK_LAUNCH("ploc_emit_kernel");
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
-        PlocSubtree root{};
-        GPURT_CUDA_CHECK(cudaMemcpy(&root, sub_.data() + (n - 2), sizeof root, cudaMemcpyDeviceToHost));
         GPURT_CUDA_CHECK(cudaMemcpy(&out.depth, depth_.data(), sizeof(int), cudaMemcpyDeviceToHost));
         out.node_count = root.kept;
         if (out.depth > k_bvh_max_depth)
@@ -462,12 +524,13 @@ private:
         ids_a_.allocate(n);
         ids_b_.allocate(n);
         nearest_.allocate(n);
-        flags_.allocate(n + 1);
         scan_.allocate(n + 1);
         left_.allocate(n - 1);
         right_.allocate(n - 1);
         node_box_.allocate(n - 1);
-        parent_.allocate(2 * n - 1);
+        tiles_ = (n + detail::k_round_block - 1) / detail::k_round_block;
+        tile_state_.allocate(2 * tiles_);
+        tile_sum_.allocate(2 * tiles_);
         sorted_.allocate(n);
         sub_.allocate(n - 1);
         place_.allocate(2 * n - 1);
@@ -475,15 +538,13 @@ private:
         state_.allocate(2);
         seen_.allocate(8);
         round_start_d_.allocate(n);  // at most n − 1 rounds (each merges once or more), and the 0 before
-        // CUB's scratch: the largest of the three calls' needs.
-        std::size_t a = 0, b = 0, c = 0;
+        // CUB's scratch: the larger of the two calls' needs.
+        std::size_t a = 0, b = 0;
         GPURT_CUDA_CHECK(cub::DeviceReduce::Reduce(nullptr, a, boxes_b_.data(), centres_.data(), static_cast<int>(n),
                                                    detail::AabbUnionOp{}, Aabb::empty()));
         GPURT_CUDA_CHECK(cub::DeviceRadixSort::SortPairs(nullptr, b, code_.data(), code_sorted_.data(), index_.data(),
                                                          ids_a_.data(), static_cast<int>(n), 0, 30));
-        GPURT_CUDA_CHECK(
-            cub::DeviceScan::ExclusiveSum(nullptr, c, flags_.data(), scan_.data(), static_cast<int>(n + 1)));
-        temp_.allocate(std::max({a, b, c, std::size_t{1}}));
+        temp_.allocate(std::max({a, b, std::size_t{1}}));
         capacity_ = n;
     }
 
@@ -509,8 +570,11 @@ private:
     DeviceBuffer<std::uint32_t> round_start_d_;
     PinnedStates seen_;
     DeviceBuffer<Aabb> prim_box_, leaf_box_, boxes_a_, boxes_b_, centres_, node_box_;
-    DeviceBuffer<std::uint32_t> code_, code_sorted_, index_, ids_a_, ids_b_, nearest_, left_, right_, parent_;
-    DeviceBuffer<std::uint64_t> flags_, scan_;
+    DeviceBuffer<std::uint32_t> code_, code_sorted_, index_, ids_a_, ids_b_, nearest_, left_, right_;
+    std::uint32_t tiles_ = 0;  ///< round kernel blocks for `capacity_` clusters
+    DeviceBuffer<std::uint32_t> tile_state_;
+    DeviceBuffer<std::uint64_t> tile_sum_;
+    DeviceBuffer<std::uint64_t> scan_;
     DeviceBuffer<std::uint32_t> sorted_;
     DeviceBuffer<PlocSubtree> sub_;
     DeviceBuffer<PlocPlace> place_;
