@@ -129,10 +129,18 @@ cpu() {  # the CPU paths on this machine's cores (issue 16's SIMD target, issue 
     [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
     export LD_LIBRARY_PATH="$c:$ROOT/.carry/gpu/lib"
     nproc
-    ./gpurt_cpu_rays "$ROOT/scenes/meshes/stanford-bunny.obj" --threads 16 --frames 5
-    ./gpurt_cpu_rays "$ROOT/.carry/cmp/dragon_vrip.obj" --threads 16 --frames 5
-    ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 5
-    ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 3 --copies 2
+    # An older build's benchmark copied in as gpurt_cpu_rays_old (after pack) runs beside, alternated.
+    local m b
+    for m in "$ROOT/scenes/meshes/stanford-bunny.obj" "$ROOT/.carry/cmp/dragon_vrip.obj"; do
+        for b in gpurt_cpu_rays gpurt_cpu_rays_old gpurt_cpu_rays gpurt_cpu_rays_old; do
+            [ -x "./$b" ] || continue
+            echo "== $b $(basename "$m")"; "./$b" "$m" --threads 16 --frames 5
+        done
+    done
+    if [ -x ./gpurt_load_gltf ]; then
+        ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 5
+        ./gpurt_load_gltf "$ROOT/.carry/cmp/dragon_vrip.obj" 3 --copies 2
+    fi
 }
 [ "${5:-0}" -gt 0 ] && part cpu "$5" cpu
 prims() {  # issue 15: 10^5 mixed primitives against the same scene tessellated (bench/primitive_rays.cu)
