@@ -189,12 +189,14 @@ gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bu
         echo "== ncu, the kernels of one build ($b)"
         ncu --clock-control none --metrics gpu__time_duration.sum --launch-count $lc \
             "$ROOT/.carry/gpu/bin/$b" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 1 2>/dev/null | awk '
-            / Context [0-9]+, Stream/ { name = $1; sub(/[<(].*/, "", name); if (name == "ploc_boxes_kernel" && ++builds == 2) exit }
+            / Context [0-9]+, Stream/ { name = $1 == "void" ? $2 : $1; sub(/[<(].*/, "", name); sub(/.*::/, "", name)
+                                        if (name == "ploc_boxes_kernel" && ++builds == 2) exit }
             /gpu__time_duration.sum/ { v = $NF; u = $(NF-1); if (u == "nsecond") v /= 1000; if (u == "msecond") v *= 1000
                                        us[name] += v; n[name]++; total += v }
             END { for (k in us) printf "  %-40s %4d launches %9.1f us\n", k, n[k], us[k]; printf "  total %.1f us (builds seen %d)\n", total, builds }'
     done
-    # The search radius (issue 16: PLOC trees at >= 0.95 of the host tree's speed).
+    # The search radius (issue 16: PLOC trees at >= 0.95 of the host tree's speed); GBUILD_SWEEP=0 leaves it out.
+    [ "${GBUILD_SWEEP:-1}" = 0 ] && return 0
     local v m
     for m in "$ROOT/scenes/meshes/stanford-bunny.obj" "$ROOT/.carry/cmp/dragon_vrip.obj"; do
         for v in "--radius 4" "--radius 8" "--radius 16"; do

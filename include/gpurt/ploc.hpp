@@ -155,12 +155,14 @@ struct PlocSubtree {
 };
 
 /// The inner nodes as the build makes them (children first): child ids below `leaf_count`
-/// are leaves (sorted position), others inner node id − leaf_count; and each one's collapse.
+/// are leaves (sorted position), others inner node id − leaf_count; each one's collapse, and
+/// per id (leaves and inner nodes) the inner node above.
 struct PlocNodes {
     std::uint32_t* left;
     std::uint32_t* right;
     Aabb* box;
     PlocSubtree* sub;
+    std::uint32_t* parent;
 };
 
 /// Options of a PLOC build (the host reference and the device builder take the same).
@@ -212,6 +214,8 @@ GPURT_HD GPURT_INLINE void ploc_merge_at(std::uint32_t i, std::uint32_t j, std::
         const PlocSubtree sa = a < leaf_count ? ploc_leaf_subtree(bi) : nodes.sub[a - leaf_count];
         const PlocSubtree sc = c < leaf_count ? ploc_leaf_subtree(bj) : nodes.sub[c - leaf_count];
         nodes.sub[k] = ploc_collapse(b, sa, sc, opt, k == leaf_count - 2);
+        nodes.parent[a] = leaf_count + k;
+        nodes.parent[c] = leaf_count + k;
         next_ids[at] = leaf_count + k;
         next_boxes[at] = b;
     } else {
@@ -234,8 +238,7 @@ GPURT_HD GPURT_INLINE void ploc_merge(std::uint32_t i, const std::uint32_t* near
 /// right); `index`, its node's place in depth-first order among the nodes that are kept (the
 /// root 0); `kept`, whether it is such a node (an inner node with no collapsed node at or
 /// above it); `depth`, the kept nodes above it (for a leaf, the levels of inner nodes over
-/// the leaf that holds it). Found top-down: the root's is ploc_root_place(), every other id's
-/// comes from its parent's (ploc_emit).
+/// the leaf that holds it).
 struct PlocPlace {
     std::uint32_t first;
     std::uint32_t index;
@@ -243,12 +246,36 @@ struct PlocPlace {
     int depth;
 };
 
-GPURT_HD GPURT_INLINE PlocPlace ploc_root_place() { return PlocPlace{0u, 0u, true, 0}; }
+/// Inner node x's place (x ≥ leaf_count), found by a walk to the root: each node above adds
+/// itself to the index and, where the walk comes up from its right child, the left child's
+/// leaves and kept nodes; a collapsed node above makes everything below it one leaf.
+GPURT_HD GPURT_INLINE PlocPlace ploc_place(std::uint32_t x, std::uint32_t leaf_count, const PlocNodes& nodes) {
+    const std::uint32_t root = 2u * leaf_count - 2u;
+    PlocPlace p{0u, 0u, nodes.sub[x - leaf_count].kept > 0, 0};
+    std::uint32_t id = x;
+    while (id != root) {
+        const std::uint32_t up = nodes.parent[id];
+        const std::uint32_t q = up - leaf_count;
+        if (nodes.sub[q].kept == 0) {  // inside a collapsed subtree: what lies below is one leaf
+            p.kept = false;
+            p.depth = 0;
+        } else {
+            ++p.depth;
+        }
+        p.index += 1u;  // the parent comes first
+        if (nodes.right[q] == id) {
+            const std::uint32_t left = nodes.left[q];
+            p.first += left < leaf_count ? 1u : nodes.sub[left - leaf_count].prims;
+            p.index += left < leaf_count ? 0u : nodes.sub[left - leaf_count].kept;
+        }
+        id = up;
+    }
+    return p;
+}
 
-/// The places of inner node q's two children, from q's own.
-GPURT_HD GPURT_INLINE void ploc_place_children(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
-                                               PlocPlace* place) {
-    const PlocPlace p = place[leaf_count + q];
+/// The places of inner node q's two children (left, right), from q's own place `p`.
+GPURT_HD GPURT_INLINE void ploc_child_places(std::uint32_t q, const PlocPlace& p, std::uint32_t leaf_count,
+                                             const PlocNodes& nodes, PlocPlace* kids) {
     const std::uint32_t l = nodes.left[q], r = nodes.right[q];
     const PlocSubtree* sub = nodes.sub;
     const bool l_node = l >= leaf_count && sub[l - leaf_count].kept > 0;
@@ -256,32 +283,33 @@ GPURT_HD GPURT_INLINE void ploc_place_children(std::uint32_t q, std::uint32_t le
     const std::uint32_t l_prims = l < leaf_count ? 1u : sub[l - leaf_count].prims;
     const std::uint32_t l_kept = l < leaf_count ? 0u : sub[l - leaf_count].kept;
     const int depth = p.depth + (p.kept ? 1 : 0);  // below a collapsed node the levels are one leaf
-    place[l] = PlocPlace{p.first, p.index + 1u, p.kept && l_node, depth};  // the parent comes first
-    place[r] = PlocPlace{p.first + l_prims, p.index + 1u + l_kept, p.kept && r_node, depth};
+    kids[0] = PlocPlace{p.first, p.index + 1u, p.kept && l_node, depth};  // the parent comes first
+    kids[1] = PlocPlace{p.first + l_prims, p.index + 1u + l_kept, p.kept && r_node, depth};
 }
 
 /// The layout node of kept inner node q (bvh.hpp: both children's boxes and references; a
-/// collapsed child is a leaf of its primitives, at its first slot).
+/// collapsed child is a leaf of its primitives, at its first slot), given its children's places.
 GPURT_HD GPURT_INLINE BvhNode ploc_layout_node(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
-                                               const PlocPlace* place, const Aabb* leaf_boxes) {
-    auto child = [&](std::uint32_t id, Vec3& lo, Vec3& hi, std::int32_t& index, std::uint32_t& count) {
+                                               const PlocPlace* kids, const Aabb* leaf_boxes) {
+    auto child = [&](std::uint32_t id, const PlocPlace& at, Vec3& lo, Vec3& hi, std::int32_t& index,
+                     std::uint32_t& count) {
         const Aabb b = id < leaf_count ? leaf_boxes[id] : nodes.box[id - leaf_count];
         lo = b.lo;
         hi = b.hi;
         if (id < leaf_count) {
-            index = static_cast<std::int32_t>(place[id].first);
+            index = static_cast<std::int32_t>(at.first);
             count = 1;
         } else if (nodes.sub[id - leaf_count].kept == 0) {
-            index = static_cast<std::int32_t>(place[id].first);
+            index = static_cast<std::int32_t>(at.first);
             count = nodes.sub[id - leaf_count].prims;
         } else {
-            index = static_cast<std::int32_t>(place[id].index);
+            index = static_cast<std::int32_t>(at.index);
             count = 0;
         }
     };
     BvhNode n{};
-    child(nodes.left[q], n.lo0, n.hi0, n.index0, n.count0);
-    child(nodes.right[q], n.lo1, n.hi1, n.index1, n.count1);
+    child(nodes.left[q], kids[0], n.lo0, n.hi0, n.index0, n.count0);
+    child(nodes.right[q], kids[1], n.lo1, n.hi1, n.index1, n.count1);
     return n;
 }
 
@@ -292,24 +320,24 @@ struct PlocLayout {
     LeafPrim* leaf_prims;
 };
 
-/// Inner node q's step of the layout, once its own place is known (parents before children:
-/// the reverse of the order the rounds made the nodes in): its children's places, its layout
-/// node if it is kept, and its leaf children at their slots (`sorted`: the primitive at each
-/// sorted position). Returns the deepest of those leaves' depths (0 if none).
-GPURT_HD GPURT_INLINE int ploc_emit(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes, PlocPlace* place,
+/// Inner node q's part of the layout, independent of every other node's (so in any order, all
+/// at once on the GPU): its place (ploc_place), its layout node if it is kept, and its leaf
+/// children at their slots (`sorted`: the primitive at each sorted position). Returns the
+/// deepest of those leaves' depths (0 if none).
+GPURT_HD GPURT_INLINE int ploc_emit(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
                                     const Aabb* leaf_boxes, const std::uint32_t* sorted, const SceneView& scene,
                                     const PlocLayout& out) {
-    ploc_place_children(q, leaf_count, nodes, place);
-    const PlocPlace p = place[leaf_count + q];
-    if (p.kept) out.nodes[p.index] = ploc_layout_node(q, leaf_count, nodes, place, leaf_boxes);
+    const PlocPlace p = ploc_place(leaf_count + q, leaf_count, nodes);
+    PlocPlace kids[2];
+    ploc_child_places(q, p, leaf_count, nodes, kids);
+    if (p.kept) out.nodes[p.index] = ploc_layout_node(q, leaf_count, nodes, kids, leaf_boxes);
     int depth = 0;
-    const std::uint32_t kids[2] = {nodes.left[q], nodes.right[q]};
-    for (const std::uint32_t id : kids) {
-        if (id >= leaf_count) continue;
-        const PlocPlace c = place[id];
-        out.prim_order[c.first] = sorted[id];
-        out.leaf_prims[c.first] = sphere_triangle_leaf(scene, sorted[id]);
-        depth = c.depth > depth ? c.depth : depth;
+    const std::uint32_t ids[2] = {nodes.left[q], nodes.right[q]};
+    for (int c = 0; c < 2; ++c) {
+        if (ids[c] >= leaf_count) continue;
+        out.prim_order[kids[c].first] = sorted[ids[c]];
+        out.leaf_prims[kids[c].first] = sphere_triangle_leaf(scene, sorted[ids[c]]);
+        depth = kids[c].depth > depth ? kids[c].depth : depth;
     }
     return depth;
 }

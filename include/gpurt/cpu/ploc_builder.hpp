@@ -65,10 +65,10 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
     // Rounds of nearest neighbours and merges until one cluster is left; each new node's
     // collapse is decided as it is made.
     const std::uint32_t inner = n - 1;
-    std::vector<std::uint32_t> left(inner), right(inner);
+    std::vector<std::uint32_t> left(inner), right(inner), parent(2 * n - 1);
     std::vector<Aabb> node_box(inner);
     std::vector<PlocSubtree> sub(inner);
-    const PlocNodes nodes{left.data(), right.data(), node_box.data(), sub.data()};
+    const PlocNodes nodes{left.data(), right.data(), node_box.data(), sub.data(), parent.data()};
     std::vector<std::uint32_t> ids(n), next_ids(n), nearest(n);
     std::iota(ids.begin(), ids.end(), 0u);
     std::vector<Aabb> boxes = leaf_box, next_boxes(n);
@@ -92,15 +92,11 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
         boxes.swap(next_boxes);
     }
 
-    // The layout, parents first (the reverse of the order the rounds made the nodes in): every
-    // node's children's places from its own, the kept nodes, the leaves at their slots.
-    std::vector<PlocPlace> place(2 * n - 1);
-    place[2 * n - 2] = ploc_root_place();
+    // The layout: each node's place, the kept nodes, the leaves at their slots.
     bvh.nodes.resize(sub[inner - 1].kept);
     const PlocLayout out{bvh.nodes.data(), bvh.prim_order.data(), bvh.leaf_prims.data()};
-    for (std::uint32_t q = inner; q-- > 0;)
-        bvh.depth =
-            std::max(bvh.depth, ploc_emit(q, n, nodes, place.data(), leaf_box.data(), sorted.data(), scene, out));
+    for (std::uint32_t q = 0; q < inner; ++q)
+        bvh.depth = std::max(bvh.depth, ploc_emit(q, n, nodes, leaf_box.data(), sorted.data(), scene, out));
     if (bvh.depth > k_bvh_max_depth)
         GPURT_THROW(Error, "PLOC tree of depth " + std::to_string(bvh.depth) + " exceeds the traversal's " +
                                std::to_string(k_bvh_max_depth) + " levels");

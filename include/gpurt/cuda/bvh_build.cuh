@@ -4,7 +4,7 @@
 /// triangles of a scene already on the device. Boxes and Morton codes, CUB's radix sort, then
 /// rounds of nearest-neighbour search and merge until one cluster is left, each round one
 /// launch (ploc_round_kernel: neighbours in shared memory and a single-pass prefix sum),
-/// then the node layout of bvh.hpp that the traversal reads, parents first, a launch a round.
+/// then the node layout of bvh.hpp that the traversal reads, every node at once.
 /// The cluster count lives on the device (PlocRoundState): the host queues the rounds without
 /// waiting for each one's count (it reads the counts back behind the GPU, only to shrink the
 /// next launches), and the last rounds, once few clusters are left, run in one kernel of one
@@ -97,7 +97,7 @@ struct PlocClusters {
 };
 
 /// The end of a round: the next count and the nodes made, from the scan's total.
-__device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total, std::uint32_t* round_start) {
+__device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total) {
     const std::uint32_t next = static_cast<std::uint32_t>(total & 0xffffffffu);
     if (next >= s.count) {  // merged nothing: stop, the host reports it
         s.error = 1;
@@ -107,8 +107,14 @@ __device__ inline void ploc_advance(PlocRoundState& s, std::uint64_t total, std:
     s.count = next;
     s.made += static_cast<std::uint32_t>(total >> 32);
     ++s.rounds;
-    round_start[s.rounds] = s.made;
 }
+
+/// What the host reads back at the end of a build, in one wait.
+struct PlocFinish {
+    PlocRoundState end;
+    PlocSubtree root;
+    int depth;
+};
 
 /// Clusters a block of the round kernel takes (one a thread).
 constexpr int k_round_block = 256;
@@ -168,8 +174,8 @@ __device__ inline std::uint64_t ploc_look_back(const PlocTiles& tiles, std::uint
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_round_block)
     ploc_round_kernel(const PlocRoundState* st, PlocRoundState* next, const PlocClusters c, int radius,
-                      const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start,
-                      const PlocTiles tiles, std::uint32_t parity, const PlocOptions opt) {
+                      const PlocNodes nodes, std::uint32_t leaf_count, const PlocTiles tiles, std::uint32_t parity,
+                      const PlocOptions opt) {
     using BlockScan = cub::BlockScan<std::uint64_t, k_round_block>;
     __shared__ typename BlockScan::TempStorage scan_temp;
     __shared__ std::uint64_t block_before;
@@ -218,7 +224,7 @@ __global__ void __launch_bounds__(k_round_block)
                   s.made, opt);
     if (i == count - 1) {
         PlocRoundState after = s;
-        ploc_advance(after, scan_i + f, round_start);
+        ploc_advance(after, scan_i + f);
         *next = after;
     }
 }
@@ -237,8 +243,7 @@ constexpr int k_tail_block = 1024;
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_tail_block)
     ploc_tail_kernel(PlocRoundState* st, const PlocClusters c, int radius, std::uint32_t* nearest, std::uint64_t* scan,
-                     const PlocNodes nodes, std::uint32_t leaf_count, std::uint32_t* round_start,
-                     const PlocOptions opt) {
+                     const PlocNodes nodes, std::uint32_t leaf_count, const PlocOptions opt) {
     using BlockScan = cub::BlockScan<std::uint64_t, k_tail_block>;
     __shared__ typename BlockScan::TempStorage scan_temp;
     __shared__ PlocRoundState s;
@@ -270,51 +275,24 @@ __global__ void __launch_bounds__(k_tail_block)
             ploc_merge(i, nearest, scan, c.ids[from], boxes, c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
                        s.made, opt);
         __syncthreads();
-        if (tid == 0) ploc_advance(s, total, round_start);
+        if (tid == 0) ploc_advance(s, total);
         __syncthreads();
     }
     if (tid == 0) *st = s;
 }
 
-/// What the layout kernels write: the tree, the places, the depth.
-struct PlocLayoutArgs {
-    SceneView scene;
-    std::uint32_t leaf_count;
-    PlocNodes nodes;
-    PlocPlace* place;
-    const Aabb* leaf_box;
-    const std::uint32_t* sorted;
-    PlocLayout out;
-    int* depth;
-};
-
-/// ploc_emit of node q, q < end, with the deepest leaf of each warp taken to `depth`.
-__device__ inline void ploc_emit_one(const PlocLayoutArgs& a, std::uint32_t q, std::uint32_t end) {
-    const int d = q < end ? ploc_emit(q, a.leaf_count, a.nodes, a.place, a.leaf_box, a.sorted, a.scene, a.out) : 0;
+/// The layout of every inner node at once (ploc_emit: each walks to the root for its place),
+/// with the deepest leaf of each warp taken to `depth`.
+template <int = 0>  // a template, so that every .cu file may include this header
+__global__ void ploc_emit_kernel(const SceneView scene, std::uint32_t leaf_count, const PlocRoundState* end,
+                                 const PlocNodes nodes, const Aabb* leaf_box, const std::uint32_t* sorted,
+                                 const PlocLayout out, int* depth) {
+    if (end->error != 0 || end->made != leaf_count - 1) return;  // no whole tree to lay out (the host reports it)
+    const std::uint32_t q = blockIdx.x * blockDim.x + threadIdx.x;
+    const int d = q < leaf_count - 1 ? ploc_emit(q, leaf_count, nodes, leaf_box, sorted, scene, out) : 0;
     int deepest = d;
     for (int o = 16; o > 0; o >>= 1) deepest = max(deepest, __shfl_xor_sync(0xffffffffu, deepest, o));
-    if ((threadIdx.x & 31u) == 0 && deepest > 0) atomicMax(a.depth, deepest);
-}
-
-/// The layout step of the nodes one round made, [begin, end) (their parents are placed).
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void ploc_emit_kernel(const PlocLayoutArgs a, std::uint32_t begin, std::uint32_t end) {
-    ploc_emit_one(a, begin + blockIdx.x * blockDim.x + threadIdx.x, end);
-}
-
-/// The layout steps of rounds [first, last) of `round_start` (device), the last first, in one
-/// block, after the root's place: for the last rounds, each of a few nodes.
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void __launch_bounds__(k_tail_block)
-    ploc_emit_tail_kernel(const PlocLayoutArgs a, const std::uint32_t* round_start, std::uint32_t first,
-                          std::uint32_t last) {
-    if (threadIdx.x == 0) a.place[2 * a.leaf_count - 2] = ploc_root_place();
-    __syncthreads();
-    for (std::uint32_t r = last; r-- > first;) {
-        const std::uint32_t b = round_start[r], e = round_start[r + 1];
-        for (std::uint32_t q0 = b; q0 < e; q0 += k_tail_block) ploc_emit_one(a, q0 + threadIdx.x, e);
-        __syncthreads();
-    }
+    if ((threadIdx.x & 31u) == 0 && deepest > 0) atomicMax(depth, deepest);
 }
 
 template <int = 0>  // a template, so that every .cu file may include this header
@@ -390,14 +368,13 @@ public:
         detail::ploc_leaves_kernel<><<<g, detail::k_build_block>>>(n, sorted_.data(), prim_box_.data(),
                                                                    leaf_box_.data(), boxes_a_.data(), ids_a_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_leaves_kernel");
-        const PlocNodes nodes{left_.data(), right_.data(), node_box_.data(), sub_.data()};
+        const PlocNodes nodes{left_.data(), right_.data(), node_box_.data(), sub_.data(), parent_.data()};
         const detail::PlocClusters clusters{{boxes_a_.data(), boxes_b_.data()}, {ids_a_.data(), ids_b_.data()}};
         const detail::PlocTiles tiles{
             {tile_state_.data(), tile_state_.data() + tiles_}, tile_sum_.data(), tile_sum_.data() + tiles_};
         const detail::PlocRoundState start{n, 0u, 0u, 0u};
         GPURT_CUDA_CHECK(cudaMemcpyAsync(state_.data(), &start, sizeof start, cudaMemcpyHostToDevice));  // slot 0
-        GPURT_CUDA_CHECK(cudaMemsetAsync(round_start_d_.data(), 0, sizeof(std::uint32_t)));
-        GPURT_CUDA_CHECK(cudaMemsetAsync(tile_state_.data(), 0, tiles_ * sizeof(std::uint32_t)));  // round 0's
+        GPURT_CUDA_CHECK(cudaMemsetAsync(tile_state_.data(), 0, tiles_ * sizeof(std::uint32_t)));        // round 0's
         // Rounds across the GPU while many clusters are left, one launch each, queued without
         // waiting. Round q reads state slot q % 2 and writes the other. `bound` is the last count
         // the host has seen (the launches' size; the kernels read the true count): every
@@ -413,8 +390,8 @@ public:
             detail::PlocRoundState* st = state_.data() + parity;
             detail::PlocRoundState* next = state_.data() + (parity ^ 1u);
             const unsigned grid = (bound + detail::k_round_block - 1) / detail::k_round_block;
-            detail::ploc_round_kernel<><<<grid, detail::k_round_block, shared>>>(
-                st, next, clusters, opt_.radius, nodes, n, round_start_d_.data(), tiles, parity, opt_);
+            detail::ploc_round_kernel<><<<grid, detail::k_round_block, shared>>>(st, next, clusters, opt_.radius, nodes,
+                                                                                 n, tiles, parity, opt_);
             GPURT_CUDA_CHECK_LAUNCH("ploc_round_kernel");
             ++queued;
             if (queued % k_every == 0) {
@@ -437,51 +414,34 @@ public:
         }
         detail::PlocRoundState* const last = state_.data() + (queued & 1);
         // The last rounds in one block.
-        detail::ploc_tail_kernel<><<<1, detail::k_tail_block>>>(last, clusters, opt_.radius, nearest_.data(),
-                                                                scan_.data(), nodes, n, round_start_d_.data(), opt_);
+        detail::ploc_tail_kernel<>
+            <<<1, detail::k_tail_block>>>(last, clusters, opt_.radius, nearest_.data(), scan_.data(), nodes, n, opt_);
         GPURT_CUDA_CHECK_LAUNCH("ploc_tail_kernel");
-        detail::PlocRoundState end{};
-        GPURT_CUDA_CHECK(cudaMemcpy(&end, last, sizeof end, cudaMemcpyDeviceToHost));
+        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[3]));
+
+        // The layout: every inner node at once (each finds its place by a walk to the root),
+        // queued behind the rounds without a wait; it does nothing if the rounds failed.
+        GPURT_CUDA_CHECK(cudaMemsetAsync(depth_.data(), 0, sizeof(int)));
+        detail::ploc_emit_kernel<><<<detail::build_grid(n - 1), detail::k_build_block>>>(
+            scene, n, last, nodes, leaf_box_.data(), sorted_.data(),
+            {out.nodes.data(), out.prim_order.data(), out.leaf_prims.data()}, depth_.data());
+        GPURT_CUDA_CHECK_LAUNCH("ploc_emit_kernel");
+        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
+        // What the host needs back, in one wait: the end state, the root's collapse (how many
+        // nodes the layout keeps) and the depth.
+        detail::PlocFinish* fin = finish_.get();
+        GPURT_CUDA_CHECK(cudaMemcpyAsync(&fin->end, last, sizeof fin->end, cudaMemcpyDeviceToHost));
+        GPURT_CUDA_CHECK(cudaMemcpyAsync(&fin->root, sub_.data() + (n - 2), sizeof fin->root, cudaMemcpyDeviceToHost));
+        GPURT_CUDA_CHECK(cudaMemcpyAsync(&fin->depth, depth_.data(), sizeof fin->depth, cudaMemcpyDeviceToHost));
+        GPURT_CUDA_CHECK(cudaStreamSynchronize(nullptr));
+        const detail::PlocRoundState end = fin->end;
         if (end.error != 0 || end.count != 1 || end.made != n - 1)
             GPURT_THROW(Error, "PLOC round merged nothing (" + std::to_string(n) + " primitives, " +
                                    std::to_string(end.rounds) + " rounds)");
         const int rounds = static_cast<int>(end.rounds);
-        round_start_.resize(end.rounds + 1u);
-        GPURT_CUDA_CHECK(cudaMemcpy(round_start_.data(), round_start_d_.data(),
-                                    round_start_.size() * sizeof(std::uint32_t), cudaMemcpyDeviceToHost));
-        PlocSubtree root{};  // the root's collapse says how many nodes the layout keeps
-        GPURT_CUDA_CHECK(cudaMemcpy(&root, sub_.data() + (n - 2), sizeof root, cudaMemcpyDeviceToHost));
         const int tail_rounds = rounds - std::min(rounds, queued);  // the rounds after those the host queued
-        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[3]));
-
-        // The layout, parents first: the last rounds (few nodes each) in one block, after the
-        // root's place, then a launch for each round of many nodes, the latest first; each node
-        // places its children, writes itself if kept and its leaf children at their slots.
-        const detail::PlocLayoutArgs la{scene,
-                                        n,
-                                        nodes,
-                                        place_.data(),
-                                        leaf_box_.data(),
-                                        sorted_.data(),
-                                        {out.nodes.data(), out.prim_order.data(), out.leaf_prims.data()},
-                                        depth_.data()};
-        std::size_t first = round_start_.size() - 1;  // rounds [first, end) go to the block
-        while (first > 0 &&
-               round_start_[first] - round_start_[first - 1] < static_cast<std::uint32_t>(detail::k_tail_block))
-            --first;
-        GPURT_CUDA_CHECK(cudaMemsetAsync(depth_.data(), 0, sizeof(int)));
-        detail::ploc_emit_tail_kernel<>
-            <<<1, detail::k_tail_block>>>(la, round_start_d_.data(), static_cast<std::uint32_t>(first),
-                                          static_cast<std::uint32_t>(round_start_.size() - 1));
-        GPURT_CUDA_CHECK_LAUNCH("ploc_emit_tail_kernel");
-        for (std::size_t r = first; r-- > 0;) {
-            const std::uint32_t b = round_start_[r], e = round_start_[r + 1];
-            detail::ploc_emit_kernel<><<<detail::build_grid(e - b), detail::k_build_block>>>(la, b, e);
-        }
-        GPURT_CUDA_CHECK_LAUNCH("ploc_emit_kernel");
-        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
-        GPURT_CUDA_CHECK(cudaMemcpy(&out.depth, depth_.data(), sizeof(int), cudaMemcpyDeviceToHost));
-        out.node_count = root.kept;
+        out.depth = fin->depth;
+        out.node_count = fin->root.kept;
         if (out.depth > k_bvh_max_depth)
             GPURT_THROW(Error, "PLOC tree of depth " + std::to_string(out.depth) + " exceeds the traversal's " +
                                    std::to_string(k_bvh_max_depth) + " levels");
@@ -533,11 +493,11 @@ private:
         tile_sum_.allocate(2 * tiles_);
         sorted_.allocate(n);
         sub_.allocate(n - 1);
-        place_.allocate(2 * n - 1);
+        parent_.allocate(2 * n - 1);
         depth_.allocate(1);
         state_.allocate(2);
         seen_.allocate(8);
-        round_start_d_.allocate(n);  // at most n − 1 rounds (each merges once or more), and the 0 before
+        finish_.allocate(1);
         // CUB's scratch: the larger of the two calls' needs.
         std::size_t a = 0, b = 0;
         GPURT_CUDA_CHECK(cub::DeviceReduce::Reduce(nullptr, a, boxes_b_.data(), centres_.data(), static_cast<int>(n),
@@ -548,27 +508,27 @@ private:
         capacity_ = n;
     }
 
-    /// Pinned host memory for the states read back behind the GPU (allocated by reserve).
-    struct PinnedStates {
-        detail::PlocRoundState* p = nullptr;
-        PinnedStates() = default;
-        ~PinnedStates() {
+    /// Pinned host memory for what the GPU sends back behind its work (allocated by reserve).
+    template <class T>
+    struct Pinned {
+        T* p = nullptr;
+        Pinned() = default;
+        ~Pinned() {
             if (p) cudaFreeHost(p);
         }
-        PinnedStates(const PinnedStates&) = delete;
-        PinnedStates& operator=(const PinnedStates&) = delete;
+        Pinned(const Pinned&) = delete;
+        Pinned& operator=(const Pinned&) = delete;
         void allocate(std::size_t n) {
-            if (!p) GPURT_CUDA_CHECK(cudaMallocHost(&p, n * sizeof(detail::PlocRoundState)));
+            if (!p) GPURT_CUDA_CHECK(cudaMallocHost(&p, n * sizeof(T)));
         }
-        detail::PlocRoundState* get() const { return p; }
+        T* get() const { return p; }
     };
 
     PlocOptions opt_;
     std::uint32_t tail_clusters_ = k_default_tail_clusters;
     std::uint32_t capacity_ = 0;
     DeviceBuffer<detail::PlocRoundState> state_;
-    DeviceBuffer<std::uint32_t> round_start_d_;
-    PinnedStates seen_;
+    Pinned<detail::PlocRoundState> seen_;  ///< the states read back behind the rounds
     DeviceBuffer<Aabb> prim_box_, leaf_box_, boxes_a_, boxes_b_, centres_, node_box_;
     DeviceBuffer<std::uint32_t> code_, code_sorted_, index_, ids_a_, ids_b_, nearest_, left_, right_;
     std::uint32_t tiles_ = 0;  ///< round kernel blocks for `capacity_` clusters
@@ -577,8 +537,8 @@ private:
     DeviceBuffer<std::uint64_t> scan_;
     DeviceBuffer<std::uint32_t> sorted_;
     DeviceBuffer<PlocSubtree> sub_;
-    DeviceBuffer<PlocPlace> place_;
-    std::vector<std::uint32_t> round_start_;
+    DeviceBuffer<std::uint32_t> parent_;
+    Pinned<detail::PlocFinish> finish_;
     DeviceBuffer<int> depth_;
     DeviceBuffer<std::uint8_t> temp_;
 };
