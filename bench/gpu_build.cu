@@ -175,6 +175,17 @@ int main(int argc, char** argv) try {
         tail_rounds[k] = tk.tail_rounds;
     }
     builder.set_tail_clusters(gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters);
+    // The rounds a launch each instead of one cooperative launch (the same tree).
+    builder.set_cooperative(false);
+    builder.build(gpu_tree.view());  // warm-up
+    std::vector<double> per_launch, per_launch_cluster;
+    for (int i = 0; i < runs; ++i) {
+        gpurt::cuda::GpuBvhBuildTimes tk;
+        builder.build(gpu_tree.view(), &tk);
+        per_launch.push_back(tk.total_ms);
+        per_launch_cluster.push_back(tk.cluster_ms);
+    }
+    builder.set_cooperative(true);
     gpurt::cuda::DeviceBvh built = builder.build(gpu_tree.view());
     const Bvh gpu_host_copy = built.download();
     gpu_tree.adopt_bvh(std::move(built));
@@ -222,6 +233,8 @@ int main(int argc, char** argv) try {
     std::printf(
         "  stages: codes %.3f, sort %.3f, clustering %.3f, layout %.3f ms; %d of the rounds in the one-block tail\n",
         median(codes), median(sort), median(cluster), median(layout), tm.tail_rounds);
+    std::printf("  a launch a round instead of one cooperative launch: %.3f ms (clustering %.3f)\n", median(per_launch),
+                median(per_launch_cluster));
     std::printf("  tail from (clusters): ");
     for (int k = 0; k < 6; ++k)
         std::printf("%u: %.3f ms (%d rounds)%s", tails[k], tail_ms[k], tail_rounds[k], k < 5 ? ", " : "\n");

@@ -31,7 +31,8 @@ using gpurt::testing::random_rays;
 
 /// The device tree against the host reference, array for array and byte for byte.
 void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
-                      std::uint32_t tail = gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters) {
+                      std::uint32_t tail = gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters,
+                      bool cooperative = true) {
     gpurt::PlocOptions opt;
     opt.radius = radius;
     opt.max_leaf_size = max_leaf;
@@ -39,9 +40,11 @@ void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
     gpurt::cuda::DeviceScene ds(p.view());
     gpurt::cuda::DeviceBvhBuilder builder(opt);
     builder.set_tail_clusters(tail);
+    builder.set_cooperative(cooperative);
     gpurt::cuda::GpuBvhBuildTimes times;
     const gpurt::Bvh got = builder.build(ds.view(), &times).download();
-    SCOPED_TRACE("tail " + std::to_string(tail) + ", " + std::to_string(times.rounds) + " rounds, " +
+    SCOPED_TRACE(std::string(cooperative ? "one cooperative launch" : "a launch a round") + ", tail " +
+                 std::to_string(tail) + ", " + std::to_string(times.rounds) + " rounds, " +
                  std::to_string(times.tail_rounds) + " in the tail");
     ASSERT_EQ(got.nodes.size(), want.nodes.size());
     ASSERT_EQ(got.prim_order.size(), want.prim_order.size());
@@ -64,14 +67,18 @@ TEST(GpuBvhBuild, SameTreeAsTheHostReference) {
     expect_same_tree(random_prims(100, 900, 24), 16, 64);
 }
 
-// The rounds across the GPU (the host reading their counts behind it) and those of the one-block
-// tail kernel make the same tree wherever the tail starts: never, at once, or in between.
+// The rounds across the GPU (in one cooperative launch, or a launch each with the host reading
+// their counts behind them) and those of the one-block tail kernel make the same tree wherever
+// the tail starts: never, at once, or in between.
 TEST(GpuBvhBuild, SameTreeWhereverTheTailStarts) {
     GPURT_REQUIRE_GPU();
     const Prims p = random_prims(400, 20000, 25);
-    for (std::uint32_t tail : {0u, 1u, 2u, 64u, 1000u, 4096u, 1u << 30})
-        expect_same_tree(p, gpurt::k_ploc_radius, 8, tail);
-    expect_same_tree(random_prims(0, 2, 26), gpurt::k_ploc_radius, 8, 0u);
+    for (const bool cooperative : {true, false}) {
+        for (std::uint32_t tail : {0u, 1u, 2u, 64u, 1000u, 4096u, 1u << 30})
+            expect_same_tree(p, gpurt::k_ploc_radius, 8, tail, cooperative);
+        expect_same_tree(random_prims(0, 2, 26), gpurt::k_ploc_radius, 8, 0u, cooperative);
+        expect_same_tree(random_prims(300, 200000, 27), 7, 8, 0u, cooperative);  // 783 tiles, many a block
+    }
 }
 
 TEST(GpuBvhBuild, SameTreeOfTheBunny) {

@@ -18,6 +18,7 @@
 #include "gpurt/cuda/device_bvh.hpp"
 #include "gpurt/ploc.hpp"
 
+#include <cooperative_groups.h>
 #include <cub/block/block_scan.cuh>
 #include <cuda/atomic>
 #include <cub/device/device_radix_sort.cuh>
@@ -88,6 +89,7 @@ struct PlocRoundState {
     std::uint32_t made;
     std::uint32_t rounds;
     std::uint32_t error;
+    std::uint32_t tail_rounds;  ///< of the rounds, those the one-block tail kernel ran
 };
 
 /// The two cluster buffers (boxes and ids) the rounds alternate between.
@@ -164,37 +166,27 @@ __device__ inline std::uint64_t ploc_look_back(const PlocTiles& tiles, std::uint
     return before;
 }
 
-/// One whole round across the GPU in one launch (PLOC++'s fused round, Meister and Bittner
-/// 2022): each block holds the boxes of its k_round_block clusters and 2·radius on either side
-/// in shared memory, finds the neighbours of its clusters and radius on either side (those the
-/// mutual test reads), sums the flags over the block and, by the look-back, over the blocks
-/// before, and merges. The block of the last cluster leaves the next state in `next`; a round
-/// queued after the last (one cluster left) copies the state on. `parity`: the round's index
-/// mod 2, for the tile states.
-template <int = 0>  // a template, so that every .cu file may include this header
-__global__ void __launch_bounds__(k_round_block)
-    ploc_round_kernel(const PlocRoundState* st, PlocRoundState* next, const PlocClusters c, int radius,
-                      const PlocNodes nodes, std::uint32_t leaf_count, const PlocTiles tiles, std::uint32_t parity,
-                      const PlocOptions opt) {
-    using BlockScan = cub::BlockScan<std::uint64_t, k_round_block>;
-    __shared__ typename BlockScan::TempStorage scan_temp;
-    __shared__ std::uint64_t block_before;
-    extern __shared__ unsigned char ploc_shared[];  // the boxes, then the neighbours
-    const std::uint32_t t = blockIdx.x, tid = threadIdx.x;
-    if (tid == 0) tiles.state[parity ^ 1u][t] = 0u;  // for the next round (the last one to read it is done)
-    const PlocRoundState s = *st;
-    if (s.count <= 1) {
-        if (t == 0 && tid == 0) *next = s;
-        return;
-    }
+/// Tile t of a round (PLOC++'s fused round, Meister and Bittner 2022) from state `s` (more than
+/// one cluster, tile t not beyond them): the block holds the boxes of the tile's k_round_block
+/// clusters and 2·radius on either side in shared memory (`smem`), finds the neighbours of its
+/// clusters and radius on either side (those the mutual test reads), sums the flags over the
+/// block and, by the look-back, over the tiles before, and merges. The thread of the last
+/// cluster leaves the next state in `next`. `parity`: the round's index mod 2, for the tile
+/// states.
+template <class BlockScan>
+__device__ inline void ploc_round_tile(const PlocRoundState& s, PlocRoundState* next, const PlocClusters& c, int radius,
+                                       const PlocNodes& nodes, std::uint32_t leaf_count, const PlocTiles& tiles,
+                                       std::uint32_t parity, const PlocOptions& opt, std::uint32_t t,
+                                       typename BlockScan::TempStorage& scan_temp, std::uint64_t& block_before,
+                                       unsigned char* smem) {
+    const std::uint32_t tid = threadIdx.x;
     const std::uint32_t count = s.count, b = t * k_round_block;
-    if (b >= count) return;
     const std::uint32_t r = static_cast<std::uint32_t>(radius);
     const std::uint32_t box_lo = b > 2u * r ? b - 2u * r : 0u;
     const std::uint32_t box_hi = count - b > k_round_block + 2u * r ? b + k_round_block + 2u * r : count;
     const std::uint32_t near_lo = b > r ? b - r : 0u;
     const std::uint32_t near_hi = count - b > k_round_block + r ? b + k_round_block + r : count;
-    Aabb* box_s = reinterpret_cast<Aabb*>(ploc_shared);
+    Aabb* box_s = reinterpret_cast<Aabb*>(smem);
     std::uint32_t* near_s = reinterpret_cast<std::uint32_t*>(box_s + (k_round_block + 4u * r));
     const std::uint32_t from = s.rounds & 1u;
     for (std::uint32_t x = box_lo + tid; x < box_hi; x += k_round_block) box_s[x - box_lo] = c.boxes[from][x];
@@ -218,14 +210,69 @@ __global__ void __launch_bounds__(k_round_block)
         if (tid == 0) block_before = before;
     }
     __syncthreads();
-    if (i >= count) return;
-    const std::uint64_t scan_i = block_before + mine;
-    ploc_merge_at(i, nearest[i], f, scan_i, c.ids[from], boxes, c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
-                  s.made, opt);
-    if (i == count - 1) {
-        PlocRoundState after = s;
-        ploc_advance(after, scan_i + f);
-        *next = after;
+    if (i < count) {
+        const std::uint64_t scan_i = block_before + mine;
+        ploc_merge_at(i, nearest[i], f, scan_i, c.ids[from], boxes, c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes,
+                      leaf_count, s.made, opt);
+        if (i == count - 1) {
+            PlocRoundState after = s;
+            ploc_advance(after, scan_i + f);
+            *next = after;
+        }
+    }
+    __syncthreads();  // the shared memory is free again
+}
+
+/// One round across the GPU in one launch: a block a tile. A round queued after the last (one
+/// cluster left) copies the state on.
+template <int = 0>  // a template, so that every .cu file may include this header
+__global__ void __launch_bounds__(k_round_block)
+    ploc_round_kernel(const PlocRoundState* st, PlocRoundState* next, const PlocClusters c, int radius,
+                      const PlocNodes nodes, std::uint32_t leaf_count, const PlocTiles tiles, std::uint32_t parity,
+                      const PlocOptions opt) {
+    using BlockScan = cub::BlockScan<std::uint64_t, k_round_block>;
+    __shared__ typename BlockScan::TempStorage scan_temp;
+    __shared__ std::uint64_t block_before;
+    extern __shared__ unsigned char ploc_shared[];  // the boxes, then the neighbours
+    const std::uint32_t t = blockIdx.x;
+    if (threadIdx.x == 0) tiles.state[parity ^ 1u][t] = 0u;  // for the next round (the last one to read it is done)
+    const PlocRoundState s = *st;
+    if (s.count <= 1) {
+        if (t == 0 && threadIdx.x == 0) *next = s;
+        return;
+    }
+    if (t * k_round_block >= s.count) return;
+    ploc_round_tile<BlockScan>(s, next, c, radius, nodes, leaf_count, tiles, parity, opt, t, scan_temp, block_before,
+                               ploc_shared);
+}
+
+/// Every round while more than `until` clusters (and more than one) are left, in one
+/// cooperative launch: the blocks (all resident at once) take the tiles of a round in turn and
+/// wait for each other between rounds (grid.sync, which also makes the round's writes visible
+/// to the next). Round q reads state slot q % 2, as the launches of ploc_round_kernel do; the
+/// state it stops at is left in slot 0.
+template <int = 0>  // a template, so that every .cu file may include this header
+__global__ void __launch_bounds__(k_round_block)
+    ploc_rounds_kernel(PlocRoundState* state, const PlocClusters c, int radius, const PlocNodes nodes,
+                       std::uint32_t leaf_count, const PlocTiles tiles, const PlocOptions opt, std::uint32_t until) {
+    using BlockScan = cub::BlockScan<std::uint64_t, k_round_block>;
+    __shared__ typename BlockScan::TempStorage scan_temp;
+    __shared__ std::uint64_t block_before;
+    extern __shared__ unsigned char ploc_shared[];
+    cooperative_groups::grid_group grid = cooperative_groups::this_grid();
+    for (std::uint32_t parity = 0;; parity ^= 1u) {
+        const PlocRoundState s = state[parity];
+        if (s.count <= until || s.count <= 1) {  // the same state, so the same answer, in every block
+            if (parity == 1u && blockIdx.x == 0 && threadIdx.x == 0) state[0] = s;  // the end state in slot 0
+            break;
+        }
+        const std::uint32_t tile_count = (s.count + k_round_block - 1) / k_round_block;
+        for (std::uint32_t t = blockIdx.x; t < tile_count; t += gridDim.x) {
+            if (threadIdx.x == 0) tiles.state[parity ^ 1u][t] = 0u;  // for the next round
+            ploc_round_tile<BlockScan>(s, state + (parity ^ 1u), c, radius, nodes, leaf_count, tiles, parity, opt, t,
+                                       scan_temp, block_before, ploc_shared);
+        }
+        grid.sync();
     }
 }
 
@@ -275,7 +322,10 @@ __global__ void __launch_bounds__(k_tail_block)
             ploc_merge(i, nearest, scan, c.ids[from], boxes, c.ids[from ^ 1u], c.boxes[from ^ 1u], nodes, leaf_count,
                        s.made, opt);
         __syncthreads();
-        if (tid == 0) ploc_advance(s, total);
+        if (tid == 0) {
+            ploc_advance(s, total);
+            ++s.tail_rounds;
+        }
         __syncthreads();
     }
     if (tid == 0) *st = s;
@@ -321,6 +371,11 @@ public:
     /// Sets the clusters at or below which the rounds run in one block (0: never; the
     /// benchmark sweeps it). The tree is the same whatever it is.
     void set_tail_clusters(std::uint32_t n) { tail_clusters_ = n; }
+
+    /// Whether the rounds across the GPU run in one cooperative launch (the default, where the
+    /// device can) or in a launch each (the benchmark and the tests compare them). The tree is
+    /// the same either way.
+    void set_cooperative(bool on) { cooperative_ = on; }
 
     /// The PLOC tree over `scene`'s spheres and triangles; `scene` must be a view of device
     /// arrays (DeviceScene::view()). Throws UsageError for a scene with format 1.3 shapes,
@@ -372,47 +427,67 @@ public:
         const detail::PlocClusters clusters{{boxes_a_.data(), boxes_b_.data()}, {ids_a_.data(), ids_b_.data()}};
         const detail::PlocTiles tiles{
             {tile_state_.data(), tile_state_.data() + tiles_}, tile_sum_.data(), tile_sum_.data() + tiles_};
-        const detail::PlocRoundState start{n, 0u, 0u, 0u};
+        const detail::PlocRoundState start{n, 0u, 0u, 0u, 0u};
         GPURT_CUDA_CHECK(cudaMemcpyAsync(state_.data(), &start, sizeof start, cudaMemcpyHostToDevice));  // slot 0
         GPURT_CUDA_CHECK(cudaMemsetAsync(tile_state_.data(), 0, tiles_ * sizeof(std::uint32_t)));        // round 0's
-        // Rounds across the GPU while many clusters are left, one launch each, queued without
-        // waiting. Round q reads state slot q % 2 and writes the other. `bound` is the last count
-        // the host has seen (the launches' size; the kernels read the true count): every
-        // k_every-th round's state is read back into pinned memory behind the GPU, and the host
-        // waits only when k_ahead of those are still on their way.
-        constexpr int k_ring = 8, k_every = 2, k_ahead = 2;
         const std::size_t shared = detail::ploc_round_shared(opt_.radius);
-        std::uint32_t bound = n;
-        int queued = 0, asked = 0, seen = 0;
-        Events<k_ring> ring;
-        while (bound > std::max(tail_clusters_, 1u)) {
-            const unsigned parity = static_cast<unsigned>(queued) & 1u;
-            detail::PlocRoundState* st = state_.data() + parity;
-            detail::PlocRoundState* next = state_.data() + (parity ^ 1u);
-            const unsigned grid = (bound + detail::k_round_block - 1) / detail::k_round_block;
-            detail::ploc_round_kernel<><<<grid, detail::k_round_block, shared>>>(st, next, clusters, opt_.radius, nodes,
-                                                                                 n, tiles, parity, opt_);
-            GPURT_CUDA_CHECK_LAUNCH("ploc_round_kernel");
-            ++queued;
-            if (queued % k_every == 0) {
-                GPURT_CUDA_CHECK(cudaMemcpyAsync(seen_.get() + asked % k_ring, next, sizeof(detail::PlocRoundState),
-                                                 cudaMemcpyDeviceToHost));
-                GPURT_CUDA_CHECK(cudaEventRecord(ring.e[asked % k_ring]));
-                ++asked;
-            }
-            while (seen < asked) {
-                if (asked - seen > k_ahead) {
-                    GPURT_CUDA_CHECK(cudaEventSynchronize(ring.e[seen % k_ring]));
-                } else {
-                    const cudaError_t q = cudaEventQuery(ring.e[seen % k_ring]);
-                    if (q == cudaErrorNotReady) break;
-                    GPURT_CUDA_CHECK(q);
+        const std::uint32_t until = std::max(tail_clusters_, 1u);
+        detail::PlocRoundState* last = state_.data();
+        const int coop_grid = cooperative_ ? cooperative_grid(shared, n) : 0;
+        if (coop_grid > 0) {
+            // Every round across the GPU in one cooperative launch; the state it stops at is in slot 0.
+            detail::PlocRoundState* state = state_.data();
+            int radius = opt_.radius;
+            std::uint32_t leaf_count = n;
+            PlocOptions opt = opt_;
+            std::uint32_t until_arg = until;
+            PlocNodes nodes_arg = nodes;
+            detail::PlocClusters clusters_arg = clusters;
+            detail::PlocTiles tiles_arg = tiles;
+            void* args[] = {&state, &clusters_arg, &radius, &nodes_arg, &leaf_count, &tiles_arg, &opt, &until_arg};
+            GPURT_CUDA_CHECK(cudaLaunchCooperativeKernel(reinterpret_cast<const void*>(&detail::ploc_rounds_kernel<0>),
+                                                         dim3(static_cast<unsigned>(coop_grid)),
+                                                         dim3(detail::k_round_block), args, shared, nullptr));
+            GPURT_CUDA_CHECK_LAUNCH("ploc_rounds_kernel");
+        } else {
+            // Rounds across the GPU while many clusters are left, one launch each, queued without
+            // waiting. Round q reads state slot q % 2 and writes the other. `bound` is the last count
+            // the host has seen (the launches' size; the kernels read the true count): every
+            // k_every-th round's state is read back into pinned memory behind the GPU, and the host
+            // waits only when k_ahead of those are still on their way.
+            constexpr int k_ring = 8, k_every = 2, k_ahead = 2;
+            std::uint32_t bound = n;
+            int queued = 0, asked = 0, seen = 0;
+            Events<k_ring> ring;
+            while (bound > until) {
+                const unsigned parity = static_cast<unsigned>(queued) & 1u;
+                detail::PlocRoundState* st = state_.data() + parity;
+                detail::PlocRoundState* next = state_.data() + (parity ^ 1u);
+                const unsigned grid = (bound + detail::k_round_block - 1) / detail::k_round_block;
+                detail::ploc_round_kernel<><<<grid, detail::k_round_block, shared>>>(st, next, clusters, opt_.radius,
+                                                                                     nodes, n, tiles, parity, opt_);
+                GPURT_CUDA_CHECK_LAUNCH("ploc_round_kernel");
+                ++queued;
+                if (queued % k_every == 0) {
+                    GPURT_CUDA_CHECK(cudaMemcpyAsync(seen_.get() + asked % k_ring, next, sizeof(detail::PlocRoundState),
+                                                     cudaMemcpyDeviceToHost));
+                    GPURT_CUDA_CHECK(cudaEventRecord(ring.e[asked % k_ring]));
+                    ++asked;
                 }
-                bound = std::min(bound, seen_.get()[seen % k_ring].count);
-                ++seen;
+                while (seen < asked) {
+                    if (asked - seen > k_ahead) {
+                        GPURT_CUDA_CHECK(cudaEventSynchronize(ring.e[seen % k_ring]));
+                    } else {
+                        const cudaError_t q = cudaEventQuery(ring.e[seen % k_ring]);
+                        if (q == cudaErrorNotReady) break;
+                        GPURT_CUDA_CHECK(q);
+                    }
+                    bound = std::min(bound, seen_.get()[seen % k_ring].count);
+                    ++seen;
+                }
             }
+            last = state_.data() + (queued & 1);
         }
-        detail::PlocRoundState* const last = state_.data() + (queued & 1);
         // The last rounds in one block.
         detail::ploc_tail_kernel<>
             <<<1, detail::k_tail_block>>>(last, clusters, opt_.radius, nearest_.data(), scan_.data(), nodes, n, opt_);
@@ -439,7 +514,7 @@ public:
             GPURT_THROW(Error, "PLOC round merged nothing (" + std::to_string(n) + " primitives, " +
                                    std::to_string(end.rounds) + " rounds)");
         const int rounds = static_cast<int>(end.rounds);
-        const int tail_rounds = rounds - std::min(rounds, queued);  // the rounds after those the host queued
+        const int tail_rounds = static_cast<int>(end.tail_rounds);
         out.depth = fin->depth;
         out.node_count = fin->root.kept;
         if (out.depth > k_bvh_max_depth)
@@ -469,6 +544,20 @@ private:
         Events(const Events&) = delete;
         Events& operator=(const Events&) = delete;
     };
+
+    /// Blocks of the cooperative rounds kernel: as many as the device holds at once (0 where it
+    /// cannot launch cooperatively), at most one a tile of the first round.
+    static int cooperative_grid(std::size_t shared, std::uint32_t n) {
+        int device = 0, coop = 0, sms = 0, per_sm = 0;
+        GPURT_CUDA_CHECK(cudaGetDevice(&device));
+        GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&coop, cudaDevAttrCooperativeLaunch, device));
+        if (coop == 0) return 0;
+        GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
+        GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, detail::ploc_rounds_kernel<0>,
+                                                                       detail::k_round_block, shared));
+        const std::uint32_t tiles = (n + detail::k_round_block - 1) / detail::k_round_block;
+        return static_cast<int>(std::min<std::uint32_t>(static_cast<std::uint32_t>(per_sm * sms), tiles));
+    }
 
     /// Scratch for `n` primitives (kept when already as large).
     void reserve(std::uint32_t n) {
@@ -526,6 +615,7 @@ private:
 
     PlocOptions opt_;
     std::uint32_t tail_clusters_ = k_default_tail_clusters;
+    bool cooperative_ = true;
     std::uint32_t capacity_ = 0;
     DeviceBuffer<detail::PlocRoundState> state_;
     Pinned<detail::PlocRoundState> seen_;  ///< the states read back behind the rounds
