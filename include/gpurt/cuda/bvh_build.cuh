@@ -2,13 +2,13 @@
 /// \file cuda/bvh_build.cuh
 /// The BVH built on the GPU (issue 16, part 1): PLOC (ploc.hpp) over the spheres and
 /// triangles of a scene already on the device. Boxes and Morton codes, CUB's radix sort, then
-/// rounds of nearest-neighbour search and merge until one cluster is left, each round one
-/// launch (ploc_round_kernel: neighbours in shared memory and a single-pass prefix sum),
-/// then the node layout of bvh.hpp that the traversal reads, every node at once.
-/// The cluster count lives on the device (PlocRoundState): the host queues the rounds without
-/// waiting for each one's count (it reads the counts back behind the GPU, only to shrink the
-/// next launches), and the last rounds, once few clusters are left, run in one kernel of one
-/// block (ploc_tail_kernel; the layout's likewise). The steps are
+/// rounds of nearest-neighbour search and merge until one cluster is left (tiles of clusters
+/// with their neighbours in shared memory and a single-pass prefix sum: ploc_round_tile), all
+/// of them in one cooperative launch (ploc_rounds_kernel; a launch a round where the device
+/// cannot), the last ones, once few clusters are left, in one block (ploc_tail_kernel); then
+/// the node layout of bvh.hpp that the traversal reads, every node at once (ploc_emit_kernel).
+/// The cluster count lives on the device (PlocRoundState), and the host waits once, at the
+/// end. The steps are
 /// ploc.hpp's, the very functions the host reference (cpu/ploc_builder.hpp) runs, so the two
 /// trees are equal node for node (tests/gpu/test_gpu_bvh_build.cu). Needs nvcc. It includes
 /// CUB: a file that includes it must not say `using namespace gpurt` at global scope (nvcc's
