@@ -32,7 +32,7 @@ using gpurt::testing::random_rays;
 /// The device tree against the host reference, array for array and byte for byte.
 void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
                       std::uint32_t tail = gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters,
-                      bool cooperative = true) {
+                      bool cooperative = true, int cooperative_blocks = 0) {
     gpurt::PlocOptions opt;
     opt.radius = radius;
     opt.max_leaf_size = max_leaf;
@@ -41,6 +41,7 @@ void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
     gpurt::cuda::DeviceBvhBuilder builder(opt);
     builder.set_tail_clusters(tail);
     builder.set_cooperative(cooperative);
+    builder.set_cooperative_blocks(cooperative_blocks);
     gpurt::cuda::GpuBvhBuildTimes times;
     const gpurt::Bvh got = builder.build(ds.view(), &times).download();
     SCOPED_TRACE(std::string(cooperative ? "one cooperative launch" : "a launch a round") + ", tail " +
@@ -77,8 +78,11 @@ TEST(GpuBvhBuild, SameTreeWhereverTheTailStarts) {
         for (std::uint32_t tail : {0u, 1u, 2u, 64u, 1000u, 4096u, 1u << 30})
             expect_same_tree(p, gpurt::k_ploc_radius, 8, tail, cooperative);
         expect_same_tree(random_prims(0, 2, 26), gpurt::k_ploc_radius, 8, 0u, cooperative);
-        expect_same_tree(random_prims(300, 200000, 27), 7, 8, 0u, cooperative);  // 783 tiles, many a block
+        expect_same_tree(random_prims(300, 200000, 27), 7, 8, 0u, cooperative);  // 783 tiles
     }
+    // Few blocks for many tiles: each block walks many tiles of a round, waiting on the others'.
+    const Prims big = random_prims(300, 200000, 27);
+    for (const int blocks : {1, 3, 8}) expect_same_tree(big, gpurt::k_ploc_radius, 8, 4096u, true, blocks);
 }
 
 TEST(GpuBvhBuild, SameTreeOfTheBunny) {

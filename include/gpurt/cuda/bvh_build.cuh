@@ -377,6 +377,10 @@ public:
     /// the same either way.
     void set_cooperative(bool on) { cooperative_ = on; }
 
+    /// At most this many blocks in the cooperative launch (0: as many as the device holds at
+    /// once); the tests take few, so that each block walks many tiles of a round.
+    void set_cooperative_blocks(int max_blocks) { cooperative_blocks_ = max_blocks; }
+
     /// The PLOC tree over `scene`'s spheres and triangles; `scene` must be a view of device
     /// arrays (DeviceScene::view()). Throws UsageError for a scene with format 1.3 shapes,
     /// CudaError on a CUDA failure, Error for a tree deeper than the traversal's stack.
@@ -433,7 +437,9 @@ public:
         const std::size_t shared = detail::ploc_round_shared(opt_.radius);
         const std::uint32_t until = std::max(tail_clusters_, 1u);
         detail::PlocRoundState* last = state_.data();
-        const int coop_grid = cooperative_ ? cooperative_grid(shared, n) : 0;
+        bool rounds_done = n <= until;  // few enough clusters for the one-block tail from the start
+        int coop_grid = cooperative_ && !rounds_done ? cooperative_grid(shared, n) : 0;
+        if (cooperative_blocks_ > 0) coop_grid = std::min(coop_grid, cooperative_blocks_);
         if (coop_grid > 0) {
             // Every round across the GPU in one cooperative launch; the state it stops at is in slot 0.
             detail::PlocRoundState* state = state_.data();
@@ -445,11 +451,13 @@ public:
             detail::PlocClusters clusters_arg = clusters;
             detail::PlocTiles tiles_arg = tiles;
             void* args[] = {&state, &clusters_arg, &radius, &nodes_arg, &leaf_count, &tiles_arg, &opt, &until_arg};
-            GPURT_CUDA_CHECK(cudaLaunchCooperativeKernel(reinterpret_cast<const void*>(&detail::ploc_rounds_kernel<0>),
-                                                         dim3(static_cast<unsigned>(coop_grid)),
-                                                         dim3(detail::k_round_block), args, shared, nullptr));
-            GPURT_CUDA_CHECK_LAUNCH("ploc_rounds_kernel");
-        } else {
+            const cudaError_t e = cudaLaunchCooperativeKernel(
+                reinterpret_cast<const void*>(&detail::ploc_rounds_kernel<0>), dim3(static_cast<unsigned>(coop_grid)),
+                dim3(detail::k_round_block), args, shared, nullptr);
+            if (e == cudaSuccess) rounds_done = true;
+            else (void)cudaGetLastError();  // not launched (too large where the GPU is shared, say): a launch a round
+        }
+        if (!rounds_done) {
             // Rounds across the GPU while many clusters are left, one launch each, queued without
             // waiting. Round q reads state slot q % 2 and writes the other. `bound` is the last count
             // the host has seen (the launches' size; the kernels read the true count): every
@@ -616,6 +624,7 @@ private:
     PlocOptions opt_;
     std::uint32_t tail_clusters_ = k_default_tail_clusters;
     bool cooperative_ = true;
+    int cooperative_blocks_ = 0;
     std::uint32_t capacity_ = 0;
     DeviceBuffer<detail::PlocRoundState> state_;
     Pinned<detail::PlocRoundState> seen_;  ///< the states read back behind the rounds
