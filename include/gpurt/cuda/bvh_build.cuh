@@ -363,8 +363,10 @@ __global__ void ploc_single_leaf_kernel(const SceneView scene, BvhNode* out, std
 /// the same size allocates nothing but the tree it returns). Use on one thread at a time.
 class DeviceBvhBuilder {
 public:
-    /// Clusters at or below which the rounds go to the one-block tail kernel.
-    static constexpr std::uint32_t k_default_tail_clusters = 4096;
+    /// Clusters at or below which the rounds go to the one-block tail kernel. With the rounds in
+    /// one cooperative launch, 1,024 built fastest (the dragon 1.006 ms against 1.082 at 4,096
+    /// and 1.026 with no tail, the bunny 0.340 against 0.403, on the H200; docs/performance.md).
+    static constexpr std::uint32_t k_default_tail_clusters = 1024;
 
     explicit DeviceBvhBuilder(const PlocOptions& opt = {}) : opt_(opt) { check_ploc_options(opt); }
 
