@@ -20,13 +20,13 @@
 
 #include <cooperative_groups.h>
 #include <cub/block/block_scan.cuh>
-#include <cuda/atomic>
 #include <cub/device/device_radix_sort.cuh>
 #include <cub/device/device_reduce.cuh>
+#include <cuda/atomic>
 
 #include <algorithm>
+#include <cstdint>
 #include <string>
-#include <vector>
 
 namespace gpurt::cuda {
 
