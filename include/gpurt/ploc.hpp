@@ -126,8 +126,8 @@ GPURT_HD GPURT_INLINE std::uint32_t ploc_nearest(std::uint32_t i, std::uint32_t 
     return best_j;
 }
 
-/// Elements [first, first + size) of an array indexed by their positions in the whole (the GPU
-/// builder's round kernel keeps the boxes and neighbours around its clusters in shared memory).
+/// A stretch of an array that starts at position `first` of the whole, indexed by positions in
+/// the whole (the GPU builder keeps the boxes and neighbours around a tile in shared memory).
 template <class T>
 struct PlocWindow {
     const T* data;
