@@ -14,7 +14,8 @@
 #   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S GBUILD_S WIDE_S]
 #           (COMPARE_S, CPU_S, PRIMS_S, GBUILD_S or WIDE_S 0 or absent: that part left out; PRIMS_S runs
 #           .carry/gpu/bin/gpurt_primitive_rays, GBUILD_S .carry/gpu/bin/gpurt_gpu_build, WIDE_S
-#           .carry/gpu/bin/gpurt_wide_rays where staged)
+#           .carry/gpu/bin/gpurt_wide_rays where staged; GBUILD_SWEEP=0 leaves the radius sweep out of
+#           the gbuild part, which also times each kernel of one build with Nsight Compute)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ "${1:-}" = stage-old ]; then  # an older build's primitive and GPU-build benchmarks, run beside this build's
