@@ -30,6 +30,12 @@ struct alignas(16) BvhNode {
 static_assert(sizeof(BvhNode) == 64, "BvhNode is 64 bytes");
 static_assert(std::is_trivially_copyable<BvhNode>::value, "BvhNode crosses to the device");
 
+/// True for the root of a one-primitive tree, which holds its one leaf twice: every walk and
+/// every collapse takes that leaf once (a transmittance query would count its crossings twice).
+GPURT_HD GPURT_INLINE bool bvh_leaf_twice(const BvhNode& n) {
+    return n.count0 != 0 && n.count1 != 0 && n.index0 == n.index1;
+}
+
 /// A primitive as the leaves hold it, in leaf order: the traversal tests these without
 /// going back to the scene's arrays (one dependent load less per test), and reports `prim`.
 /// A sphere has radius > 0 and its centre in `a`; a triangle has radius 0 and vertices a, b, c;
@@ -136,9 +142,7 @@ GPURT_HD GPURT_INLINE bool traverse_bvh(const BvhView& bvh, const Ray& ray, Leaf
             float t0, t1;
             const bool hit0 = intersect_aabb(inv, n.lo0, n.hi0, ray.t_min, t_max, t0);
             const bool hit1 = intersect_aabb(inv, n.lo1, n.hi1, ray.t_min, t_max, t1);
-            // A one-primitive root holds its leaf twice: walk it once (transmittance would
-            // count its crossings twice).
-            if (hit0 && hit1 && !(n.count0 != 0 && n.count1 != 0 && n.index0 == n.index1)) {
+            if (hit0 && hit1 && !bvh_leaf_twice(n)) {
                 const bool first0 = t0 <= t1;
                 if (top >= k_bvh_max_depth) return false;
                 stack[top++] =

@@ -160,7 +160,7 @@ TEST(Cwbvh, FlatSceneAndTinyTrees) {
         std::size_t slots = 0;
         for (const gpurt::BvhNode& n : b.nodes) {
             if (n.count0 > 0) slots += (n.count0 + 2) / 3;
-            if (n.count1 > 0 && !(n.count0 > 0 && n.index0 == n.index1)) slots += (n.count1 + 2) / 3;
+            if (n.count1 > 0 && !gpurt::bvh_leaf_twice(n)) slots += (n.count1 + 2) / 3;
         }
         EXPECT_EQ(w.nodes.size() == 1, slots <= 8) << slots << " slots, " << w.nodes.size() << " wide nodes";
         expect_same_hits(w, b, p.view(), 8, 2000, 0);

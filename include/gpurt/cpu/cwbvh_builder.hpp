@@ -107,7 +107,7 @@ inline Cwbvh build_cwbvh(const Bvh& bvh) {
         std::vector<WideEntry> entries(2);
         detail::binary_children(bvh, w.binary, entries.data());
         const BvhNode& b0 = bvh.nodes[w.binary];
-        if (b0.count0 > 0 && b0.count1 > 0 && b0.index0 == b0.index1) entries.pop_back();  // one primitive, twice
+        if (bvh_leaf_twice(b0)) entries.pop_back();  // one primitive, twice
         for (;;) {
             int slots = 0;
             for (const WideEntry& e : entries) slots += detail::wide_slots(e);

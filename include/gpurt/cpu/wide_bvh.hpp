@@ -253,9 +253,7 @@ inline std::shared_ptr<WideBvh> build_wide_bvh(const BvhView& bin, SimdIsa isa =
             detail::WideChild kids[k_wide];
             int k = 0;
             kids[k++] = child_of(n.lo0, n.hi0, n.index0, n.count0);
-            // A one-primitive root holds its leaf twice: one slot (transmittance would count it twice).
-            if (!(n.count0 != 0 && n.count1 != 0 && n.index0 == n.index1))
-                kids[k++] = child_of(n.lo1, n.hi1, n.index1, n.count1);
+            if (!bvh_leaf_twice(n)) kids[k++] = child_of(n.lo1, n.hi1, n.index1, n.count1);
             while (k < k_wide) {
                 int open = -1;
                 float best = -1.0f;

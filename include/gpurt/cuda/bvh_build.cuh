@@ -121,6 +121,11 @@ struct PlocFinish {
 /// Clusters a block of the round kernel takes (one a thread).
 constexpr int k_round_block = 256;
 
+/// Tiles of k_round_block clusters that `count` clusters make.
+GPURT_HD GPURT_INLINE std::uint32_t ploc_tiles(std::uint32_t count) {
+    return (count + k_round_block - 1) / k_round_block;
+}
+
 /// The tiles of a round kernel publish their sums for the tiles after them (a single-pass
 /// prefix sum with decoupled look-back, Merrill and Garland 2016): state 0 nothing yet, 1 the
 /// tile's own sum in `aggregate`, 2 the sum of it and every tile before in `inclusive`. The
@@ -266,7 +271,7 @@ __global__ void __launch_bounds__(k_round_block)
             if (parity == 1u && blockIdx.x == 0 && threadIdx.x == 0) state[0] = s;  // the end state in slot 0
             break;
         }
-        const std::uint32_t tile_count = (s.count + k_round_block - 1) / k_round_block;
+        const std::uint32_t tile_count = ploc_tiles(s.count);
         for (std::uint32_t t = blockIdx.x; t < tile_count; t += gridDim.x) {
             if (threadIdx.x == 0) tiles.state[parity ^ 1u][t] = 0u;  // for the next round
             ploc_round_tile<BlockScan>(s, state + (parity ^ 1u), c, radius, nodes, leaf_count, tiles, parity, opt, t,
@@ -473,7 +478,7 @@ public:
                 const unsigned parity = static_cast<unsigned>(queued) & 1u;
                 detail::PlocRoundState* st = state_.data() + parity;
                 detail::PlocRoundState* next = state_.data() + (parity ^ 1u);
-                const unsigned grid = (bound + detail::k_round_block - 1) / detail::k_round_block;
+                const unsigned grid = detail::ploc_tiles(bound);
                 detail::ploc_round_kernel<><<<grid, detail::k_round_block, shared>>>(st, next, clusters, opt_.radius,
                                                                                      nodes, n, tiles, parity, opt_);
                 GPURT_CUDA_CHECK_LAUNCH("ploc_round_kernel");
@@ -565,7 +570,7 @@ private:
         GPURT_CUDA_CHECK(cudaDeviceGetAttribute(&sms, cudaDevAttrMultiProcessorCount, device));
         GPURT_CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(&per_sm, detail::ploc_rounds_kernel<0>,
                                                                        detail::k_round_block, shared));
-        const std::uint32_t tiles = (n + detail::k_round_block - 1) / detail::k_round_block;
+        const std::uint32_t tiles = detail::ploc_tiles(n);
         return static_cast<int>(std::min<std::uint32_t>(static_cast<std::uint32_t>(per_sm * sms), tiles));
     }
 
@@ -587,7 +592,7 @@ private:
         left_.allocate(n - 1);
         right_.allocate(n - 1);
         node_box_.allocate(n - 1);
-        tiles_ = (n + detail::k_round_block - 1) / detail::k_round_block;
+        tiles_ = detail::ploc_tiles(n);
         tile_state_.allocate(2 * tiles_);
         tile_sum_.allocate(2 * tiles_);
         sorted_.allocate(n);
