@@ -4,8 +4,12 @@
 // on all cores), SAH cost and node memory of both trees, and the mesh-rays workload of
 // shared/bench/PEERS.md (primary, shadow, reflection rays) traced on the GPU through each tree.
 //
-//   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--traversal-cost 1] [--wide-leaf 3] [--threads N]
+//   gpu_build MESH.obj [--runs 20] [--radius 16] [--max-leaf 8] [--traversal-cost 1] [--treelets P:L:M]
+//             [--treelet-sweep P:L:M:X,...] [--wide-leaf 3] [--threads N]
 // --max-leaf and --traversal-cost set the GPU tree's collapse (PlocOptions); the host tree keeps its defaults.
+// --treelets sets the treelet passes P, leaves L and least primitives M of a treelet root
+// (ploc_treelet.hpp); --treelet-sweep builds and traces a tree for each P:L:M:X (X: --max-leaf)
+// after the main table, the host tree's rays timed again beside each.
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/cpu/cwbvh_builder.hpp"
 #include "gpurt/cuda/bvh_build.cuh"
@@ -93,13 +97,17 @@ int main(int argc, char** argv) try {
     if (argc < 2) {
         std::fprintf(
             stderr,
-            "usage: gpu_build MESH.obj [--runs N] [--radius R] [--max-leaf N] [--traversal-cost C] [--wide-leaf N] "
-            "[--threads N]\n");
+            "usage: gpu_build MESH.obj [--runs N] [--radius R] [--max-leaf N] [--traversal-cost C] [--treelets P:L:M] "
+            "[--treelet-sweep P:L:M:X,...] [--wide-leaf N] [--threads N]\n");
         return 2;
     }
     const std::string mesh_path = argv[1];
     int runs = 20, threads = hardware_threads(), wide_leaf = 3;
     PlocOptions popt;
+    struct SweepCase {
+        int passes, leaves, min_prims, max_leaf;
+    };
+    std::vector<SweepCase> sweep;
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -107,7 +115,27 @@ int main(int argc, char** argv) try {
         else if (a == "--radius") popt.radius = std::atoi(next().c_str());
         else if (a == "--max-leaf") popt.max_leaf_size = std::atoi(next().c_str());
         else if (a == "--traversal-cost") popt.traversal_cost = static_cast<float>(std::atof(next().c_str()));
-        else if (a == "--wide-leaf") wide_leaf = std::atoi(next().c_str());
+        else if (a == "--treelets") {
+            if (std::sscanf(next().c_str(), "%d:%d:%d", &popt.treelet_passes, &popt.treelet_leaves,
+                            &popt.treelet_min_prims) != 3) {
+                std::fprintf(stderr, "gpu_build: --treelets wants P:L:M\n");
+                return 2;
+            }
+        } else if (a == "--treelet-sweep") {
+            const std::string list = next();
+            for (std::size_t at = 0; at < list.size();) {
+                std::size_t end = list.find(',', at);
+                if (end == std::string::npos) end = list.size();
+                SweepCase o{};
+                if (std::sscanf(list.substr(at, end - at).c_str(), "%d:%d:%d:%d", &o.passes, &o.leaves, &o.min_prims,
+                                &o.max_leaf) != 4) {
+                    std::fprintf(stderr, "gpu_build: --treelet-sweep wants P:L:M:X,...\n");
+                    return 2;
+                }
+                sweep.push_back(o);
+                at = end + 1;
+            }
+        } else if (a == "--wide-leaf") wide_leaf = std::atoi(next().c_str());
         else if (a == "--threads") threads = std::atoi(next().c_str());
         else {
             std::fprintf(stderr, "gpu_build: unknown option %s\n", a.c_str());
@@ -146,7 +174,7 @@ int main(int argc, char** argv) try {
     const double first_ms = now_ms() - t0;
     first = gpurt::cuda::DeviceBvh{};
     for (int i = 0; i < 2; ++i) builder.build(gpu_tree.view());
-    std::vector<double> total, codes, sort, cluster, layout, wall;
+    std::vector<double> total, codes, sort, cluster, treelet, layout, wall;
     gpurt::cuda::GpuBvhBuildTimes tm;
     for (int i = 0; i < runs; ++i) {
         t0 = now_ms();
@@ -156,6 +184,7 @@ int main(int argc, char** argv) try {
         codes.push_back(tm.codes_ms);
         sort.push_back(tm.sort_ms);
         cluster.push_back(tm.cluster_ms);
+        treelet.push_back(tm.treelet_ms);
         layout.push_back(tm.layout_ms);
     }
     // Where the one-block tail kernel takes over the rounds (the tree is the same whatever it is).
@@ -226,13 +255,14 @@ int main(int argc, char** argv) try {
     std::printf("host binned SAH: build %.1f ms (median of 5), SAH cost %.2f, %zu nodes (%.1f MB), depth %d\n",
                 host_build_ms, sah_host, scene.bvh.nodes.size(), node_mb_host, scene.bvh.depth);
     std::printf(
-        "GPU PLOC r=%d, leaves <= %d, traversal cost %g: build %.3f ms (events, median of %d; wall %.3f ms; first "
-        "build with scratch %.1f ms), %d rounds\n",
-        popt.radius, popt.max_leaf_size, static_cast<double>(popt.traversal_cost), median(total), runs, median(wall),
-        first_ms, tm.rounds);
+        "GPU PLOC r=%d, leaves <= %d, traversal cost %g, treelets %d:%d:%d: build %.3f ms (events, median of %d; wall "
+        "%.3f ms; first build with scratch %.1f ms), %d rounds\n",
+        popt.radius, popt.max_leaf_size, static_cast<double>(popt.traversal_cost), popt.treelet_passes,
+        popt.treelet_leaves, popt.treelet_min_prims, median(total), runs, median(wall), first_ms, tm.rounds);
     std::printf(
-        "  stages: codes %.3f, sort %.3f, clustering %.3f, layout %.3f ms; %d of the rounds in the one-block tail\n",
-        median(codes), median(sort), median(cluster), median(layout), tm.tail_rounds);
+        "  stages: codes %.3f, sort %.3f, clustering %.3f, treelets %.3f, layout %.3f ms; %d of the rounds in the "
+        "one-block tail\n",
+        median(codes), median(sort), median(cluster), median(treelet), median(layout), tm.tail_rounds);
     std::printf("  a launch a round instead of one cooperative launch: %.3f ms (clustering %.3f)\n", median(per_launch),
                 median(per_launch_cluster));
     std::printf("  tail from (clusters): ");
@@ -268,6 +298,41 @@ int main(int argc, char** argv) try {
         const double n = static_cast<double>(rays.size());
         std::printf("%-11s %9zu %10.1f %10.1f %7.3f %10.1f %7.3f %10.1f %7.3f %4zu/%-4zu\n", kinds[k], rays.size(),
                     n / (h * 1e3), n / (g * 1e3), h / g, n / (w * 1e3), h / w, n / (wp * 1e3), h / wp, mis_w, mis_wp);
+    }
+
+    // Treelet settings side by side: each tree built --runs times, then the three kinds traced
+    // through it and, right before, through the host tree again.
+    if (!sweep.empty())
+        std::printf(
+            "treelet sweep (passes:leaves:least primitives:max leaf): build ms, treelet ms, SAH x host, nodes, "
+            "depth, primary / shadow / reflection x host tree\n");
+    for (const SweepCase& c : sweep) {
+        PlocOptions o = popt;
+        o.treelet_passes = c.passes;
+        o.treelet_leaves = c.leaves;
+        o.treelet_min_prims = c.min_prims;
+        o.max_leaf_size = c.max_leaf;
+        gpurt::cuda::DeviceBvhBuilder b(o);
+        for (int i = 0; i < 2; ++i) b.build(gpu_tree.view());
+        std::vector<double> bt, tt;
+        for (int i = 0; i < runs; ++i) {
+            gpurt::cuda::GpuBvhBuildTimes tk;
+            b.build(gpu_tree.view(), &tk);
+            bt.push_back(tk.total_ms);
+            tt.push_back(tk.treelet_ms);
+        }
+        gpurt::cuda::DeviceBvh t = b.build(gpu_tree.view());
+        const Bvh copy = t.download();
+        gpu_tree.adopt_bvh(std::move(t));
+        double x[3];
+        for (int k = 0; k < 3; ++k) {
+            const double h = trace_ms(host_tree.view(), *sets[k], k == 1, runs);
+            x[k] = h / trace_ms(gpu_tree.view(), *sets[k], k == 1, runs);
+        }
+        const double sah = bvh_sah_cost(copy.view());
+        std::printf("  %d:%d:%d:%d  %.3f ms  %.3f ms  SAH %.3f x  %zu nodes  depth %d  %.3f / %.3f / %.3f\n", c.passes,
+                    c.leaves, c.min_prims, c.max_leaf, median(bt), median(tt), sah / sah_host, copy.nodes.size(),
+                    copy.depth, x[0], x[1], x[2]);
     }
     return 0;
 } catch (const std::exception& e) {

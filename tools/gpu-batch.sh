@@ -14,8 +14,9 @@
 #   there:  [SUITE_FLAGS=--no-sanitize] tools/gpu-batch.sh [SUITE_S FEATURES_S E2E_S COMPARE_S CPU_S PRIMS_S GBUILD_S WIDE_S]
 #           (COMPARE_S, CPU_S, PRIMS_S, GBUILD_S or WIDE_S 0 or absent: that part left out; PRIMS_S runs
 #           .carry/gpu/bin/gpurt_primitive_rays, GBUILD_S .carry/gpu/bin/gpurt_gpu_build, WIDE_S
-#           .carry/gpu/bin/gpurt_wide_rays where staged; GBUILD_SWEEP=0 leaves the radius sweep out of
-#           the gbuild part, which also times each kernel of one build with Nsight Compute)
+#           .carry/gpu/bin/gpurt_wide_rays where staged; GBUILD_SWEEP=0 leaves the treelet sweep out of
+#           the gbuild part, GBUILD_SWEEP="P:L:M:X,..." sets it; the part also times each kernel of one
+#           build with Nsight Compute)
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [ "${1:-}" = stage-old ]; then  # an older build's primitive and GPU-build benchmarks, run beside this build's
@@ -170,42 +171,27 @@ prims() {  # issue 15: 10^5 mixed primitives against the same scene tessellated 
 gbuild() {  # issue 16: the BVH built on the GPU (bench/gpu_build.cu) for the bunny and the dragon
     [ -f "$ROOT/.carry/cmp/dragon_vrip.obj" ] || (cd "$ROOT/.carry/cmp" && gunzip -k dragon_vrip.obj.gz)
     export LD_LIBRARY_PATH="$ROOT/.carry/gpu/lib"
-    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/scenes/meshes/stanford-bunny.obj" --runs 20
+    # The treelet settings (passes:leaves:least primitives:max leaf) built and traced beside the
+    # host tree; GBUILD_SWEEP=0 leaves them out, GBUILD_SWEEP="P:L:M:X,..." replaces the list.
+    local sweep="${GBUILD_SWEEP:-0:7:8:8,1:7:8:8,2:7:8:8,3:7:8:8,1:7:32:8,2:7:32:8,1:5:8:8,2:7:8:1,0:7:8:1}"
+    local sw=(--treelet-sweep "$sweep"); [ "$sweep" = 0 ] && sw=()
+    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/scenes/meshes/stanford-bunny.obj" --runs 20 "${sw[@]}"
     if [ -x "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" ]; then
         echo "== old build"; "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 | head -5
         echo "== this build"
     fi
-    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20
-    if [ -x "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" ]; then  # old and new at the old default radius
-        echo "== old build, radius 16"; "$ROOT/.carry/gpu/bin/old_gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 --radius 16 | head -5
-        echo "== this build, radius 16"; "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 --radius 16 | head -5
-    fi
-    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 10 --max-leaf 1
+    "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 20 "${sw[@]}"
     # Each kernel of the dragon's first build timed alone by Nsight Compute, summed by name (the
-    # launches up to the second build's first kernel; 120 cover this build's, 260 the four-launch rounds').
-    local b lc
-    for b in gpurt_gpu_build old_gpurt_gpu_build; do
-        [ -x "$ROOT/.carry/gpu/bin/$b" ] || continue
-        lc=120; [ "$b" = old_gpurt_gpu_build ] && lc=260
-        echo "== ncu, the kernels of one build ($b)"
-        ncu --clock-control none --metrics gpu__time_duration.sum --launch-count $lc \
-            "$ROOT/.carry/gpu/bin/$b" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 1 2>/dev/null | awk '
-            / Context [0-9]+, Stream/ { name = $1 == "void" ? $2 : $1; sub(/[<(].*/, "", name); sub(/.*::/, "", name)
-                                        if (name == "ploc_boxes_kernel" && ++builds == 2) exit }
-            /gpu__time_duration.sum/ { v = $NF; u = $(NF-1); if (u == "nsecond") v /= 1000; if (u == "msecond") v *= 1000
-                                       us[name] += v; n[name]++; total += v }
-            END { for (k in us) printf "  %-40s %4d launches %9.1f us\n", k, n[k], us[k]; printf "  total %.1f us (builds seen %d)\n", total, builds }'
-    done
-    # The search radius (issue 16: PLOC trees at >= 0.95 of the host tree's speed); GBUILD_SWEEP=0 leaves it out.
-    [ "${GBUILD_SWEEP:-1}" = 0 ] && return 0
-    local v m
-    for m in "$ROOT/scenes/meshes/stanford-bunny.obj" "$ROOT/.carry/cmp/dragon_vrip.obj"; do
-        for v in "--radius 4" "--radius 8" "--radius 16"; do
-            echo "== $(basename "$m") $v"
-            # shellcheck disable=SC2086
-            "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$m" --runs 10 $v | grep -E "GPU PLOC|SAH cost|^primary|^shadow|^reflection"
-        done
-    done
+    # launches up to the second build's first kernel), with two treelet passes (GBUILD_NCU_TREELETS).
+    echo "== ncu, the kernels of one build, treelets ${GBUILD_NCU_TREELETS:-2:7:8}"
+    ncu --clock-control none --metrics gpu__time_duration.sum --launch-count 120 \
+        "$ROOT/.carry/gpu/bin/gpurt_gpu_build" "$ROOT/.carry/cmp/dragon_vrip.obj" --runs 1 \
+        --treelets "${GBUILD_NCU_TREELETS:-2:7:8}" 2>/dev/null | awk '
+        / Context [0-9]+, Stream/ { name = $1 == "void" ? $2 : $1; sub(/[<(].*/, "", name); sub(/.*::/, "", name)
+                                    if (name == "ploc_boxes_kernel" && ++builds == 2) exit }
+        /gpu__time_duration.sum/ { v = $NF; u = $(NF-1); if (u == "nsecond") v /= 1000; if (u == "msecond") v *= 1000
+                                   us[name] += v; n[name]++; total += v }
+        END { for (k in us) printf "  %-40s %4d launches %9.1f us\n", k, n[k], us[k]; printf "  total %.1f us (builds seen %d)\n", total, builds }'
 }
 [ "${7:-0}" -gt 0 ] && [ -x "$ROOT/.carry/gpu/bin/gpurt_gpu_build" ] && part gbuild "$7" gbuild
 wide() {  # issue 16, part 2: the binary walks and the wide tree per ray kind (bench/wide_rays.cu)

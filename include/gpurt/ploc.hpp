@@ -170,6 +170,11 @@ struct PlocOptions {
     int radius = k_ploc_radius;   ///< neighbours searched on either side (1 .. 256)
     int max_leaf_size = 8;        ///< subtrees of up to this many primitives may become one leaf (1 .. 64)
     float traversal_cost = 1.0f;  ///< SAH cost of a node visit against one primitive test
+    /// Treelet restructuring after the rounds (ploc_treelet.hpp): passes over the tree (0: none),
+    /// the leaves of a treelet (3 .. 7), and the primitives a node needs below it to root one.
+    int treelet_passes = 1;
+    int treelet_leaves = 7;
+    int treelet_min_prims = 8;
 };
 
 /// A leaf's part in the collapse: one primitive, no node, the cost of one test.
@@ -177,18 +182,23 @@ GPURT_HD GPURT_INLINE PlocSubtree ploc_leaf_subtree(const Aabb& box) {
     return PlocSubtree{1u, 0u, ploc_half_area(box)};
 }
 
-/// Inner node q from its children: a leaf of all its primitives where there are at most
+/// Inner node q of half area `area` from its children: a leaf of all its primitives where there are at most
 /// max_leaf_size and the SAH says a leaf is no dearer than a node; a node otherwise.
 /// `root` never becomes a leaf (the traversal starts at a node).
-GPURT_HD GPURT_INLINE PlocSubtree ploc_collapse(const Aabb& box, const PlocSubtree& l, const PlocSubtree& r,
-                                                const PlocOptions& opt, bool root) {
-    const float area = ploc_half_area(box);
+GPURT_HD GPURT_INLINE PlocSubtree ploc_collapse_area(float area, const PlocSubtree& l, const PlocSubtree& r,
+                                                     const PlocOptions& opt, bool root) {
     const std::uint32_t prims = l.prims + r.prims;
     const float as_node = ploc_add(ploc_add(ploc_mul(opt.traversal_cost, area), l.cost), r.cost);
     const float as_leaf = ploc_mul(static_cast<float>(prims), area);
     if (!root && prims <= static_cast<std::uint32_t>(opt.max_leaf_size) && as_leaf <= as_node)
         return PlocSubtree{prims, 0u, as_leaf};
     return PlocSubtree{prims, 1u + l.kept + r.kept, as_node};
+}
+
+/// ploc_collapse_area for a node of box `box`.
+GPURT_HD GPURT_INLINE PlocSubtree ploc_collapse(const Aabb& box, const PlocSubtree& l, const PlocSubtree& r,
+                                                const PlocOptions& opt, bool root) {
+    return ploc_collapse_area(ploc_half_area(box), l, r, opt, root);
 }
 
 /// Cluster i's step of a round, given its flags `f` (ploc_flags), its neighbour `j` and the

@@ -30,12 +30,9 @@ using gpurt::testing::random_prims;
 using gpurt::testing::random_rays;
 
 /// The device tree against the host reference, array for array and byte for byte.
-void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
-                      std::uint32_t tail = gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters,
-                      bool cooperative = true, int cooperative_blocks = 0) {
-    gpurt::PlocOptions opt;
-    opt.radius = radius;
-    opt.max_leaf_size = max_leaf;
+void expect_same_tree_with(const Prims& p, const gpurt::PlocOptions& opt,
+                           std::uint32_t tail = gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters,
+                           bool cooperative = true, int cooperative_blocks = 0) {
     const gpurt::Bvh want = gpurt::build_bvh_ploc(p.view(), opt);
     gpurt::cuda::DeviceScene ds(p.view());
     gpurt::cuda::DeviceBvhBuilder builder(opt);
@@ -56,6 +53,24 @@ void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
         ASSERT_EQ(got.prim_order[s], want.prim_order[s]) << "leaf slot " << s;
         ASSERT_EQ(std::memcmp(&got.leaf_prims[s], &want.leaf_prims[s], sizeof(gpurt::LeafPrim)), 0) << "slot " << s;
     }
+}
+
+void expect_same_tree(const Prims& p, int radius, int max_leaf = 8,
+                      std::uint32_t tail = gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters,
+                      bool cooperative = true, int cooperative_blocks = 0) {
+    gpurt::PlocOptions opt;
+    opt.radius = radius;
+    opt.max_leaf_size = max_leaf;
+    expect_same_tree_with(p, opt, tail, cooperative, cooperative_blocks);
+}
+
+gpurt::PlocOptions with_treelets(int passes, int leaves = 7, int min_prims = 8, int max_leaf = 8) {
+    gpurt::PlocOptions opt;
+    opt.treelet_passes = passes;
+    opt.treelet_leaves = leaves;
+    opt.treelet_min_prims = min_prims;
+    opt.max_leaf_size = max_leaf;
+    return opt;
 }
 
 }  // namespace
@@ -85,6 +100,24 @@ TEST(GpuBvhBuild, SameTreeWhereverTheTailStarts) {
     for (const int blocks : {1, 3, 8}) expect_same_tree(big, gpurt::k_ploc_radius, 8, 4096u, true, blocks);
 }
 
+// The treelet passes (ploc_treelet.hpp): bottom-up on the device, a warp a treelet, the tree of
+// the host's loop node for node, on small and large scenes, every treelet size, the per-launch
+// rounds, and copies of one triangle (every split of a treelet costs the same).
+TEST(GpuBvhBuild, SameTreeWithTreelets) {
+    GPURT_REQUIRE_GPU();
+    const Prims small = random_prims(400, 3600, 21);
+    expect_same_tree_with(small, with_treelets(1));
+    expect_same_tree_with(small, with_treelets(3, 7, 2));
+    expect_same_tree_with(small, with_treelets(1, 3, 2, 1));
+    expect_same_tree_with(small, with_treelets(2, 5, 16, 4));
+    expect_same_tree_with(small, with_treelets(1), 0u, false);
+    expect_same_tree_with(random_prims(300, 200000, 27), with_treelets(2));
+    expect_same_tree_with(random_prims(0, 6, 28), with_treelets(2, 7, 2));
+    Prims same = random_prims(0, 1, 3);
+    same.triangles.resize(3000, same.triangles[0]);
+    expect_same_tree_with(same, with_treelets(1, 7, 2));
+}
+
 TEST(GpuBvhBuild, SameTreeOfTheBunny) {
     GPURT_REQUIRE_GPU();
     Prims p;
@@ -92,6 +125,8 @@ TEST(GpuBvhBuild, SameTreeOfTheBunny) {
     ASSERT_GT(p.triangles.size(), 60000u);
     expect_same_tree(p, gpurt::k_ploc_radius);
     expect_same_tree(p, gpurt::k_ploc_radius, 1);
+    expect_same_tree_with(p, with_treelets(1));
+    expect_same_tree_with(p, with_treelets(3, 7, 8, 1));
 }
 
 TEST(GpuBvhBuild, OneTwoIdenticalAndNoPrimitives) {

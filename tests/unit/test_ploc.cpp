@@ -4,13 +4,16 @@
 // GPU builder makes this very tree.
 #include "gpurt/cpu/bvh_builder.hpp"
 #include "gpurt/cpu/ploc_builder.hpp"
+#include "gpurt/ploc_treelet.hpp"
 #include "gpurt/intersect.hpp"
 #include "gpurt/io/obj.hpp"
 #include "random_prims.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -240,4 +243,177 @@ TEST(Ploc, SahCostCountsNodesAndLeavesByArea) {
     const gpurt::Bvh bvh = gpurt::build_bvh_ploc(p.view());
     EXPECT_DOUBLE_EQ(gpurt::bvh_sah_cost(bvh.view()), (5.0 + 3.0 + 3.0) / 5.0);
     EXPECT_DOUBLE_EQ(gpurt::bvh_sah_cost(bvh.view(), 2.0), (10.0 + 3.0 + 3.0) / 5.0);
+}
+
+namespace {
+
+gpurt::PlocOptions with_treelets(int passes, int leaves = 7, int min_prims = 8) {
+    gpurt::PlocOptions opt;
+    opt.treelet_passes = passes;
+    opt.treelet_leaves = leaves;
+    opt.treelet_min_prims = min_prims;
+    return opt;
+}
+
+/// The least cost of any tree over the leaves of subset s, by trying every split (no table):
+/// a node's cost is its area times the traversal cost plus its parts', and a subset of at
+/// most max_leaf primitives may be one leaf, its area times their count.
+double cheapest(std::uint32_t s, const gpurt::PlocTreeletTable& tab, const gpurt::PlocOptions& opt) {
+    if ((s & (s - 1u)) == 0) return tab.sub[s].cost;
+    std::uint32_t prims = 0;
+    for (int k = 0; k < gpurt::k_treelet_max_leaves; ++k)
+        if (s & (1u << k)) prims += tab.sub[1u << k].prims;
+    const double area = gpurt::ploc_half_area(gpurt::ploc_treelet_box(s, tab));
+    double best = std::numeric_limits<double>::infinity();
+    for (std::uint32_t l = (s - 1u) & s; l != 0; l = (l - 1u) & s)
+        best = std::min(best, opt.traversal_cost * area + cheapest(l, tab, opt) + cheapest(s ^ l, tab, opt));
+    if (prims <= static_cast<std::uint32_t>(opt.max_leaf_size)) best = std::min(best, area * prims);
+    return best;
+}
+
+}  // namespace
+
+TEST(PlocTreelet, TableFindsTheCheapestTreeOverItsLeaves) {
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<float> u(0.0f, 10.0f), ext(0.1f, 4.0f);
+    std::uniform_int_distribution<int> prims(1, 3);
+    for (int trial = 0; trial < 60; ++trial) {
+        const int leaves = 3 + trial % 5;
+        gpurt::PlocOptions opt;
+        opt.max_leaf_size = trial % 3 == 0 ? 1 : (trial % 3 == 1 ? 4 : 8);
+        opt.traversal_cost = trial % 2 ? 1.0f : 0.5f;
+        gpurt::PlocTreeletTable tab{};
+        for (int k = 0; k < leaves; ++k) {
+            if (trial % 4 == 3 && k >= 2) {  // copies of the first two leaves: splits of equal cost
+                tab.leaf_box[k] = tab.leaf_box[k % 2];
+                tab.area[1u << k] = tab.area[1u << (k % 2)];
+                tab.sub[1u << k] = tab.sub[1u << (k % 2)];
+                continue;
+            }
+            const Vec3 lo(u(rng), u(rng), u(rng));
+            tab.leaf_box[k] = gpurt::Aabb{lo, lo + Vec3(ext(rng), ext(rng), ext(rng))};
+            const float a = gpurt::ploc_half_area(tab.leaf_box[k]);
+            const auto n = static_cast<std::uint32_t>(prims(rng));
+            tab.area[1u << k] = a;
+            tab.sub[1u << k] = gpurt::PlocSubtree{n, n > 1 ? 1u : 0u, a * static_cast<float>(n) * 0.9f};
+        }
+        const std::uint32_t all = (1u << leaves) - 1u;
+        for (std::uint32_t s = 3; s <= all; ++s) {
+            if ((s & (s - 1u)) == 0) continue;
+            gpurt::ploc_treelet_area(s, tab);
+            gpurt::ploc_treelet_split(s, tab, opt, false);
+        }
+        const double want = cheapest(all, tab, opt);
+        SCOPED_TRACE(trial);
+        // The GPU's way: runs of a subset's splits on 2, 4 or 32 threads, the best of them
+        // taken by ploc_treelet_before, picks what one run over all of them picks.
+        for (std::uint32_t s = 3; s <= all; ++s) {
+            const std::uint32_t splits = gpurt::ploc_treelet_splits(s);
+            if ((s & (s - 1u)) == 0) continue;
+            const gpurt::PlocTreeletPick whole = gpurt::ploc_treelet_best(s, 0, splits, tab, opt);
+            ASSERT_EQ(gpurt::ploc_treelet_left(whole), tab.left[s]);
+            for (const std::uint32_t g : {2u, 4u, 32u}) {
+                if (g > splits) continue;
+                gpurt::PlocTreeletPick best{gpurt::infinity_f(), 0u};
+                for (std::uint32_t c = g; c-- > 0;) {
+                    const gpurt::PlocTreeletPick p =
+                        gpurt::ploc_treelet_best(s, c * splits / g, (c + 1) * splits / g, tab, opt);
+                    if (gpurt::ploc_treelet_before(p, best)) best = p;
+                }
+                EXPECT_EQ(best.key, whole.key) << "subset " << s << ", " << g << " runs";
+                EXPECT_EQ(best.cost, whole.cost) << "subset " << s << ", " << g << " runs";
+            }
+        }
+        EXPECT_NEAR(tab.sub[all].cost, want, want * 1e-5);
+        // The left part holds the lowest leaf, and the parts make the whole.
+        const std::uint32_t left = tab.left[all];
+        EXPECT_TRUE(left & 1u);
+        EXPECT_NE(left, all);
+        EXPECT_EQ(tab.sub[all].prims, tab.sub[left].prims + tab.sub[all ^ left].prims);
+    }
+}
+
+TEST(PlocTreelet, RebuildPairsTheNearLeaves) {
+    // Four unit cubes at x = 0, 10, 1, 11, paired badly: (0, 10) and (1, 11) under the root.
+    const float xs[4] = {0.0f, 10.0f, 1.0f, 11.0f};
+    std::vector<gpurt::Aabb> leaf(4);
+    for (int k = 0; k < 4; ++k) leaf[k] = gpurt::Aabb{Vec3(xs[k], 0, 0), Vec3(xs[k] + 1, 1, 1)};
+    std::uint32_t left[3] = {0, 2, 4}, right[3] = {1, 3, 5}, parent[7] = {4, 4, 5, 5, 6, 6, 0};
+    gpurt::Aabb box[3] = {gpurt::ploc_union(leaf[0], leaf[1]), gpurt::ploc_union(leaf[2], leaf[3]), {}};
+    box[2] = gpurt::ploc_union(box[0], box[1]);
+    gpurt::PlocOptions opt;
+    opt.max_leaf_size = 1;  // no leaf of two: the shape alone decides
+    gpurt::PlocSubtree sub[3];
+    sub[0] =
+        gpurt::ploc_collapse(box[0], gpurt::ploc_leaf_subtree(leaf[0]), gpurt::ploc_leaf_subtree(leaf[1]), opt, false);
+    sub[1] =
+        gpurt::ploc_collapse(box[1], gpurt::ploc_leaf_subtree(leaf[2]), gpurt::ploc_leaf_subtree(leaf[3]), opt, false);
+    sub[2] = gpurt::ploc_collapse(box[2], sub[0], sub[1], opt, true);
+    const gpurt::PlocNodes nodes{left, right, box, sub, parent};
+    gpurt::PlocTreeletTable tab{};
+    opt.treelet_leaves = 4;
+    const float before = sub[2].cost;
+    gpurt::ploc_treelet_optimize(2, 4, nodes, leaf.data(), opt, tab);
+    // The root keeps its id and box; its inner nodes 0 and 1 now hold (0, 2) and (10, 11).
+    EXPECT_EQ(left[2], 4u);
+    EXPECT_EQ(right[2], 5u);
+    EXPECT_EQ(left[0], 0u);
+    EXPECT_EQ(right[0], 2u);
+    EXPECT_EQ(left[1], 1u);
+    EXPECT_EQ(right[1], 3u);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(parent[k], k % 2 == 0 ? 4u : 5u) << k;
+    EXPECT_EQ(parent[4], 6u);
+    EXPECT_EQ(parent[5], 6u);
+    EXPECT_EQ(box[0].hi.x, 2.0f);
+    EXPECT_EQ(box[1].lo.x, 10.0f);
+    EXPECT_EQ(box[2].lo.x, 0.0f);
+    EXPECT_EQ(box[2].hi.x, 12.0f);
+    // Each node's collapse is the one its new children give, and the root's cost fell.
+    for (int q = 0; q < 2; ++q) {
+        const gpurt::PlocSubtree want = gpurt::ploc_collapse(box[q], gpurt::ploc_leaf_subtree(leaf[left[q]]),
+                                                             gpurt::ploc_leaf_subtree(leaf[right[q]]), opt, false);
+        EXPECT_EQ(sub[q].cost, want.cost);
+        EXPECT_EQ(sub[q].kept, 1u);
+    }
+    EXPECT_EQ(sub[2].cost, gpurt::ploc_collapse(box[2], sub[0], sub[1], opt, true).cost);
+    EXPECT_EQ(before, 83.0f);       // 25 + 23 + 23 + 4 leaves of 3
+    EXPECT_EQ(sub[2].cost, 47.0f);  // 25 + 5 + 5 + 12
+}
+
+TEST(PlocTreelet, TreesStayWholeHitAsBruteForceAndCostNoMore) {
+    const Prims p = random_prims(300, 2700, 5);
+    const double base = gpurt::bvh_sah_cost(gpurt::build_bvh_ploc(p.view(), with_treelets(0)).view());
+    struct Case {
+        int passes, leaves, min_prims;
+    };
+    double one_pass = 0.0;
+    for (const Case c : {Case{1, 7, 8}, Case{2, 7, 8}, Case{1, 3, 2}, Case{1, 5, 2}, Case{1, 7, 64}, Case{3, 6, 16}}) {
+        const gpurt::Bvh bvh = gpurt::build_bvh_ploc(p.view(), with_treelets(c.passes, c.leaves, c.min_prims));
+        SCOPED_TRACE(::testing::Message()
+                     << c.passes << " passes, " << c.leaves << " leaves, roots of " << c.min_prims << "+");
+        check_tree(bvh, p.view());
+        expect_brute_force_hits(bvh, p.view(), 9, 300);
+        const double cost = gpurt::bvh_sah_cost(bvh.view());
+        EXPECT_LE(cost, base * (1.0 + 1e-5));
+        if (c.passes == 1 && c.leaves == 7 && c.min_prims == 8) {
+            one_pass = cost;
+            EXPECT_LT(cost, base * 0.99);  // the pass finds better trees than the rounds left
+        }
+        if (c.passes == 2) { EXPECT_LE(cost, one_pass * (1.0 + 1e-5)); }
+    }
+}
+
+TEST(PlocTreelet, OptionsOutOfRangeAndSmallTrees) {
+    const Prims p = random_prims(0, 10, 4);
+    for (const gpurt::PlocOptions& bad :
+         {with_treelets(-1), with_treelets(17), with_treelets(1, 2), with_treelets(1, 8), with_treelets(1, 7, 1)})
+        EXPECT_THROW(gpurt::build_bvh_ploc(p.view(), bad), gpurt::UsageError);
+    // Trees smaller than a treelet, and 500 copies of one triangle (every split costs the same).
+    for (const Prims& q : {random_prims(0, 2, 2), random_prims(1, 2, 3), random_prims(0, 6, 4)}) {
+        const gpurt::Bvh bvh = gpurt::build_bvh_ploc(q.view(), with_treelets(2, 7, 2));
+        check_tree(bvh, q.view());
+    }
+    Prims same = random_prims(0, 1, 3);
+    same.triangles.resize(500, same.triangles[0]);
+    check_tree(gpurt::build_bvh_ploc(same.view(), with_treelets(1, 7, 2)), same.view());
 }

@@ -7,6 +7,7 @@
 #include "gpurt/bvh_arrays.hpp"
 #include "gpurt/error.hpp"
 #include "gpurt/ploc.hpp"
+#include "gpurt/ploc_treelet.hpp"
 
 #include <algorithm>
 #include <numeric>
@@ -21,6 +22,36 @@ inline void check_ploc_options(const PlocOptions& opt) {
     if (opt.max_leaf_size < 1 || opt.max_leaf_size > 64) GPURT_THROW(UsageError, "PLOC leaf size must lie in 1..64");
     if (!(opt.traversal_cost > 0.0f && opt.traversal_cost < 1e6f))
         GPURT_THROW(UsageError, "PLOC traversal cost must be positive and finite");
+    if (opt.treelet_passes < 0 || opt.treelet_passes > 16) GPURT_THROW(UsageError, "treelet passes must lie in 0..16");
+    if (opt.treelet_leaves < 3 || opt.treelet_leaves > k_treelet_max_leaves)
+        GPURT_THROW(UsageError, "treelet leaves must lie in 3..7");
+    if (opt.treelet_min_prims < 2) GPURT_THROW(UsageError, "a treelet root needs at least 2 primitives below it");
+}
+
+/// Every inner node with enough primitives below (ploc_treelet_root) restructured, children
+/// before parents, `opt.treelet_passes` times. The order of a pass is the tree's post-order as
+/// the pass starts: a node's treelet only reshapes its own subtree, so the nodes below it stay
+/// the same set, all done before it.
+inline void ploc_treelets(std::uint32_t leaf_count, const PlocNodes& nodes, const Aabb* leaf_boxes,
+                          const PlocOptions& opt) {
+    if (leaf_count < 2) return;
+    PlocTreeletTable tab{};
+    std::vector<std::uint32_t> order, stack;
+    order.reserve(leaf_count - 1);
+    for (int pass = 0; pass < opt.treelet_passes; ++pass) {
+        order.clear();
+        stack.assign(1, leaf_count - 2);  // the root; pushed children come out right before left
+        while (!stack.empty()) {
+            const std::uint32_t q = stack.back();
+            stack.pop_back();
+            order.push_back(q);
+            for (const std::uint32_t c : {nodes.left[q], nodes.right[q]})
+                if (c >= leaf_count) stack.push_back(c - leaf_count);
+        }
+        // `order` has every parent before its children: backwards it has them after.
+        for (auto it = order.rbegin(); it != order.rend(); ++it)
+            if (ploc_treelet_root(*it, nodes, opt)) ploc_treelet_optimize(*it, leaf_count, nodes, leaf_boxes, opt, tab);
+    }
 }
 
 /// The PLOC tree over the spheres and triangles of `scene` (host arrays), small subtrees
@@ -91,6 +122,8 @@ inline Bvh build_bvh_ploc(const SceneView& scene, const PlocOptions& opt = {}) {
         ids.swap(next_ids);
         boxes.swap(next_boxes);
     }
+
+    ploc_treelets(n, nodes, leaf_box.data(), opt);
 
     // The layout: each node's place, the kept nodes, the leaves at their slots.
     bvh.nodes.resize(sub[inner - 1].kept);

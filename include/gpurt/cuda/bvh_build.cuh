@@ -17,6 +17,7 @@
 #include "gpurt/cuda/check.hpp"
 #include "gpurt/cuda/device_bvh.hpp"
 #include "gpurt/ploc.hpp"
+#include "gpurt/ploc_treelet.hpp"
 
 #include <cooperative_groups.h>
 #include <cub/block/block_scan.cuh>
@@ -35,7 +36,8 @@ struct GpuBvhBuildTimes {
     float codes_ms = 0.0f;    ///< primitive boxes, bounds of their centres, Morton codes
     float sort_ms = 0.0f;     ///< the radix sort of the codes
     float cluster_ms = 0.0f;  ///< leaves and the rounds of PLOC
-    float layout_ms = 0.0f;   ///< the collapse into leaves, bvh.hpp's node layout, leaf slots and the depth
+    float treelet_ms = 0.0f;  ///< the treelet passes (none by default)
+    float layout_ms = 0.0f;   ///< bvh.hpp's node layout, leaf slots and the depth
     float total_ms = 0.0f;
     int rounds = 0;
     int tail_rounds = 0;  ///< of those, the rounds the one-block tail kernel ran
@@ -336,6 +338,100 @@ __global__ void __launch_bounds__(k_tail_block)
     if (tid == 0) *st = s;
 }
 
+/// Threads a block of the treelet kernel has (a warp shares each treelet).
+constexpr int k_treelet_block = 256;
+
+/// One pass of treelet restructuring (ploc_treelet.hpp), bottom-up: a thread a leaf climbs
+/// towards the root; at each inner node the first of its two children's threads to arrive
+/// stops, the second goes on, so a node is taken once both subtrees below it are done. A warp
+/// takes the treelets its threads stand at one after another, all 32 threads on each: the
+/// leaves and the subsets' areas a thread each, then the subsets size by size, a group of
+/// threads on each subset's splits where there are few subsets of a size (the one of all
+/// seven leaves: 32 threads on 63 splits), and the thread that stands there rewrites the
+/// nodes (ploc_treelet_commit). What other threads wrote in this launch is read past L1 (ploc_fresh), and each
+/// thread's writes are fenced before its arrival is counted. `visits` (one counter an inner
+/// node) starts at zero.
+template <int = 0>  // a template, so that every .cu file may include this header
+__global__ void __launch_bounds__(k_treelet_block)
+    ploc_treelet_kernel(const PlocRoundState* end, const PlocNodes nodes, std::uint32_t leaf_count,
+                        const Aabb* leaf_box, std::uint32_t* visits, const PlocOptions opt) {
+    if (end->error != 0 || end->made != leaf_count - 1) return;  // no whole tree (the host reports it)
+    __shared__ PlocTreeletTable tables[k_treelet_block / 32];
+    // The subsets of seven leaves by size, then value; `by_size_first[k]`: where size k starts.
+    __shared__ std::uint8_t by_size[k_treelet_subsets];
+    __shared__ std::uint8_t by_size_first[k_treelet_max_leaves + 2];
+    if (threadIdx.x > 0 && threadIdx.x < k_treelet_subsets) {
+        const int size = __popc(threadIdx.x);
+        int rank = 0;
+        for (int x = 1; x < k_treelet_subsets; ++x) rank += __popc(x) < size || (__popc(x) == size && x < threadIdx.x);
+        by_size[rank] = static_cast<std::uint8_t>(threadIdx.x);
+    }
+    if (threadIdx.x < k_treelet_max_leaves + 2) {
+        int below = 0;
+        for (int x = 1; x < k_treelet_subsets; ++x) below += __popc(x) < static_cast<int>(threadIdx.x);
+        by_size_first[threadIdx.x] = static_cast<std::uint8_t>(below);
+    }
+    __syncthreads();
+    PlocTreeletTable& tab = tables[threadIdx.x / 32u];
+    const unsigned lane = threadIdx.x & 31u;
+    const std::uint32_t root = 2u * leaf_count - 2u;
+    const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
+    bool climbing = i < leaf_count;
+    std::uint32_t id = i;
+    for (;;) {
+        bool take = false;
+        if (climbing) {
+            const std::uint32_t up = ploc_fresh(nodes.parent + id);
+            __threadfence();  // this thread's rewrites below `up` before its arrival
+            if (atomicAdd(visits + (up - leaf_count), 1u) == 0) {
+                climbing = false;  // the other child's thread takes it
+            } else {
+                __threadfence();  // the other subtree's rewrites, as its thread left them
+                id = up;
+                take = ploc_treelet_root(up - leaf_count, nodes, opt);
+            }
+        }
+        for (unsigned todo = __ballot_sync(0xffffffffu, take); todo != 0; todo &= todo - 1u) {
+            const int owner = __ffs(static_cast<int>(todo)) - 1;
+            const std::uint32_t q = __shfl_sync(0xffffffffu, id, owner) - leaf_count;
+            const PlocTreelet t = ploc_treelet_form(q, leaf_count, nodes, leaf_box, opt.treelet_leaves);
+            if (lane < static_cast<unsigned>(t.leaves))
+                ploc_treelet_leaf(static_cast<int>(lane), t, leaf_count, nodes, leaf_box, tab);
+            __syncwarp();
+            const std::uint32_t all = (1u << t.leaves) - 1u;
+            for (std::uint32_t s = lane; s <= all; s += 32u)
+                if (__popc(s) >= 2) ploc_treelet_area(s, tab);
+            __syncwarp();
+            for (int size = 2; size <= t.leaves; ++size) {
+                const std::uint32_t first = by_size_first[size];
+                const std::uint32_t count = by_size_first[size + 1] - first;  // of seven leaves (fewer: some skipped)
+                const std::uint32_t splits = (1u << (size - 1)) - 1u;
+                std::uint32_t g = 1;  // threads a subset, a power of two
+                while (4u * g * count <= 64u && 2u * g <= splits) g *= 2u;
+                for (std::uint32_t base = 0; base < count * g; base += 32u) {
+                    const std::uint32_t slot = base + lane;
+                    const std::uint32_t s = slot < count * g ? by_size[first + slot / g] : 0u;
+                    const bool have = s != 0 && s <= all;
+                    const std::uint32_t c = slot % g;
+                    PlocTreeletPick p{infinity_f(), 0u};
+                    if (have) p = ploc_treelet_best(s, c * splits / g, (c + 1u) * splits / g, tab, opt);
+                    for (std::uint32_t o = 1; o < g; o <<= 1) {
+                        const PlocTreeletPick other{__shfl_xor_sync(0xffffffffu, p.cost, o),
+                                                    __shfl_xor_sync(0xffffffffu, p.key, o)};
+                        if (ploc_treelet_before(other, p)) p = other;
+                    }
+                    if (have && c == 0) ploc_treelet_choose(s, p, tab, opt, s == all && q == leaf_count - 2u);
+                }
+                __syncwarp();
+            }
+            if (lane == static_cast<unsigned>(owner)) ploc_treelet_commit(t, tab, leaf_count, nodes, opt);
+            __syncwarp();
+        }
+        if (climbing && id == root) climbing = false;
+        if (!__any_sync(0xffffffffu, climbing)) break;
+    }
+}
+
 /// The layout of every inner node at once (ploc_emit: each walks to the root for its place),
 /// with the deepest leaf of each warp taken to `depth`.
 template <int = 0>  // a template, so that every .cu file may include this header
@@ -409,7 +505,7 @@ public:
             return out;
         }
         reserve(n);
-        Events<5> ev;
+        Events<6> ev;
         const unsigned g = detail::build_grid(n);
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[0]));
 
@@ -509,6 +605,15 @@ public:
         GPURT_CUDA_CHECK_LAUNCH("ploc_tail_kernel");
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[3]));
 
+        // Treelet restructuring, a launch a pass, bottom-up from the leaves.
+        for (int pass = 0; pass < opt_.treelet_passes; ++pass) {
+            GPURT_CUDA_CHECK(cudaMemsetAsync(visits_.data(), 0, (n - 1) * sizeof(std::uint32_t)));
+            detail::ploc_treelet_kernel<><<<detail::build_grid(n), detail::k_treelet_block>>>(
+                last, nodes, n, leaf_box_.data(), visits_.data(), opt_);
+            GPURT_CUDA_CHECK_LAUNCH("ploc_treelet_kernel");
+        }
+        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
+
         // The layout: every inner node at once (each finds its place by a walk to the root),
         // queued behind the rounds without a wait; it does nothing if the rounds failed.
         GPURT_CUDA_CHECK(cudaMemsetAsync(depth_.data(), 0, sizeof(int)));
@@ -516,7 +621,7 @@ public:
             scene, n, last, nodes, leaf_box_.data(), sorted_.data(),
             {out.nodes.data(), out.prim_order.data(), out.leaf_prims.data()}, depth_.data());
         GPURT_CUDA_CHECK_LAUNCH("ploc_emit_kernel");
-        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
+        GPURT_CUDA_CHECK(cudaEventRecord(ev.e[5]));
         // What the host needs back, in one wait: the end state, the root's collapse (how many
         // nodes the layout keeps) and the depth.
         detail::PlocFinish* fin = finish_.get();
@@ -536,10 +641,11 @@ public:
             GPURT_THROW(Error, "PLOC tree of depth " + std::to_string(out.depth) + " exceeds the traversal's " +
                                    std::to_string(k_bvh_max_depth) + " levels");
         if (times) {
-            GPURT_CUDA_CHECK(cudaEventSynchronize(ev.e[4]));
-            float* f[4] = {&times->codes_ms, &times->sort_ms, &times->cluster_ms, &times->layout_ms};
-            for (int k = 0; k < 4; ++k) GPURT_CUDA_CHECK(cudaEventElapsedTime(f[k], ev.e[k], ev.e[k + 1]));
-            GPURT_CUDA_CHECK(cudaEventElapsedTime(&times->total_ms, ev.e[0], ev.e[4]));
+            GPURT_CUDA_CHECK(cudaEventSynchronize(ev.e[5]));
+            float* f[5] = {&times->codes_ms, &times->sort_ms, &times->cluster_ms, &times->treelet_ms,
+                           &times->layout_ms};
+            for (int k = 0; k < 5; ++k) GPURT_CUDA_CHECK(cudaEventElapsedTime(f[k], ev.e[k], ev.e[k + 1]));
+            GPURT_CUDA_CHECK(cudaEventElapsedTime(&times->total_ms, ev.e[0], ev.e[5]));
             times->rounds = rounds;
             times->tail_rounds = tail_rounds;
         }
@@ -598,6 +704,7 @@ private:
         sorted_.allocate(n);
         sub_.allocate(n - 1);
         parent_.allocate(2 * n - 1);
+        visits_.allocate(n - 1);
         depth_.allocate(1);
         state_.allocate(2);
         seen_.allocate(8);
@@ -644,6 +751,7 @@ private:
     DeviceBuffer<std::uint32_t> sorted_;
     DeviceBuffer<PlocSubtree> sub_;
     DeviceBuffer<std::uint32_t> parent_;
+    DeviceBuffer<std::uint32_t> visits_;  ///< the treelet pass's arrivals, one an inner node
     Pinned<detail::PlocFinish> finish_;
     DeviceBuffer<int> depth_;
     DeviceBuffer<std::uint8_t> temp_;
