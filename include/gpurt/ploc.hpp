@@ -172,7 +172,7 @@ struct PlocOptions {
     float traversal_cost = 1.0f;  ///< SAH cost of a node visit against one primitive test
     /// Treelet restructuring after the rounds (ploc_treelet.hpp): passes over the tree (0: none),
     /// the leaves of a treelet (3 .. 7), and the primitives a node needs below it to root one.
-    int treelet_passes = 1;
+    int treelet_passes = 0;
     int treelet_leaves = 7;
     int treelet_min_prims = 8;
 };
