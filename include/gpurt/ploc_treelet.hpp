@@ -51,10 +51,17 @@ GPURT_HD GPURT_INLINE PlocSubtree ploc_fresh(const PlocSubtree* p) {
 }
 
 /// A treelet: its leaves (ids as in PlocNodes: below leaf_count a primitive's leaf, else an
-/// inner node) and its inner nodes (inner node numbers, the root first).
+/// inner node) with their boxes, areas and, for an inner node, its children (read as it joins,
+/// so that opening it reads only what lies below); and its inner nodes (inner node numbers,
+/// the root first) with their children and boxes as they were.
 struct PlocTreelet {
     std::uint32_t leaf[k_treelet_max_leaves];
+    Aabb leaf_box[k_treelet_max_leaves];
+    float leaf_area[k_treelet_max_leaves];
+    std::uint32_t leaf_kids[k_treelet_max_leaves][2];
     std::uint32_t inner[k_treelet_max_leaves - 1];
+    std::uint32_t inner_kids[k_treelet_max_leaves - 1][2];
+    Aabb inner_box[k_treelet_max_leaves - 1];
     int leaves;
 };
 
@@ -74,50 +81,64 @@ GPURT_HD GPURT_INLINE Aabb ploc_id_box(std::uint32_t x, std::uint32_t leaf_count
     return x < leaf_count ? leaf_boxes[x] : ploc_fresh(nodes.box + (x - leaf_count));
 }
 
-/// Inner node q's treelet: starting from its two children, the leaf with the largest box that
-/// is an inner node is replaced by its children until there are `max_leaves` leaves or only
-/// primitives. Of equal boxes (copies) the one with more primitives below goes first, so that
-/// a balanced tree's treelet is its top levels; then the earlier leaf.
-GPURT_HD GPURT_INLINE PlocTreelet ploc_treelet_form(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
-                                                    const Aabb* leaf_boxes, int max_leaves) {
-    PlocTreelet t{};
-    float area[k_treelet_max_leaves];
+/// Id x as treelet t's leaf k: its box and, for an inner node, its children, all read at once.
+GPURT_HD GPURT_INLINE void ploc_treelet_join(PlocTreelet& t, int k, std::uint32_t x, std::uint32_t leaf_count,
+                                             const PlocNodes& nodes, const Aabb* leaf_boxes) {
+    const bool inner = x >= leaf_count;
+    const Aabb b = ploc_id_box(x, leaf_count, nodes, leaf_boxes);
+    const std::uint32_t l = inner ? ploc_fresh(nodes.left + (x - leaf_count)) : 0u;
+    const std::uint32_t r = inner ? ploc_fresh(nodes.right + (x - leaf_count)) : 0u;
+    t.leaf[k] = x;
+    t.leaf_box[k] = b;
+    t.leaf_area[k] = ploc_half_area(b);
+    t.leaf_kids[k][0] = l;
+    t.leaf_kids[k][1] = r;
+}
+
+/// Inner node q's treelet, into `t`: starting from its two children, the leaf with the largest
+/// box that is an inner node is replaced by its children until there are `max_leaves` leaves
+/// or only primitives. Of equal boxes (copies) the one with more primitives below goes first,
+/// so that a balanced tree's treelet is its top levels; then the earlier leaf.
+GPURT_HD GPURT_INLINE void ploc_treelet_form(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
+                                             const Aabb* leaf_boxes, int max_leaves, PlocTreelet& t) {
+    const std::uint32_t l = ploc_fresh(nodes.left + q), r = ploc_fresh(nodes.right + q);
     t.inner[0] = q;
-    t.leaf[0] = ploc_fresh(nodes.left + q);
-    t.leaf[1] = ploc_fresh(nodes.right + q);
-    area[0] = ploc_half_area(ploc_id_box(t.leaf[0], leaf_count, nodes, leaf_boxes));
-    area[1] = ploc_half_area(ploc_id_box(t.leaf[1], leaf_count, nodes, leaf_boxes));
+    t.inner_kids[0][0] = l;
+    t.inner_kids[0][1] = r;
+    t.inner_box[0] = ploc_fresh(nodes.box + q);
+    ploc_treelet_join(t, 0, l, leaf_count, nodes, leaf_boxes);
+    ploc_treelet_join(t, 1, r, leaf_count, nodes, leaf_boxes);
     t.leaves = 2;
     int inners = 1;
     while (t.leaves < max_leaves) {
         int pick = -1;
         for (int k = 0; k < t.leaves; ++k) {
             if (t.leaf[k] < leaf_count) continue;
-            if (pick < 0 || area[k] > area[pick] ||
-                (area[k] == area[pick] && ploc_fresh(&nodes.sub[t.leaf[k] - leaf_count].prims) >
-                                              ploc_fresh(&nodes.sub[t.leaf[pick] - leaf_count].prims)))
+            if (pick < 0 || t.leaf_area[k] > t.leaf_area[pick] ||
+                (t.leaf_area[k] == t.leaf_area[pick] && ploc_fresh(&nodes.sub[t.leaf[k] - leaf_count].prims) >
+                                                            ploc_fresh(&nodes.sub[t.leaf[pick] - leaf_count].prims)))
                 pick = k;
         }
         if (pick < 0) break;
-        const std::uint32_t x = t.leaf[pick] - leaf_count;
-        t.inner[inners++] = x;
-        t.leaf[pick] = ploc_fresh(nodes.left + x);
-        t.leaf[t.leaves] = ploc_fresh(nodes.right + x);
-        area[pick] = ploc_half_area(ploc_id_box(t.leaf[pick], leaf_count, nodes, leaf_boxes));
-        area[t.leaves] = ploc_half_area(ploc_id_box(t.leaf[t.leaves], leaf_count, nodes, leaf_boxes));
+        const std::uint32_t kl = t.leaf_kids[pick][0], kr = t.leaf_kids[pick][1];
+        t.inner[inners] = t.leaf[pick] - leaf_count;
+        t.inner_kids[inners][0] = kl;
+        t.inner_kids[inners][1] = kr;
+        t.inner_box[inners] = t.leaf_box[pick];
+        ++inners;
+        ploc_treelet_join(t, pick, kl, leaf_count, nodes, leaf_boxes);
+        ploc_treelet_join(t, t.leaves, kr, leaf_count, nodes, leaf_boxes);
         ++t.leaves;
     }
-    return t;
 }
 
 /// Leaf k of treelet t into the table: its box, and as the one-leaf subset its area and collapse.
 GPURT_HD GPURT_INLINE void ploc_treelet_leaf(int k, const PlocTreelet& t, std::uint32_t leaf_count,
-                                             const PlocNodes& nodes, const Aabb* leaf_boxes, PlocTreeletTable& tab) {
+                                             const PlocNodes& nodes, PlocTreeletTable& tab) {
     const std::uint32_t x = t.leaf[k];
-    const Aabb b = ploc_id_box(x, leaf_count, nodes, leaf_boxes);
-    tab.leaf_box[k] = b;
-    tab.area[1u << k] = ploc_half_area(b);
-    tab.sub[1u << k] = x < leaf_count ? ploc_leaf_subtree(b) : ploc_fresh(nodes.sub + (x - leaf_count));
+    tab.leaf_box[k] = t.leaf_box[k];
+    tab.area[1u << k] = t.leaf_area[k];
+    tab.sub[1u << k] = x < leaf_count ? ploc_leaf_subtree(t.leaf_box[k]) : ploc_fresh(nodes.sub + (x - leaf_count));
 }
 
 /// The box around the leaves of subset s.
@@ -262,7 +283,7 @@ constexpr float k_treelet_min_gain = 1e-5f;
 /// t.inner[k]), from the table's leaves. An inner node's children are leaves of t or inner
 /// nodes expanded after it, so counting down does children first.
 GPURT_HD GPURT_INLINE void ploc_treelet_now(const PlocTreelet& t, const PlocTreeletTable& tab, std::uint32_t leaf_count,
-                                            const PlocNodes& nodes, const PlocOptions& opt, PlocSubtree* now) {
+                                            const PlocOptions& opt, PlocSubtree* now) {
     auto of = [&](std::uint32_t id) {
         for (int k = 0; k < t.leaves; ++k)
             if (t.leaf[k] == id) return tab.sub[1u << k];
@@ -270,11 +291,9 @@ GPURT_HD GPURT_INLINE void ploc_treelet_now(const PlocTreelet& t, const PlocTree
             if (leaf_count + t.inner[k] == id) return now[k];
         return PlocSubtree{};  // not reached: every child is one or the other
     };
-    for (int k = t.leaves - 2; k >= 0; --k) {
-        const std::uint32_t q = t.inner[k];
-        now[k] = ploc_collapse(ploc_fresh(nodes.box + q), of(ploc_fresh(nodes.left + q)),
-                               of(ploc_fresh(nodes.right + q)), opt, q == leaf_count - 2u);
-    }
+    for (int k = t.leaves - 2; k >= 0; --k)
+        now[k] = ploc_collapse(t.inner_box[k], of(t.inner_kids[k][0]), of(t.inner_kids[k][1]), opt,
+                               t.inner[k] == leaf_count - 2u);
 }
 
 /// Treelet t done: rewritten as the table's best tree where that costs less by
@@ -283,8 +302,8 @@ GPURT_HD GPURT_INLINE void ploc_treelet_now(const PlocTreelet& t, const PlocTree
 GPURT_HD GPURT_INLINE void ploc_treelet_commit(const PlocTreelet& t, const PlocTreeletTable& tab,
                                                std::uint32_t leaf_count, const PlocNodes& nodes,
                                                const PlocOptions& opt) {
-    PlocSubtree now[k_treelet_max_leaves - 1];
-    ploc_treelet_now(t, tab, leaf_count, nodes, opt, now);
+    PlocSubtree now[k_treelet_max_leaves - 1] = {};
+    ploc_treelet_now(t, tab, leaf_count, opt, now);
     const float best = tab.sub[(1u << t.leaves) - 1u].cost;
     if (best < ploc_mul(now[0].cost, 1.0f - k_treelet_min_gain)) {
         ploc_treelet_rebuild(t, tab, leaf_count, nodes);
@@ -303,8 +322,9 @@ GPURT_HD GPURT_INLINE bool ploc_treelet_root(std::uint32_t q, const PlocNodes& n
 GPURT_HD GPURT_INLINE void ploc_treelet_optimize(std::uint32_t q, std::uint32_t leaf_count, const PlocNodes& nodes,
                                                  const Aabb* leaf_boxes, const PlocOptions& opt,
                                                  PlocTreeletTable& tab) {
-    const PlocTreelet t = ploc_treelet_form(q, leaf_count, nodes, leaf_boxes, opt.treelet_leaves);
-    for (int k = 0; k < t.leaves; ++k) ploc_treelet_leaf(k, t, leaf_count, nodes, leaf_boxes, tab);
+    PlocTreelet t;
+    ploc_treelet_form(q, leaf_count, nodes, leaf_boxes, opt.treelet_leaves, t);
+    for (int k = 0; k < t.leaves; ++k) ploc_treelet_leaf(k, t, leaf_count, nodes, tab);
     const std::uint32_t all = (1u << t.leaves) - 1u;
     // A subset's parts are smaller numbers than itself: counting up does them first.
     for (std::uint32_t s = 3; s <= all; ++s) {

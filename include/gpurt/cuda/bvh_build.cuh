@@ -344,8 +344,9 @@ constexpr int k_treelet_block = 256;
 /// One pass of treelet restructuring (ploc_treelet.hpp), bottom-up: a thread a leaf climbs
 /// towards the root; at each inner node the first of its two children's threads to arrive
 /// stops, the second goes on, so a node is taken once both subtrees below it are done. A warp
-/// takes the treelets its threads stand at one after another, all 32 threads on each: the
-/// leaves and the subsets' areas a thread each, then the subsets size by size, a group of
+/// takes the treelets its threads stand at one after another, all 32 threads on each: one
+/// finds its leaves (ploc_treelet_form, into shared memory), then the leaves and the subsets'
+/// areas a thread each, then the subsets size by size, a group of
 /// threads on each subset's splits where there are few subsets of a size (the one of all
 /// seven leaves: 32 threads on 63 splits), and the thread that stands there rewrites the
 /// nodes (ploc_treelet_commit). What other threads wrote in this launch is read past L1 (ploc_fresh), and each
@@ -357,6 +358,7 @@ __global__ void __launch_bounds__(k_treelet_block)
                         const Aabb* leaf_box, std::uint32_t* visits, const PlocOptions opt) {
     if (end->error != 0 || end->made != leaf_count - 1) return;  // no whole tree (the host reports it)
     __shared__ PlocTreeletTable tables[k_treelet_block / 32];
+    __shared__ PlocTreelet treelets[k_treelet_block / 32];
     // The subsets of seven leaves by size, then value; `by_size_first[k]`: where size k starts.
     __shared__ std::uint8_t by_size[k_treelet_subsets];
     __shared__ std::uint8_t by_size_first[k_treelet_max_leaves + 2];
@@ -373,6 +375,7 @@ __global__ void __launch_bounds__(k_treelet_block)
     }
     __syncthreads();
     PlocTreeletTable& tab = tables[threadIdx.x / 32u];
+    PlocTreelet& t = treelets[threadIdx.x / 32u];
     const unsigned lane = threadIdx.x & 31u;
     const std::uint32_t root = 2u * leaf_count - 2u;
     const std::uint32_t i = blockIdx.x * blockDim.x + threadIdx.x;
@@ -394,9 +397,10 @@ __global__ void __launch_bounds__(k_treelet_block)
         for (unsigned todo = __ballot_sync(0xffffffffu, take); todo != 0; todo &= todo - 1u) {
             const int owner = __ffs(static_cast<int>(todo)) - 1;
             const std::uint32_t q = __shfl_sync(0xffffffffu, id, owner) - leaf_count;
-            const PlocTreelet t = ploc_treelet_form(q, leaf_count, nodes, leaf_box, opt.treelet_leaves);
+            if (lane == 0) ploc_treelet_form(q, leaf_count, nodes, leaf_box, opt.treelet_leaves, t);
+            __syncwarp();
             if (lane < static_cast<unsigned>(t.leaves))
-                ploc_treelet_leaf(static_cast<int>(lane), t, leaf_count, nodes, leaf_box, tab);
+                ploc_treelet_leaf(static_cast<int>(lane), t, leaf_count, nodes, tab);
             __syncwarp();
             const std::uint32_t all = (1u << t.leaves) - 1u;
             for (std::uint32_t s = lane; s <= all; s += 32u)
