@@ -10,8 +10,8 @@
 /// the ones that were there, in a new shape.
 ///
 /// Each step is a function of one element, as in ploc.hpp: the host reference
-/// (cpu/ploc_builder.hpp) runs ploc_treelet_optimize in a loop over the nodes in the order
-/// they were made (children first); the GPU (cuda/bvh_build.cuh) walks up from the leaves, a
+/// (cpu/ploc_builder.hpp, ploc_treelets) runs ploc_treelet_optimize over the nodes in
+/// post-order (children first); the GPU (cuda/bvh_build.cuh) walks up from the leaves, a
 /// node taken by the second of its children's threads to arrive, and a warp shares each
 /// treelet's subsets. A node's treelet depends only on its subtree, done before it on both
 /// sides, so the trees are the same node for node.

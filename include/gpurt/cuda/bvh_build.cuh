@@ -345,13 +345,12 @@ constexpr int k_treelet_block = 256;
 /// towards the root; at each inner node the first of its two children's threads to arrive
 /// stops, the second goes on, so a node is taken once both subtrees below it are done. A warp
 /// takes the treelets its threads stand at one after another, all 32 threads on each: one
-/// finds its leaves (ploc_treelet_form, into shared memory), then the leaves and the subsets'
-/// areas a thread each, then the subsets size by size, a group of
-/// threads on each subset's splits where there are few subsets of a size (the one of all
-/// seven leaves: 32 threads on 63 splits), and the thread that stands there rewrites the
-/// nodes (ploc_treelet_commit). What other threads wrote in this launch is read past L1 (ploc_fresh), and each
-/// thread's writes are fenced before its arrival is counted. `visits` (one counter an inner
-/// node) starts at zero.
+/// finds its leaves (ploc_treelet_form, into shared memory); then a thread a leaf and a thread
+/// a subset's area; then the subsets size by size, a group of threads on each subset's splits
+/// where a size has few subsets (the one of all seven leaves: 32 threads on 63 splits); and
+/// the thread that stands there rewrites the nodes (ploc_treelet_commit). What other threads
+/// wrote in this launch is read past L1 (ploc_fresh), and each thread's writes are fenced
+/// before its arrival is counted. `visits` (one counter an inner node) starts at zero.
 template <int = 0>  // a template, so that every .cu file may include this header
 __global__ void __launch_bounds__(k_treelet_block)
     ploc_treelet_kernel(const PlocRoundState* end, const PlocNodes nodes, std::uint32_t leaf_count,
