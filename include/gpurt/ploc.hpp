@@ -10,8 +10,8 @@
 /// left, each cluster finds its nearest neighbour among the `radius` clusters on either side
 /// in that order (nearest: the smallest box around both), and every pair of mutual nearest
 /// neighbours becomes one inner node, kept at the lower position. The inner nodes come out
-/// children before parents; the node layout of bvh.hpp stores them in the reverse order
-/// (the root first), each leaf one primitive.
+/// children before parents (a treelet pass, ploc_treelet.hpp, may reshape them after); the
+/// node layout of bvh.hpp stores them depth first (the root first).
 ///
 /// Sameness on both sides: only min, max, subtraction, division and products rounded one by
 /// one (no fused multiply-add, which nvcc would otherwise make of a·b + c·d), and ties broken
@@ -154,7 +154,8 @@ struct PlocSubtree {
     float cost;           ///< SAH cost of the cheaper of leaf and node, times the node's area
 };
 
-/// The inner nodes as the build makes them (children first): child ids below `leaf_count`
+/// The inner nodes as the build makes them (children first, until a treelet pass reshapes
+/// them; the root stays the last): child ids below `leaf_count`
 /// are leaves (sorted position), others inner node id − leaf_count; each one's collapse, and
 /// per id (leaves and inner nodes) the inner node above.
 struct PlocNodes {

@@ -237,8 +237,8 @@ GPURT_HD GPURT_INLINE void ploc_treelet_split(std::uint32_t s, PlocTreeletTable&
 }
 
 /// Treelet t rewritten as the table's best tree: its inner nodes, the root first, take the
-/// subsets depth first (left part before right); each gets its children, box, collapse, and
-/// its children their parent.
+/// subsets as a stack meets them (a node's left part gets the next id, then its right part);
+/// each gets its children, box, collapse, and its children their parent.
 GPURT_HD GPURT_INLINE void ploc_treelet_rebuild(const PlocTreelet& t, const PlocTreeletTable& tab,
                                                 std::uint32_t leaf_count, const PlocNodes& nodes) {
     std::uint32_t set[k_treelet_max_leaves - 1];

@@ -116,6 +116,12 @@ TEST(GpuBvhBuild, SameTreeWithTreelets) {
     Prims same = random_prims(0, 1, 3);
     same.triangles.resize(3000, same.triangles[0]);
     expect_same_tree_with(same, with_treelets(1, 7, 2));
+    same.triangles.resize(777);
+    expect_same_tree_with(same, with_treelets(2, 7, 2, 3));  // copies whose treelets are rewritten
+    for (std::uint32_t k = 2; k <= 8; ++k) expect_same_tree_with(random_prims(0, k, 40 + k), with_treelets(1, 7, 2));
+    // The pass's order of arrival varies from build to build; the tree must not.
+    const Prims big = random_prims(300, 200000, 27);
+    for (int run = 0; run < 3; ++run) expect_same_tree_with(big, with_treelets(1));
 }
 
 TEST(GpuBvhBuild, SameTreeOfTheBunny) {

@@ -416,4 +416,40 @@ TEST(PlocTreelet, OptionsOutOfRangeAndSmallTrees) {
     Prims same = random_prims(0, 1, 3);
     same.triangles.resize(500, same.triangles[0]);
     check_tree(gpurt::build_bvh_ploc(same.view(), with_treelets(1, 7, 2)), same.view());
+    // One primitive a leaf: every shape of a treelet costs the same but for rounding, so none is
+    // rewritten (k_treelet_min_gain) and the balanced tree of the rounds stays (depth 9).
+    gpurt::PlocOptions single = with_treelets(2, 7, 2);
+    single.max_leaf_size = 1;
+    const gpurt::Bvh bs = gpurt::build_bvh_ploc(same.view(), single);
+    check_tree(bs, same.view(), 1);
+    EXPECT_EQ(bs.depth, 9);
+    // Trees of 2 to 8 primitives, copies or not: the root stays a node (it never collapses).
+    for (std::uint32_t k = 2; k <= 8; ++k) {
+        Prims few = random_prims(0, k, 40 + k), copies = random_prims(0, 1, 50 + k);
+        copies.triangles.resize(k, copies.triangles[0]);
+        for (const Prims* q : {&few, &copies}) {
+            const gpurt::Bvh bvh = gpurt::build_bvh_ploc(q->view(), with_treelets(1, 7, 2));
+            SCOPED_TRACE(k);
+            EXPECT_GE(bvh.nodes.size(), 1u);
+            check_tree(bvh, q->view());
+        }
+    }
+}
+
+TEST(PlocTreelet, CopiesWithSmallLeavesAreRewrittenAndStayWhole) {
+    // 777 copies of one triangle, leaves of up to 3: the collapse makes shapes of different
+    // cost, so treelets are rewritten, their ties broken by the most even split.
+    Prims same = random_prims(0, 1, 6);
+    same.triangles.resize(777, same.triangles[0]);
+    gpurt::PlocOptions opt = with_treelets(2, 7, 2);
+    opt.max_leaf_size = 3;
+    gpurt::PlocOptions off = opt;
+    off.treelet_passes = 0;
+    const gpurt::Bvh bvh = gpurt::build_bvh_ploc(same.view(), opt), before = gpurt::build_bvh_ploc(same.view(), off);
+    check_tree(bvh, same.view(), 3);
+    EXPECT_LE(gpurt::bvh_sah_cost(bvh.view()), gpurt::bvh_sah_cost(before.view()) * (1.0 + 1e-5));
+    EXPECT_LE(bvh.depth, before.depth + 3);  // no lists of copies
+    std::printf("777 copies, leaves <= 3: depth %d -> %d, %zu -> %zu nodes, SAH %.4f -> %.4f\n", before.depth,
+                bvh.depth, before.nodes.size(), bvh.nodes.size(), gpurt::bvh_sah_cost(before.view()),
+                gpurt::bvh_sah_cost(bvh.view()));
 }

@@ -393,7 +393,9 @@ __global__ void __launch_bounds__(k_treelet_block)
                 take = ploc_treelet_root(up - leaf_count, nodes, opt);
             }
         }
-        for (unsigned todo = __ballot_sync(0xffffffffu, take); todo != 0; todo &= todo - 1u) {
+        const unsigned taken = __ballot_sync(0xffffffffu, take);
+        if (taken != 0) __syncwarp();  // the owners' acquire (their fence) ordered before lane 0's reads
+        for (unsigned todo = taken; todo != 0; todo &= todo - 1u) {
             const int owner = __ffs(static_cast<int>(todo)) - 1;
             const std::uint32_t q = __shfl_sync(0xffffffffu, id, owner) - leaf_count;
             if (lane == 0) ploc_treelet_form(q, leaf_count, nodes, leaf_box, opt.treelet_leaves, t);
@@ -611,8 +613,9 @@ public:
         // Treelet restructuring, a launch a pass, bottom-up from the leaves.
         for (int pass = 0; pass < opt_.treelet_passes; ++pass) {
             GPURT_CUDA_CHECK(cudaMemsetAsync(visits_.data(), 0, (n - 1) * sizeof(std::uint32_t)));
-            detail::ploc_treelet_kernel<><<<detail::build_grid(n), detail::k_treelet_block>>>(
-                last, nodes, n, leaf_box_.data(), visits_.data(), opt_);
+            detail::ploc_treelet_kernel<>
+                <<<(n + detail::k_treelet_block - 1) / detail::k_treelet_block, detail::k_treelet_block>>>(
+                    last, nodes, n, leaf_box_.data(), visits_.data(), opt_);
             GPURT_CUDA_CHECK_LAUNCH("ploc_treelet_kernel");
         }
         GPURT_CUDA_CHECK(cudaEventRecord(ev.e[4]));
