@@ -183,9 +183,9 @@ GPURT_HD GPURT_INLINE PlocSubtree ploc_leaf_subtree(const Aabb& box) {
     return PlocSubtree{1u, 0u, ploc_half_area(box)};
 }
 
-/// Inner node q of half area `area` from its children: a leaf of all its primitives where there are at most
-/// max_leaf_size and the SAH says a leaf is no dearer than a node; a node otherwise.
-/// `root` never becomes a leaf (the traversal starts at a node).
+/// Inner node q of half area `area` from its children: a leaf of all its primitives where
+/// there are at most max_leaf_size and the SAH says a leaf is no dearer than a node; a node
+/// otherwise. `root` never becomes a leaf (the traversal starts at a node).
 GPURT_HD GPURT_INLINE PlocSubtree ploc_collapse_area(float area, const PlocSubtree& l, const PlocSubtree& r,
                                                      const PlocOptions& opt, bool root) {
     const std::uint32_t prims = l.prims + r.prims;

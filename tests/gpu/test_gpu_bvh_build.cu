@@ -102,7 +102,7 @@ TEST(GpuBvhBuild, SameTreeWhereverTheTailStarts) {
 
 // The treelet passes (ploc_treelet.hpp): bottom-up on the device, a warp a treelet, the tree of
 // the host's loop node for node, on small and large scenes, every treelet size, the per-launch
-// rounds, and copies of one triangle (every split of a treelet costs the same).
+// rounds, and copies of one triangle (splits of equal cost: the tie-breaks).
 TEST(GpuBvhBuild, SameTreeWithTreelets) {
     GPURT_REQUIRE_GPU();
     const Prims small = random_prims(400, 3600, 21);
