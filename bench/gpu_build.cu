@@ -91,6 +91,21 @@ double trace_wide_ms(const CwbvhView& bvh, const std::vector<Ray>& rays, bool sh
     return ms;
 }
 
+/// The times of `runs` builds of `view` (after whatever warm-up the caller did).
+std::vector<gpurt::cuda::GpuBvhBuildTimes> timed_builds(gpurt::cuda::DeviceBvhBuilder& b, const SceneView& view,
+                                                        int runs) {
+    std::vector<gpurt::cuda::GpuBvhBuildTimes> t(static_cast<std::size_t>(runs));
+    for (gpurt::cuda::GpuBvhBuildTimes& x : t) b.build(view, &x);
+    return t;
+}
+
+/// The median of one stage over builds' times.
+double median_of(const std::vector<gpurt::cuda::GpuBvhBuildTimes>& t, float gpurt::cuda::GpuBvhBuildTimes::*stage) {
+    std::vector<double> v;
+    for (const gpurt::cuda::GpuBvhBuildTimes& x : t) v.push_back(x.*stage);
+    return median(v);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -194,26 +209,15 @@ int main(int argc, char** argv) try {
     for (int k = 0; k < 6; ++k) {
         builder.set_tail_clusters(tails[k]);
         builder.build(gpu_tree.view());  // warm-up
-        std::vector<double> tt;
-        gpurt::cuda::GpuBvhBuildTimes tk;
-        for (int i = 0; i < runs; ++i) {
-            builder.build(gpu_tree.view(), &tk);
-            tt.push_back(tk.total_ms);
-        }
-        tail_ms[k] = median(tt);
-        tail_rounds[k] = tk.tail_rounds;
+        const auto tt = timed_builds(builder, gpu_tree.view(), runs);
+        tail_ms[k] = median_of(tt, &gpurt::cuda::GpuBvhBuildTimes::total_ms);
+        tail_rounds[k] = tt.back().tail_rounds;
     }
     builder.set_tail_clusters(gpurt::cuda::DeviceBvhBuilder::k_default_tail_clusters);
     // The rounds a launch each instead of one cooperative launch (the same tree).
     builder.set_cooperative(false);
     builder.build(gpu_tree.view());  // warm-up
-    std::vector<double> per_launch, per_launch_cluster;
-    for (int i = 0; i < runs; ++i) {
-        gpurt::cuda::GpuBvhBuildTimes tk;
-        builder.build(gpu_tree.view(), &tk);
-        per_launch.push_back(tk.total_ms);
-        per_launch_cluster.push_back(tk.cluster_ms);
-    }
+    const auto per_launch = timed_builds(builder, gpu_tree.view(), runs);
     builder.set_cooperative(true);
     gpurt::cuda::DeviceBvh built = builder.build(gpu_tree.view());
     const Bvh gpu_host_copy = built.download();
@@ -263,8 +267,9 @@ int main(int argc, char** argv) try {
         "  stages: codes %.3f, sort %.3f, clustering %.3f, treelets %.3f, layout %.3f ms; %d of the rounds in the "
         "one-block tail\n",
         median(codes), median(sort), median(cluster), median(treelet), median(layout), tm.tail_rounds);
-    std::printf("  a launch a round instead of one cooperative launch: %.3f ms (clustering %.3f)\n", median(per_launch),
-                median(per_launch_cluster));
+    std::printf("  a launch a round instead of one cooperative launch: %.3f ms (clustering %.3f)\n",
+                median_of(per_launch, &gpurt::cuda::GpuBvhBuildTimes::total_ms),
+                median_of(per_launch, &gpurt::cuda::GpuBvhBuildTimes::cluster_ms));
     std::printf("  tail from (clusters): ");
     for (int k = 0; k < 6; ++k)
         std::printf("%u: %.3f ms (%d rounds)%s", tails[k], tail_ms[k], tail_rounds[k], k < 5 ? ", " : "\n");
@@ -314,13 +319,7 @@ int main(int argc, char** argv) try {
         o.max_leaf_size = c.max_leaf;
         gpurt::cuda::DeviceBvhBuilder b(o);
         for (int i = 0; i < 2; ++i) b.build(gpu_tree.view());
-        std::vector<double> bt, tt;
-        for (int i = 0; i < runs; ++i) {
-            gpurt::cuda::GpuBvhBuildTimes tk;
-            b.build(gpu_tree.view(), &tk);
-            bt.push_back(tk.total_ms);
-            tt.push_back(tk.treelet_ms);
-        }
+        const auto bt = timed_builds(b, gpu_tree.view(), runs);
         gpurt::cuda::DeviceBvh t = b.build(gpu_tree.view());
         const Bvh copy = t.download();
         gpu_tree.adopt_bvh(std::move(t));
@@ -331,7 +330,8 @@ int main(int argc, char** argv) try {
         }
         const double sah = bvh_sah_cost(copy.view());
         std::printf("  %d:%d:%d:%d  %.3f ms  %.3f ms  SAH %.3f x  %zu nodes  depth %d  %.3f / %.3f / %.3f\n", c.passes,
-                    c.leaves, c.min_prims, c.max_leaf, median(bt), median(tt), sah / sah_host, copy.nodes.size(),
+                    c.leaves, c.min_prims, c.max_leaf, median_of(bt, &gpurt::cuda::GpuBvhBuildTimes::total_ms),
+                    median_of(bt, &gpurt::cuda::GpuBvhBuildTimes::treelet_ms), sah / sah_host, copy.nodes.size(),
                     copy.depth, x[0], x[1], x[2]);
     }
     return 0;

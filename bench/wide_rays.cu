@@ -101,7 +101,7 @@ __device__ bool traverse_cwbvh_v0(const CwbvhView& bvh, const Ray& ray, LeafFn&&
         const int b = cwbvh_msb(bits);
         bits &= ~(1u << b);
         const std::uint32_t slot = static_cast<std::uint32_t>(b - 24) ^ oct_inv;
-        node = base + static_cast<std::uint32_t>(cwbvh_popc(bits & 0xffu & ((1u << slot) - 1u)));
+        node = base + static_cast<std::uint32_t>(popcount_u32(bits & 0xffu & ((1u << slot) - 1u)));
         if ((bits >> 24) != 0) {
             if (top == k_bvh_max_depth) return false;
             stack_base[top] = base;

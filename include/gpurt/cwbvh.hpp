@@ -87,14 +87,6 @@ GPURT_HD GPURT_INLINE int cwbvh_lsb(std::uint32_t v) {  // v != 0
 #endif
 }
 
-GPURT_HD GPURT_INLINE int cwbvh_popc(std::uint32_t v) {
-#if GPURT_DEVICE_CODE
-    return __popc(v);
-#else
-    return __builtin_popcount(v);
-#endif
-}
-
 /// The node as twenty 32-bit words, as the traversal reads it: 0–2 p, 3 e[0..2] and imask,
 /// 4 child_base, 5 prim_base, 6–7 meta, 8–9 qlo_x, 10–11 qlo_y, 12–13 qlo_z, 14–15 qhi_x,
 /// 16–17 qhi_y, 18–19 qhi_z (four slots a word, slot 0 in the low byte). Five 16-byte loads.
@@ -243,7 +235,7 @@ GPURT_HD GPURT_INLINE bool traverse_cwbvh(const CwbvhView& bvh, const Ray& ray, 
             const std::uint32_t slot = static_cast<std::uint32_t>(b) ^ oct_inv;
             const std::uint32_t meta = (n.w[6 + (slot >> 2)] >> (8 * (slot & 3u))) & 0xffu;
             const std::uint32_t first = n.w[5] + (meta & 31u);
-            const int count = cwbvh_popc(meta >> 5);
+            const int count = popcount_u32(meta >> 5);
             for (int k = 0; k < count; ++k) {
                 t_max = leaf(first + static_cast<std::uint32_t>(k), t_max);
                 if (t_max < 0.0f) return true;
@@ -260,7 +252,7 @@ GPURT_HD GPURT_INLINE bool traverse_cwbvh(const CwbvhView& bvh, const Ray& ray, 
         const int b = cwbvh_msb(bits);
         bits &= ~(1u << b);
         const std::uint32_t slot = static_cast<std::uint32_t>(b - 24) ^ oct_inv;
-        node = base + static_cast<std::uint32_t>(cwbvh_popc(bits & 0xffu & ((1u << slot) - 1u)));
+        node = base + static_cast<std::uint32_t>(popcount_u32(bits & 0xffu & ((1u << slot) - 1u)));
         if ((bits >> 24) != 0) {
             if (top == k_bvh_max_depth) return false;
             stack_base[top] = base;

@@ -17,6 +17,15 @@ using Vec4 = glm::vec4;
 /// +infinity as a float, without <limits> (which nvcc does not mark __device__).
 GPURT_HD GPURT_INLINE float infinity_f() { return __builtin_huge_valf(); }
 
+/// The set bits of v (one instruction on the device).
+GPURT_HD GPURT_INLINE int popcount_u32(std::uint32_t v) {
+#if GPURT_DEVICE_CODE
+    return __popc(v);
+#else
+    return __builtin_popcount(v);
+#endif
+}
+
 GPURT_HD GPURT_INLINE float min_f(float a, float b) { return a < b ? a : b; }
 GPURT_HD GPURT_INLINE float max_f(float a, float b) { return a > b ? a : b; }
 GPURT_HD GPURT_INLINE float clamp_f(float x, float lo, float hi) { return min_f(max_f(x, lo), hi); }

@@ -28,14 +28,8 @@ constexpr int k_treelet_subsets = 1 << k_treelet_max_leaves;
 /// A value another GPU thread may have written in the same launch, read past the SM's L1
 /// cache (which other SMs' stores do not reach): ld.global.cg on the device, a plain read on
 /// the host.
-GPURT_HD GPURT_INLINE std::uint32_t ploc_fresh(const std::uint32_t* p) {
-#if GPURT_DEVICE_CODE
-    return __ldcg(p);
-#else
-    return *p;
-#endif
-}
-GPURT_HD GPURT_INLINE float ploc_fresh(const float* p) {
+template <class T>  // std::uint32_t or float
+GPURT_HD GPURT_INLINE T ploc_fresh(const T* p) {
 #if GPURT_DEVICE_CODE
     return __ldcg(p);
 #else
@@ -154,20 +148,9 @@ GPURT_HD GPURT_INLINE void ploc_treelet_area(std::uint32_t s, PlocTreeletTable& 
     tab.area[s] = ploc_half_area(ploc_treelet_box(s, tab));
 }
 
-/// The leaves in subset s.
-GPURT_HD GPURT_INLINE int ploc_treelet_size(std::uint32_t s) {
-#if GPURT_DEVICE_CODE
-    return __popc(s);
-#else
-    return __builtin_popcount(s);
-#endif
-}
-
 /// Subset s's splits into two parts: each left part holds the lowest leaf, so there is one for
 /// each subset of the other leaves but all of them.
-GPURT_HD GPURT_INLINE std::uint32_t ploc_treelet_splits(std::uint32_t s) {
-    return (1u << (ploc_treelet_size(s) - 1)) - 1u;
-}
+GPURT_HD GPURT_INLINE std::uint32_t ploc_treelet_splits(std::uint32_t s) { return (1u << (popcount_u32(s) - 1)) - 1u; }
 
 /// A split's node cost and its tie-break: the difference of its parts' primitive counts, then
 /// its left part (`key` 0: none cheaper than infinity found).

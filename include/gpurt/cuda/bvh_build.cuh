@@ -405,13 +405,13 @@ __global__ void __launch_bounds__(k_treelet_block)
             __syncwarp();
             const std::uint32_t all = (1u << t.leaves) - 1u;
             for (std::uint32_t s = lane; s <= all; s += 32u)
-                if (__popc(s) >= 2) ploc_treelet_area(s, tab);
+                if (popcount_u32(s) >= 2) ploc_treelet_area(s, tab);
             __syncwarp();
             for (int size = 2; size <= t.leaves; ++size) {
                 const std::uint32_t first = by_size_first[size];
                 const std::uint32_t count = by_size_first[size + 1] - first;  // of seven leaves (fewer: some skipped)
-                const std::uint32_t splits = (1u << (size - 1)) - 1u;
-                std::uint32_t g = 1;  // threads a subset, a power of two
+                const std::uint32_t splits = (1u << (size - 1)) - 1u;  // ploc_treelet_splits of a subset of `size`
+                std::uint32_t g = 1;                                   // threads a subset, a power of two
                 while (4u * g * count <= 64u && 2u * g <= splits) g *= 2u;
                 for (std::uint32_t base = 0; base < count * g; base += 32u) {
                     const std::uint32_t slot = base + lane;
